@@ -1,0 +1,46 @@
+# oscnav: the user interface. `make test` and `make sim` work on a fresh Debian 12 machine.
+SHELL := /bin/bash
+.DEFAULT_GOAL := build
+
+VENV      := .venv
+PY        := $(VENV)/bin/python
+BUILD     := build
+BUILD_TYPE ?= Release
+LCM_DIR   := $(CURDIR)/$(VENV)/lib/python3.11/site-packages/lib/lcm/cmake
+SCENARIO  ?= baseline
+PYPATH    := $(CURDIR)/$(BUILD)/lcm_types/python/oscnav_lcm:$(CURDIR)/host_sim/python
+export PYTHONPATH := $(PYPATH)
+
+.PHONY: deps build test test-cpp test-python sim bench clean format lint
+
+deps:
+	@bash tools/deps.sh
+
+$(BUILD)/build.ninja: CMakeLists.txt | deps
+	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -Dlcm_DIR=$(LCM_DIR) >/dev/null
+
+build: deps $(BUILD)/build.ninja
+	@cmake --build $(BUILD)
+
+test: build
+	@bash tools/run_tests.sh
+
+sim: build
+	@mkdir -p out/sim
+	@test -f scenarios/$(SCENARIO).toml || { echo "make sim: no scenario 'scenarios/$(SCENARIO).toml'"; \
+	  echo "available: $$(ls scenarios | sed 's/\.toml//' | tr '\n' ' ')"; exit 2; }
+	$(BUILD)/host_sim/host_sim --scenario scenarios/$(SCENARIO).toml --mode log --log out/sim/$(SCENARIO).lcmlog
+
+bench: build
+	@bash tools/run_bench.sh
+
+format: deps
+	@clang-format -i $$(git ls-files '*.cpp' '*.hpp' '*.c' '*.h')
+	@$(VENV)/bin/ruff format host_sim/python tests/python
+
+lint: deps
+	@$(VENV)/bin/ruff check host_sim/python tests/python
+	@clang-format --dry-run --Werror $$(git ls-files '*.cpp' '*.hpp' '*.c' '*.h')
+
+clean:
+	rm -rf $(BUILD) out

@@ -1,0 +1,173 @@
+// host_sim: runs a scenario of the truth simulator and puts its messages on LCM.
+//   host_sim --scenario scenarios/baseline.toml [--mode fast|realtime|log] [--log out.lcmlog]
+//            [--url udpm://239.255.76.67:7667?ttl=0] [--rate 1.0] [--seed N] [--quiet]
+// Exit codes: 0 ok, 2 bad arguments or scenario, 3 LCM/output failure, 1 other error.
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <thread>
+
+#include "oscnav_sim/lcm_output.hpp"
+#include "oscnav_sim/scenario.hpp"
+#include "oscnav_sim/simulator.hpp"
+
+namespace {
+
+struct Options {
+  std::string scenario;
+  std::string mode = "fast";
+  std::string log_path;
+  std::string url = "udpm://239.255.76.67:7667?ttl=0";
+  double rate = 1.0;
+  long long seed = -1;
+  bool quiet = false;
+};
+
+void usage() {
+  std::fprintf(stderr,
+               "usage: host_sim --scenario FILE [--mode fast|realtime|log] [--log FILE]\n"
+               "                [--url LCM_URL] [--rate X] [--seed N] [--quiet]\n"
+               "  fast      publish on LCM as fast as possible\n"
+               "  realtime  publish paced at X times wall-clock rate (--rate, default 1)\n"
+               "  log       write an LCM event log (--log) stamped with simulated time\n");
+}
+
+bool parse(int argc, char** argv, Options& o) {
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto value = [&](const char* name) -> const char* {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "host_sim: %s needs a value\n", name);
+        return nullptr;
+      }
+      return argv[++i];
+    };
+    const char* v = nullptr;
+    if (a == "--scenario") {
+      if (!(v = value("--scenario"))) return false;
+      o.scenario = v;
+    } else if (a == "--mode") {
+      if (!(v = value("--mode"))) return false;
+      o.mode = v;
+    } else if (a == "--log") {
+      if (!(v = value("--log"))) return false;
+      o.log_path = v;
+      if (o.mode == "fast") o.mode = "log";
+    } else if (a == "--url") {
+      if (!(v = value("--url"))) return false;
+      o.url = v;
+    } else if (a == "--rate") {
+      if (!(v = value("--rate"))) return false;
+      char* end = nullptr;
+      o.rate = std::strtod(v, &end);
+      if (*end != '\0' || !(o.rate > 0.0)) {
+        std::fprintf(stderr, "host_sim: --rate must be a positive number, got '%s'\n", v);
+        return false;
+      }
+    } else if (a == "--seed") {
+      if (!(v = value("--seed"))) return false;
+      char* end = nullptr;
+      o.seed = std::strtoll(v, &end, 10);
+      if (*end != '\0' || o.seed < 0) {
+        std::fprintf(stderr, "host_sim: --seed must be a non-negative integer, got '%s'\n", v);
+        return false;
+      }
+    } else if (a == "--quiet") {
+      o.quiet = true;
+    } else if (a == "--help" || a == "-h") {
+      usage();
+      std::exit(0);
+    } else {
+      std::fprintf(stderr, "host_sim: unknown argument '%s'\n", a.c_str());
+      return false;
+    }
+  }
+  if (o.scenario.empty()) {
+    std::fprintf(stderr, "host_sim: --scenario is required\n");
+    return false;
+  }
+  if (o.mode != "fast" && o.mode != "realtime" && o.mode != "log") {
+    std::fprintf(stderr, "host_sim: unknown --mode '%s'\n", o.mode.c_str());
+    return false;
+  }
+  if (o.mode == "log" && o.log_path.empty()) {
+    std::fprintf(stderr, "host_sim: --mode log needs --log FILE\n");
+    return false;
+  }
+  return true;
+}
+
+template <typename Sink>
+int run(oscnav::sim::Simulator& sim, Sink& sink, const Options& o) {
+  using clock = std::chrono::steady_clock;
+  const auto wall0 = clock::now();
+  auto last_print = wall0;
+  const double duration = sim.scenario().duration_s;
+  sim.start(sink);
+  int last_decile = -1;
+  while (sim.step(sink)) {
+    if (o.mode == "realtime") {
+      const auto due = wall0 + std::chrono::duration<double>(sim.time() / o.rate);
+      std::this_thread::sleep_until(due);
+    }
+    const auto now = clock::now();
+    const int decile = static_cast<int>(10.0 * sim.time() / duration);
+    if (!o.quiet && (decile != last_decile || now - last_print > std::chrono::seconds(2))) {
+      const double wall = std::chrono::duration<double>(now - wall0).count();
+      std::fprintf(stderr, "[host_sim] %s t=%7.1f/%.1f s (%3.0f%%) %.0fx real time\n",
+                   sim.scenario().name.c_str(), sim.time(), duration, 100.0 * sim.time() / duration,
+                   wall > 0.0 ? sim.time() / wall : 0.0);
+      last_decile = decile;
+      last_print = now;
+    }
+  }
+  const double wall = std::chrono::duration<double>(clock::now() - wall0).count();
+  if (!o.quiet) {
+    std::fprintf(stderr, "[host_sim] done: %.1f s simulated in %.3f s wall;", duration, wall);
+    for (const auto& [ch, n] : sink.counts().sent)
+      std::fprintf(stderr, " %s=%lld", ch.c_str(), static_cast<long long>(n));
+    std::fprintf(stderr, "\n");
+  }
+  if (sink.failures() > 0) {
+    std::fprintf(stderr, "host_sim: error: %lld messages failed to publish/write\n",
+                 static_cast<long long>(sink.failures()));
+    return 3;
+  }
+  return 0;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  Options o;
+  if (!parse(argc, argv, o)) {
+    usage();
+    return 2;
+  }
+  try {
+    oscnav::sim::Scenario sc = oscnav::sim::load_scenario(o.scenario);
+    if (o.seed >= 0) sc.seed = static_cast<uint64_t>(o.seed);
+    oscnav::sim::Simulator sim(sc);
+    if (o.mode == "log") {
+      oscnav::sim::LcmLogSink sink(o.log_path);
+      if (!sink.good()) {
+        std::fprintf(stderr, "host_sim: error: cannot open log '%s' for writing\n", o.log_path.c_str());
+        return 3;
+      }
+      return run(sim, sink, o);
+    }
+    oscnav::sim::LcmPublishSink sink(o.url);
+    if (!sink.good()) {
+      std::fprintf(stderr, "host_sim: error: cannot open LCM URL '%s'\n", o.url.c_str());
+      return 3;
+    }
+    return run(sim, sink, o);
+  } catch (const oscnav::sim::ScenarioError& e) {
+    std::fprintf(stderr, "host_sim: scenario error: %s\n", e.what());
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "host_sim: error: %s\n", e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,78 @@
+// Message sinks that put the simulator's messages on LCM: live publish (udpm, ttl=0 by
+// default) or direct write to an LCM event log with the simulated time as the timestamp
+// (deterministic: same seed, same bytes).
+#pragma once
+#include <lcm/lcm-cpp.hpp>
+#include <map>
+#include <memory>
+#include <string>
+
+#include "oscnav_sim/simulator.hpp"
+
+namespace oscnav::sim {
+
+struct ChannelCounts {
+  std::map<std::string, int64_t> sent;
+};
+
+class LcmPublishSink : public MessageSink {
+ public:
+  explicit LcmPublishSink(const std::string& url);
+  bool good() const { return lcm_.good(); }
+  void on_ins(const oscnav::ins_t& m) override { put("INS", m); }
+  void on_ephemeris(const oscnav::gps_ephemeris_t& m) override { put("GPS_EPHEM", m); }
+  void on_measurement(const oscnav::gps_measurement_t& m) override { put("GPS_MEAS", m); }
+  void on_truth(const oscnav::truth_t& m) override { put("TRUTH", m); }
+  void on_status(const oscnav::sim_status_t& m) override { put("SIM_STATUS", m); }
+  const ChannelCounts& counts() const { return counts_; }
+  int64_t failures() const { return failures_; }
+
+ private:
+  template <typename T>
+  void put(const char* channel, const T& m) {
+    if (lcm_.publish(channel, &m) != 0) ++failures_;
+    ++counts_.sent[channel];
+  }
+  lcm::LCM lcm_;
+  ChannelCounts counts_;
+  int64_t failures_ = 0;
+};
+
+class LcmLogSink : public MessageSink {
+ public:
+  explicit LcmLogSink(const std::string& path);
+  bool good() const { return log_ != nullptr && log_->good(); }
+  void on_ins(const oscnav::ins_t& m) override { put("INS", m.utime, m); }
+  void on_ephemeris(const oscnav::gps_ephemeris_t& m) override { put("GPS_EPHEM", m.utime, m); }
+  void on_measurement(const oscnav::gps_measurement_t& m) override { put("GPS_MEAS", m.utime, m); }
+  void on_truth(const oscnav::truth_t& m) override { put("TRUTH", m.utime, m); }
+  void on_status(const oscnav::sim_status_t& m) override { put("SIM_STATUS", m.utime, m); }
+  const ChannelCounts& counts() const { return counts_; }
+  int64_t failures() const { return failures_; }
+
+ private:
+  template <typename T>
+  void put(const char* channel, int64_t utime, const T& m) {
+    const int n = m.getEncodedSize();
+    if (static_cast<int>(buf_.size()) < n) buf_.resize(static_cast<size_t>(n));
+    if (m.encode(buf_.data(), 0, n) != n) {
+      ++failures_;
+      return;
+    }
+    lcm::LogEvent ev;
+    ev.eventnum = eventnum_++;
+    ev.timestamp = utime;
+    ev.channel = channel;
+    ev.datalen = n;
+    ev.data = buf_.data();
+    if (log_->writeEvent(&ev) != 0) ++failures_;
+    ++counts_.sent[channel];
+  }
+  std::unique_ptr<lcm::LogFile> log_;
+  std::vector<uint8_t> buf_;
+  int64_t eventnum_ = 0;
+  ChannelCounts counts_;
+  int64_t failures_ = 0;
+};
+
+}  // namespace oscnav::sim

@@ -1,0 +1,68 @@
+// The "real world": assembles trajectory, oscillator, INS, baro and GNSS receiver for a
+// scenario and emits the LCM contract messages (DESIGN 5) to a sink, in time order.
+// Per step t: INS(t), then GPS_MEAS(t) at epochs, then TRUTH(t) at 1 Hz and epochs,
+// SIM_STATUS(t) at 1 Hz. GPS_EPHEM for every almanac SV at t = 0.
+#pragma once
+#include <memory>
+#include <string>
+
+#include "oscnav/can_frame_t.hpp"
+#include "oscnav/gps_ephemeris_t.hpp"
+#include "oscnav/gps_measurement_t.hpp"
+#include "oscnav/ins_t.hpp"
+#include "oscnav/sim_status_t.hpp"
+#include "oscnav/truth_t.hpp"
+#include "oscnav_sim/baro.hpp"
+#include "oscnav_sim/gnss_receiver.hpp"
+#include "oscnav_sim/oscillator.hpp"
+#include "oscnav_sim/platform_ins.hpp"
+#include "oscnav_sim/scenario.hpp"
+#include "oscnav_sim/trajectory.hpp"
+
+namespace oscnav::sim {
+
+class MessageSink {
+ public:
+  virtual ~MessageSink() = default;
+  virtual void on_ins(const oscnav::ins_t& m) = 0;
+  virtual void on_ephemeris(const oscnav::gps_ephemeris_t& m) = 0;
+  virtual void on_measurement(const oscnav::gps_measurement_t& m) = 0;
+  virtual void on_truth(const oscnav::truth_t& m) = 0;
+  virtual void on_status(const oscnav::sim_status_t& m) = 0;
+};
+
+class Simulator {
+ public:
+  explicit Simulator(const Scenario& s);
+  // Emits the t = 0 messages. Call once before step().
+  void start(MessageSink& sink);
+  // Advances one step and emits its messages; returns false once the scenario is complete.
+  bool step(MessageSink& sink);
+  double time() const { return static_cast<double>(k_) * sc_.step_s; }
+  int64_t steps_total() const { return n_steps_; }
+  const Scenario& scenario() const { return sc_; }
+
+ private:
+  void emit(MessageSink& sink, bool final_step);
+  oscnav::ins_t make_ins();
+  oscnav::truth_t make_truth();
+  oscnav::gps_measurement_t make_measurement();
+  double mean_clock_freq() const;
+  static int64_t utime_of(double t) { return static_cast<int64_t>(std::llround(t * 1e6)); }
+
+  Scenario sc_;
+  Trajectory traj_;
+  Oscillator osc_;
+  BaroAltimeter baro_;
+  std::unique_ptr<PlatformIns> ins_;
+  std::unique_ptr<GnssReceiver> rx_;
+  int64_t k_ = 0;
+  int64_t n_steps_ = 0;
+  int64_t epoch_every_ = 1;
+  int64_t truth_every_ = 1;
+  int64_t window_steps_ = 1;
+  std::vector<double> phase_ring_;  // dphi over the last window_steps_ + 1 steps
+  int64_t seq_ins_ = 0, seq_eph_ = 0, seq_meas_ = 0, seq_truth_ = 0, seq_status_ = 0;
+};
+
+}  // namespace oscnav::sim

@@ -1,0 +1,350 @@
+// Scenario loading: TOML -> Scenario, with strict validation (every key known, typed, in range).
+#include "oscnav_sim/scenario.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <set>
+#include <sstream>
+#include <toml++/toml.h>
+
+#include "oscnav_sim/constants.hpp"
+
+namespace oscnav::sim {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string where(const toml::node& n, const std::string& fallback) {
+  const auto& src = n.source();
+  std::ostringstream os;
+  os << (src.path ? *src.path : fallback);
+  if (src.begin.line > 0) os << ":" << src.begin.line;
+  return os.str();
+}
+
+// Reads typed keys from one table, remembering which fully-qualified keys were consumed.
+class Reader {
+ public:
+  Reader(const toml::table& t, std::string prefix, std::string file, std::set<std::string>* used)
+      : t_(t), prefix_(std::move(prefix)), file_(std::move(file)), used_(used) {}
+
+  double number(const std::string& key, double lo, double hi) const {
+    const toml::node& n = require(key);
+    if (!n.is_number()) fail(n, key, "expected a number, got " + type_name(n));
+    const double v = n.value<double>().value();
+    if (!std::isfinite(v) || v < lo || v > hi) {
+      std::ostringstream os;
+      os << "value " << v << " out of range [" << lo << ", " << hi << "]";
+      fail(n, key, os.str());
+    }
+    return v;
+  }
+  int64_t integer(const std::string& key, int64_t lo, int64_t hi) const {
+    const toml::node& n = require(key);
+    if (!n.is_integer()) fail(n, key, "expected an integer, got " + type_name(n));
+    const int64_t v = n.value<int64_t>().value();
+    if (v < lo || v > hi) {
+      std::ostringstream os;
+      os << "value " << v << " out of range [" << lo << ", " << hi << "]";
+      fail(n, key, os.str());
+    }
+    return v;
+  }
+  bool boolean(const std::string& key) const {
+    const toml::node& n = require(key);
+    if (!n.is_boolean()) fail(n, key, "expected true or false, got " + type_name(n));
+    return n.value<bool>().value();
+  }
+  std::string string(const std::string& key) const {
+    const toml::node& n = require(key);
+    if (!n.is_string()) fail(n, key, "expected a string, got " + type_name(n));
+    return n.value<std::string>().value();
+  }
+  std::string string_or(const std::string& key, const std::string& dflt) const {
+    return t_.contains(key) ? string(key) : dflt;
+  }
+  bool has(const std::string& key) const { return t_.contains(key); }
+  Reader table(const std::string& key) const {
+    const toml::node& n = require(key);
+    if (!n.is_table()) fail(n, key, "expected a table, got " + type_name(n));
+    return Reader(*n.as_table(), qualified(key) + ".", file_, used_);
+  }
+  std::vector<Reader> table_array(const std::string& key) const {
+    const toml::node& n = require(key);
+    const toml::array* a = n.as_array();
+    if (!a || !a->is_array_of_tables() || a->empty())
+      fail(n, key, "expected a non-empty array of tables ([[" + qualified(key) + "]])");
+    std::vector<Reader> out;
+    for (size_t i = 0; i < a->size(); ++i)
+      out.emplace_back(*(*a)[i].as_table(), qualified(key) + "[" + std::to_string(i) + "].", file_,
+                       used_);
+    return out;
+  }
+  [[noreturn]] void fail_key(const std::string& key, const std::string& msg) const {
+    fail(require(key), key, msg);
+  }
+
+ private:
+  const toml::node& require(const std::string& key) const {
+    const toml::node* n = t_.get(key);
+    if (!n) throw ScenarioError(file_ + ": missing required key '" + qualified(key) + "'");
+    used_->insert(qualified(key));
+    return *n;
+  }
+  static std::string type_name(const toml::node& n) {
+    std::ostringstream os;
+    os << n.type();
+    return os.str();
+  }
+  std::string qualified(const std::string& key) const { return prefix_ + key; }
+  [[noreturn]] void fail(const toml::node& n, const std::string& key, const std::string& msg) const {
+    throw ScenarioError(where(n, file_) + ": key '" + qualified(key) + "': " + msg);
+  }
+
+  const toml::table& t_;
+  std::string prefix_;
+  std::string file_;
+  std::set<std::string>* used_;
+};
+
+// Overrides `base` with `over`, key by key; nested tables merge, everything else replaces.
+void merge_into(toml::table& base, const toml::table& over) {
+  for (const auto& [k, v] : over) {
+    toml::node* b = base.get(k);
+    if (b && b->is_table() && v.is_table()) {
+      merge_into(*b->as_table(), *v.as_table());
+    } else {
+      base.insert_or_assign(k, v);
+    }
+  }
+}
+
+toml::table parse_with_base(const fs::path& path, int depth) {
+  if (depth > 4) throw ScenarioError(path.string() + ": base scenarios nested deeper than 4 levels");
+  toml::table t;
+  try {
+    t = toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << path.string() << ":" << e.source().begin.line << ": TOML syntax error: " << e.description();
+    throw ScenarioError(os.str());
+  }
+  const toml::node* base = t.at_path("scenario.base").node();
+  if (!base) return t;
+  if (!base->is_string())
+    throw ScenarioError(where(*base, path.string()) + ": key 'scenario.base': expected a string");
+  const fs::path base_path = path.parent_path() / base->value<std::string>().value();
+  if (!fs::exists(base_path))
+    throw ScenarioError(where(*base, path.string()) + ": key 'scenario.base': file not found: " +
+                        base_path.string());
+  toml::table merged = parse_with_base(base_path, depth + 1);
+  merge_into(merged, t);
+  return merged;
+}
+
+void collect_keys(const toml::table& t, const std::string& prefix,
+                  std::vector<std::pair<std::string, const toml::node*>>& out) {
+  for (const auto& [k, v] : t) {
+    const std::string q = prefix + std::string(k.str());
+    if (v.is_table()) {
+      collect_keys(*v.as_table(), q + ".", out);
+    } else if (v.is_array_of_tables()) {
+      const toml::array& a = *v.as_array();
+      for (size_t i = 0; i < a.size(); ++i)
+        collect_keys(*a[i].as_table(), q + "[" + std::to_string(i) + "].", out);
+    } else {
+      out.emplace_back(q, &v);
+    }
+  }
+}
+
+MissionPhase parse_phase(const Reader& r) {
+  const std::string p = r.string("phase");
+  if (p == "calibration") return MissionPhase::kCalibration;
+  if (p == "maneuver") return MissionPhase::kManeuver;
+  if (p == "turn") return MissionPhase::kTurn;
+  if (p == "straight_level") return MissionPhase::kStraightLevel;
+  r.fail_key("phase", "expected one of calibration, maneuver, turn, straight_level; got '" + p + "'");
+}
+
+void read_trajectory(const Reader& root, Scenario& s) {
+  const Reader st = root.table("start");
+  TrajectoryParams& tp = s.trajectory;
+  tp.lat0 = st.number("lat_deg", -85.0, 85.0) * kDegToRad;
+  tp.lon0 = st.number("lon_deg", -180.0, 180.0) * kDegToRad;
+  tp.h0 = st.number("height_m", -500.0, 10000.0);
+  tp.heading0 = st.number("heading_deg", -360.0, 360.0) * kDegToRad;
+  s.gps.gps_week = static_cast<int>(st.integer("gps_week", 1, 9999));
+  s.gps.tow0_s = st.number("tow_s", 0.0, kSecondsPerWeek);
+
+  const Reader tr = root.table("trajectory");
+  tp.ramp_s = tr.number("ramp_s", 0.1, 30.0);
+  for (const Reader& seg : tr.table_array("segment")) {
+    TrajectorySegment g;
+    g.name = seg.string("name");
+    g.phase = parse_phase(seg);
+    g.duration_s = seg.number("duration_s", tp.ramp_s, 1e5);
+    g.accel_mps2 = seg.number("accel_mps2", -5.0, 5.0);
+    g.turn_rate_rad_s = seg.number("turn_rate_dps", -30.0, 30.0) * kDegToRad;
+    g.climb_rate_mps = seg.number("climb_rate_mps", -10.0, 10.0);
+    tp.segments.push_back(g);
+  }
+}
+
+void read_oscillator(const Reader& root, OscillatorParams& o) {
+  const Reader r = root.table("oscillator");
+  o.h0 = r.number("h0", 0.0, 1e-15);
+  o.h_1 = r.number("h_1", 0.0, 1e-15);
+  o.h_2 = r.number("h_2", 0.0, 1e-15);
+  o.flicker_tau_min_s = r.number("flicker_tau_min_s", 0.01, 1e5);
+  o.initial_phase_sigma_s = r.number("initial_phase_sigma_s", 0.0, 1e-3);
+  o.initial_freq_sigma = r.number("initial_freq_sigma", 0.0, 1e-5);
+  o.initial_aging_sigma = r.number("initial_aging_sigma_per_s", 0.0, 1e-9);
+
+  const Reader t = r.table("temperature");
+  o.temperature_enabled = t.boolean("enabled");
+  o.temp_sigma_degc = t.number("sigma_degc", 0.0, 50.0);
+  o.temp_tau_s = t.number("tau_s", 1.0, 1e12);
+  o.k_tv_per_degc = t.number("k_tv_per_degc", 0.0, 1e-6);
+  o.tau_tv_s = t.number("tau_tv_s", 1.0, 1e6);
+
+  const Reader w = r.table("warmup");
+  o.warmup_enabled = w.boolean("enabled");
+  o.warmup_sigma2 = w.number("sigma2", 0.0, 1e-6);
+  o.warmup_tau_s = w.number("tau_s", 1.0, 1e5);
+  o.warmup_t_on_s = w.number("t_on_s", 0.0, 1e6);
+
+  const Reader v = r.table("vibration");
+  o.vibration_enabled = v.boolean("enabled");
+  o.vib_omega_n = v.number("omega_n_rad_s", 1.0, 1e5);
+  o.vib_zeta = v.number("zeta", 1e-3, 10.0);
+  o.vib_k_v_per_g = v.number("k_v_per_g", 0.0, 1e-6);
+  o.vib_q_v_g2s = v.number("q_v_g2s", 0.0, 100.0);
+
+  const Reader a = r.table("acceleration");
+  o.acceleration_enabled = a.boolean("enabled");
+  const std::string model = a.string("model");
+  if (model != "magnitude" && model != "vector")
+    a.fail_key("model", "expected \"magnitude\" (K_g |a|, paper) or \"vector\" (Gamma . f_b)");
+  o.accel_vector_model = model == "vector";
+  o.k_g_per_g = a.number("k_g_per_g", 0.0, 1e-6);
+  o.gamma_per_g = {a.number("gamma_x_per_g", -1e-6, 1e-6), a.number("gamma_y_per_g", -1e-6, 1e-6),
+                   a.number("gamma_z_per_g", -1e-6, 1e-6)};
+
+  const Reader sh = r.table("shock");
+  o.shock_enabled = sh.boolean("enabled");
+  o.shock_t_s = sh.number("t_s", 0.0, 1e6);
+  o.shock_df = sh.number("df", -1e-6, 1e-6);
+}
+
+void read_ins(const Reader& root, InsParams& p, BaroParams& b) {
+  const Reader r = root.table("ins");
+  constexpr double kDph = kDegToRad / 3600.0;  // deg/h -> rad/s
+  p.errors_enabled = r.boolean("errors_enabled");
+  p.gyro_bias_sigma = r.number("gyro_bias_sigma_dph", 0.0, 100.0) * kDph;
+  // Random walk given as deg/h per sqrt(h): sigma grows as q^(1/2) t^(1/2).
+  const double rw = r.number("gyro_rw_dph_per_sqrth", 0.0, 100.0) * kDph / std::sqrt(3600.0);
+  p.gyro_rw_q = rw * rw;
+  p.accel_bias_sigma = r.number("accel_bias_sigma_ug", 0.0, 1e5) * 1e-6 * kStandardGravity;
+  const double aw = r.number("accel_white_ug_per_sqrthz", 0.0, 1e5) * 1e-6 * kStandardGravity;
+  p.accel_white_psd = aw * aw;
+  p.level_misalign_sigma = r.number("level_misalign_sigma_rad", 0.0, 0.1);
+  p.heading_misalign_sigma = r.number("heading_misalign_sigma_rad", 0.0, 0.1);
+  p.init_pos_sigma_m = r.number("init_pos_sigma_m", 0.0, 1e4);
+  p.init_vel_sigma_mps = r.number("init_vel_sigma_mps", 0.0, 100.0);
+  p.baro_k1 = r.number("baro_loop_k1_per_s", 1e-4, 10.0);
+  p.baro_k2 = r.number("baro_loop_k2_per_s2", 3.1e-6, 10.0);  // must beat 2g/R (unstable channel)
+
+  const Reader br = root.table("baro");
+  b.enabled = br.boolean("errors_enabled");
+  b.markov_sigma_m = br.number("markov_sigma_m", 0.0, 1e3);
+  b.tau_s = br.number("tau_s", 1.0, 1e6);
+  b.white_sigma_m = br.number("white_sigma_m", 0.0, 100.0);
+}
+
+void read_switch(const Reader& g, const std::string& name, bool& enabled) {
+  enabled = g.table(name).boolean("enabled");
+}
+
+void read_gps(const Reader& root, const fs::path& scenario_dir, GpsParams& g) {
+  const Reader r = root.table("gps");
+  const fs::path alm = scenario_dir / r.string("almanac");
+  if (!fs::exists(alm)) r.fail_key("almanac", "file not found: " + alm.string());
+  g.almanac_path = alm.string();
+  g.almanac_week = static_cast<int>(r.integer("almanac_week", -1, 9999));
+  g.mask_rad = r.number("mask_deg", 0.0, 45.0) * kDegToRad;
+  g.interval_s = r.number("interval_s", 0.1, 600.0);
+  g.prr_window_s = r.number("prr_window_s", 0.0, 10.0);
+  g.cn0_dbhz = r.number("cn0_dbhz", 20.0, 60.0);
+
+  const Reader e = r.table("ephemeris_error");
+  read_switch(r, "ephemeris_error", g.ephem_error_enabled);
+  g.ephem_sigma_radial_m = e.number("radial_sigma_m", 0.0, 1e3);
+  g.ephem_sigma_along_m = e.number("along_sigma_m", 0.0, 1e3);
+  g.ephem_sigma_cross_m = e.number("cross_sigma_m", 0.0, 1e3);
+  g.ephem_tau_s = e.number("tau_s", 1.0, 1e7);
+  const Reader c = r.table("sv_clock");
+  read_switch(r, "sv_clock", g.sv_clock_enabled);
+  g.sv_clock_sigma_m = c.number("sigma_m", 0.0, 1e3);
+  g.sv_clock_tau_s = c.number("tau_s", 1.0, 1e7);
+  const Reader io = r.table("iono");
+  read_switch(r, "iono", g.iono_enabled);
+  g.iono_vertical_sigma_m = io.number("vertical_sigma_m", 0.0, 100.0);
+  g.iono_tau_s = io.number("tau_s", 1.0, 1e7);
+  const Reader tr = r.table("tropo");
+  read_switch(r, "tropo", g.tropo_enabled);
+  g.tropo_zenith_sigma_m = tr.number("zenith_sigma_m", 0.0, 10.0);
+  g.tropo_tau_s = tr.number("tau_s", 1.0, 1e7);
+  const Reader mp = r.table("multipath");
+  read_switch(r, "multipath", g.multipath_enabled);
+  g.multipath_sigma_m = mp.number("sigma_m", 0.0, 100.0);
+  g.multipath_sigma_mps = mp.number("sigma_mps", 0.0, 10.0);
+  g.multipath_tau_s = mp.number("tau_s", 0.1, 1e5);
+  const Reader n = r.table("noise");
+  read_switch(r, "noise", g.noise_enabled);
+  g.noise_pr_sigma_m = n.number("pr_sigma_m", 0.0, 100.0);
+  g.noise_prr_sigma_mps = n.number("prr_sigma_mps", 0.0, 10.0);
+  const Reader q = r.table("quantization");
+  read_switch(r, "quantization", g.quantization_enabled);
+  g.quant_pr_lsb_m = q.number("pr_lsb_m", 1e-6, 100.0);
+  g.quant_prr_lsb_mps = q.number("prr_lsb_mps", 1e-6, 10.0);
+}
+
+}  // namespace
+
+Scenario load_scenario(const std::string& path_str) {
+  const fs::path path(path_str);
+  if (!fs::exists(path)) throw ScenarioError(path_str + ": scenario file not found");
+  const toml::table t = parse_with_base(path, 0);
+  std::set<std::string> used;
+  const Reader root(t, "", path_str, &used);
+  used.insert("scenario.base");
+
+  Scenario s;
+  s.source_path = path_str;
+  const Reader sc = root.table("scenario");
+  s.name = sc.string("name");
+  s.description = sc.string_or("description", "");
+  s.duration_s = sc.number("duration_s", 1.0, 1e6);
+  s.seed = static_cast<uint64_t>(sc.integer("seed", 0, INT64_MAX));
+  s.step_s = sc.number("step_s", 1e-4, 1.0);
+  s.truth_rate_hz = sc.number("truth_rate_hz", 0.01, 100.0);
+  read_trajectory(root, s);
+  read_oscillator(root, s.oscillator);
+  read_ins(root, s.ins, s.baro);
+  read_gps(root, path.parent_path(), s.gps);
+
+  // The GPS interval must be a whole number of steps so epochs fall on the step grid.
+  const double ratio = s.gps.interval_s / s.step_s;
+  if (std::fabs(ratio - std::round(ratio)) > 1e-9)
+    root.table("gps").fail_key("interval_s", "must be a whole multiple of scenario.step_s");
+
+  std::vector<std::pair<std::string, const toml::node*>> keys;
+  collect_keys(t, "", keys);
+  for (const auto& [k, n] : keys) {
+    if (!used.count(k)) throw ScenarioError(where(*n, path_str) + ": unknown key '" + k + "'");
+  }
+  return s;
+}
+
+}  // namespace oscnav::sim

@@ -1,0 +1,188 @@
+#include "oscnav_sim/simulator.hpp"
+
+#include <cmath>
+
+#include "oscnav_sim/almanac.hpp"
+#include "oscnav_sim/constants.hpp"
+
+namespace oscnav::sim {
+namespace {
+// Independent random streams per model, so switching one source does not reshuffle others.
+enum StreamTag : uint64_t { kTagOscillator = 11, kTagBaro = 12, kTagIns = 13, kTagGnss = 14 };
+
+void copy3(const Eigen::Vector3d& v, double* out) {
+  for (int i = 0; i < 3; ++i) out[i] = v(i);
+}
+}  // namespace
+
+Simulator::Simulator(const Scenario& s)
+    : sc_(s),
+      traj_(s.trajectory),
+      osc_(s.oscillator, s.step_s, Rng(s.seed).fork(kTagOscillator)),
+      baro_(s.baro, Rng(s.seed).fork(kTagBaro)) {
+  const TrajectorySample& s0 = traj_.current();
+  const double baro0 = baro_.read(s0.pos.h, 0.0);
+  ins_ = std::make_unique<PlatformIns>(s.ins, s0, baro0, s.step_s, Rng(s.seed).fork(kTagIns));
+  rx_ = std::make_unique<GnssReceiver>(
+      s.gps, load_yuma(s.gps.almanac_path, s.gps.gps_week, s.gps.almanac_week),
+      Rng(s.seed).fork(kTagGnss));
+  n_steps_ = static_cast<int64_t>(std::llround(s.duration_s / s.step_s));
+  epoch_every_ = static_cast<int64_t>(std::llround(s.gps.interval_s / s.step_s));
+  truth_every_ = std::max<int64_t>(1, std::llround(1.0 / (s.truth_rate_hz * s.step_s)));
+  window_steps_ = std::max<int64_t>(1, std::llround(s.gps.prr_window_s / s.step_s));
+  phase_ring_.assign(static_cast<size_t>(window_steps_ + 1), osc_.phase());
+}
+
+void Simulator::start(MessageSink& sink) {
+  for (const GpsEphemeris& e : rx_->ephemerides()) {
+    oscnav::gps_ephemeris_t m{};
+    m.utime = 0;
+    m.seq = seq_eph_++;
+    m.prn = e.prn;
+    m.health = e.health;
+    m.week = e.week;
+    m.iode = e.iode;
+    m.toe = e.toe;
+    m.toc = e.toc;
+    m.sqrt_a = e.sqrt_a;
+    m.e = e.e;
+    m.i0 = e.i0;
+    m.omega0 = e.omega0;
+    m.omega = e.omega;
+    m.m0 = e.m0;
+    m.delta_n = e.delta_n;
+    m.idot = e.idot;
+    m.omega_dot = e.omega_dot;
+    m.cuc = e.cuc;
+    m.cus = e.cus;
+    m.crc = e.crc;
+    m.crs = e.crs;
+    m.cic = e.cic;
+    m.cis = e.cis;
+    m.af0 = e.af0;
+    m.af1 = e.af1;
+    m.af2 = e.af2;
+    m.tgd = e.tgd;
+    sink.on_ephemeris(m);
+  }
+  emit(sink, n_steps_ == 0);
+}
+
+bool Simulator::step(MessageSink& sink) {
+  if (k_ >= n_steps_) return false;
+  const double t0 = time();
+  const double t1 = static_cast<double>(k_ + 1) * sc_.step_s;
+  const TrajectorySample before = traj_.current();
+  const TrajectorySample& after = traj_.advance_to(t1);
+  const Eigen::Vector3d f_body_before =
+      dcm_from_euler(before.attitude).transpose() * true_specific_force_ned(before);
+  const Eigen::Vector3d f_body_after =
+      dcm_from_euler(after.attitude).transpose() * true_specific_force_ned(after);
+  osc_.step(t0, osc_.acceleration_df(before.a_ned, f_body_before),
+            osc_.acceleration_df(after.a_ned, f_body_after));
+  const double baro = baro_.read(after.pos.h, sc_.step_s);
+  ins_->step(after, baro);
+  ++k_;
+  phase_ring_[static_cast<size_t>(k_ % (window_steps_ + 1))] = osc_.phase();
+  emit(sink, k_ == n_steps_);
+  return k_ < n_steps_;
+}
+
+double Simulator::mean_clock_freq() const {
+  // Mean fractional frequency over the Doppler window (phase difference / window); before a
+  // full window has elapsed, over the time since start; at t = 0 the instantaneous value.
+  const int64_t w = std::min(k_, window_steps_);
+  if (w == 0) return osc_.freq_total();
+  const double now = phase_ring_[static_cast<size_t>(k_ % (window_steps_ + 1))];
+  const double then = phase_ring_[static_cast<size_t>((k_ - w) % (window_steps_ + 1))];
+  return (now - then) / (static_cast<double>(w) * sc_.step_s);
+}
+
+void Simulator::emit(MessageSink& sink, bool final_step) {
+  sink.on_ins(make_ins());
+  const bool epoch = (k_ % epoch_every_) == 0;
+  if (epoch) sink.on_measurement(make_measurement());
+  if (epoch || (k_ % truth_every_) == 0 || final_step) sink.on_truth(make_truth());
+  if ((k_ % truth_every_) == 0 || final_step) {
+    oscnav::sim_status_t st{};
+    st.utime = utime_of(time());
+    st.seq = seq_status_++;
+    st.scenario = sc_.name;
+    st.phase = static_cast<int32_t>(traj_.current().phase);
+    st.progress = n_steps_ ? static_cast<double>(k_) / static_cast<double>(n_steps_) : 1.0;
+    st.duration_s = sc_.duration_s;
+    st.seed = static_cast<int64_t>(sc_.seed);
+    st.done = final_step;
+    sink.on_status(st);
+  }
+}
+
+oscnav::ins_t Simulator::make_ins() {
+  const InsIndication& ind = ins_->indication();
+  oscnav::ins_t m{};
+  m.utime = utime_of(time());
+  m.seq = seq_ins_++;
+  m.lat = ind.pos.lat;
+  m.lon = ind.pos.lon;
+  m.h = ind.pos.h;
+  copy3(ind.v_ned, m.v_ned);
+  copy3(ind.attitude, m.attitude);
+  copy3(ind.f_platform, m.f_ned);
+  copy3(ind.omega_cmd, m.omega_cmd);
+  m.baro_alt = ind.baro_alt;
+  m.status = 3;
+  return m;
+}
+
+oscnav::truth_t Simulator::make_truth() {
+  const TrajectorySample& s = traj_.current();
+  oscnav::truth_t m{};
+  m.utime = utime_of(time());
+  m.seq = seq_truth_++;
+  m.phase = static_cast<int32_t>(s.phase);
+  m.lat = s.pos.lat;
+  m.lon = s.pos.lon;
+  m.h = s.pos.h;
+  copy3(s.v_ned, m.v_ned);
+  copy3(s.a_ned, m.accel_ned);
+  copy3(s.attitude, m.attitude);
+  const InsErrorVector e = ins_->errors(s, ins_->indication().baro_alt - s.pos.h);
+  for (int i = 0; i < 16; ++i) m.ins_error[i] = e(i);
+  const OscVector& x = osc_.state();
+  m.clock_phase = x(kPhase);
+  m.clock_freq_total = osc_.freq_total();
+  m.clock_df = x(kFreq);
+  m.clock_x1f = x(kX1f);
+  m.clock_x2f = x(kX2f);
+  m.clock_df_t = x(kThermalFreq);
+  m.clock_df_w = x(kWarmupFreq);
+  m.clock_df_v = x(kVibFreq);
+  m.clock_df_a = osc_.df_a();
+  m.clock_df_s = osc_.df_s();
+  m.clock_aging = x(kAging);
+  m.temperature = x(kTemperature);
+  return m;
+}
+
+oscnav::gps_measurement_t Simulator::make_measurement() {
+  const TrajectorySample& s = traj_.current();
+  const MeasurementEpoch ep = rx_->measure(time(), {s.pos, s.v_ned}, osc_.phase(), mean_clock_freq());
+  oscnav::gps_measurement_t m{};
+  m.utime = utime_of(time());
+  m.seq = seq_meas_++;
+  m.rx_week = ep.rx_week;
+  m.rx_tow = ep.rx_tow;
+  m.num_channels = static_cast<int32_t>(ep.channels.size());
+  for (size_t i = 0; i < ep.channels.size(); ++i) {
+    const ChannelMeasurement& c = ep.channels[i];
+    m.prn[i] = c.prn;
+    m.pseudorange[i] = c.pr;
+    m.pseudorange_rate[i] = c.prr;
+    m.cn0[i] = sc_.gps.cn0_dbhz;
+    m.elevation[i] = c.elevation;
+    m.flags[i] = oscnav::gps_measurement_t::FLAG_PR_VALID | oscnav::gps_measurement_t::FLAG_PRR_VALID;
+  }
+  return m;
+}
+
+}  // namespace oscnav::sim

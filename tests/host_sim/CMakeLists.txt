@@ -1,0 +1,7 @@
+file(GLOB SIM_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+add_executable(host_sim_tests ${SIM_TESTS})
+target_link_libraries(host_sim_tests PRIVATE oscnav_sim GTest::gtest_main)
+target_compile_definitions(host_sim_tests PRIVATE OSCNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(host_sim_tests PRIVATE -Wall -Wextra -Werror)
+include(GoogleTest)
+gtest_discover_tests(host_sim_tests DISCOVERY_TIMEOUT 60)

@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Idempotent dependency installer for oscnav (`make deps`).
+# Installs missing Debian packages with apt-get (sudo when not root) and creates .venv with
+# the pinned Python packages of requirements.txt. Prints what it installs; silent otherwise.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+DEB_PACKAGES=(
+  cmake ninja-build g++ make pkg-config
+  libeigen3-dev libtomlplusplus-dev libgtest-dev
+  gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
+  cppcheck clang-format
+  default-jdk-headless iproute2 util-linux
+  python3 python3-venv
+)
+
+SUDO=""
+if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
+
+missing=()
+for p in "${DEB_PACKAGES[@]}"; do
+  if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+    missing+=("$p")
+  fi
+done
+if [ "${#missing[@]}" -gt 0 ]; then
+  echo "[deps] apt-get install: ${missing[*]}"
+  $SUDO env DEBIAN_FRONTEND=noninteractive apt-get update -qq
+  $SUDO env DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi
+
+# Python 3.11 is the project interpreter; Debian 12's python3 is 3.11.
+PY=""
+for cand in python3.11 python3; do
+  if command -v "$cand" >/dev/null 2>&1 && "$cand" -c 'import sys; assert sys.version_info[:2] == (3, 11)' 2>/dev/null; then
+    PY=$(command -v "$cand"); break
+  fi
+done
+if [ -z "$PY" ]; then echo "[deps] error: Python 3.11 not found" >&2; exit 1; fi
+
+stamp=.venv/.requirements.sha256
+want=$(sha256sum requirements.txt | cut -d' ' -f1)
+if [ ! -x .venv/bin/python ] || [ "$(cat "$stamp" 2>/dev/null)" != "$want" ]; then
+  if [ ! -x .venv/bin/python ]; then
+    echo "[deps] creating .venv with $PY"
+    "$PY" -m venv .venv
+  fi
+  echo "[deps] pip install -r requirements.txt"
+  .venv/bin/python -m pip install -q --disable-pip-version-check -r requirements.txt
+  echo "$want" > "$stamp"
+fi
