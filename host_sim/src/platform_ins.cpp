@@ -71,15 +71,19 @@ PlatformIns::NavState PlatformIns::derivative(const NavState& x, const Eigen::Ve
 }
 
 void PlatformIns::step(const TrajectorySample& truth_next, double baro_next) {
-  // Platform: commanded rate from indicated navigation at k, plus drift; the true NED frame
-  // turns at w_in (true, mid-step). C_pn(k+1) = exp(-[w_in dt]) C_pn(k) exp([w_ip dt]).
+  // Platform: commanded rate from indicated navigation, extrapolated to mid-step (Adams-
+  // Bashforth 2 on the command history), plus drift; the true NED frame turns at w_in (true,
+  // mid-step). C_pn(k+1) = exp(-[w_in dt]) C_pn(k) exp([w_ip dt]).
   const Eigen::Vector3d w_cmd = earth_rate_ned(nav_.pos.lat) + transport_rate_ned(nav_.pos, nav_.v);
+  const Eigen::Vector3d w_cmd_mid = has_prev_cmd_ ? 1.5 * w_cmd - 0.5 * prev_cmd_ : w_cmd;
+  prev_cmd_ = w_cmd;
+  has_prev_cmd_ = true;
   const Eigen::Vector3d w_in_now = earth_rate_ned(truth_now_.pos.lat) +
                                    transport_rate_ned(truth_now_.pos, truth_now_.v_ned);
   const Eigen::Vector3d w_in_next = earth_rate_ned(truth_next.pos.lat) +
                                     transport_rate_ned(truth_next.pos, truth_next.v_ned);
   const Eigen::Vector3d w_in = 0.5 * (w_in_now + w_in_next);
-  c_pn_ = rotation_from_vector(-w_in * dt_) * c_pn_ * rotation_from_vector((w_cmd + eps_) * dt_);
+  c_pn_ = rotation_from_vector(-w_in * dt_) * c_pn_ * rotation_from_vector((w_cmd_mid + eps_) * dt_);
   if (p_.errors_enabled && p_.gyro_rw_q > 0.0) {
     const double s = std::sqrt(p_.gyro_rw_q * dt_);
     for (int i = 0; i < 3; ++i) eps_(i) += s * rng_.normal();
@@ -102,7 +106,7 @@ void PlatformIns::step(const TrajectorySample& truth_next, double baro_next) {
   baro_now_ = baro_next;
   truth_now_ = truth_next;
   ind_.f_platform = f_next;
-  ind_.omega_cmd = w_cmd;
+  ind_.omega_cmd = w_cmd_mid;
   ind_.baro_alt = baro_next;
   update_attitude_output(truth_next);
 }

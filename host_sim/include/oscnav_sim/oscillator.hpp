@@ -37,6 +37,8 @@ class Oscillator {
   double shock_df(double t) const;
 
   const OscVector& state() const { return x_; }
+  // Overrides the state (tests and what-if runs, e.g. a temperature step).
+  void set_state(const OscVector& x) { x_ = x; }
   double phase() const { return x_(kPhase); }
   double df_a() const { return df_a_; }
   double df_s() const { return df_s_; }

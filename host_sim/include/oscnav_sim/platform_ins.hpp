@@ -64,6 +64,8 @@ class PlatformIns {
   Eigen::Vector3d eps_ = Eigen::Vector3d::Zero();
   Eigen::Vector3d mu_ = Eigen::Vector3d::Zero();
   InsIndication ind_;
+  Eigen::Vector3d prev_cmd_ = Eigen::Vector3d::Zero();
+  bool has_prev_cmd_ = false;
   double baro_now_ = 0.0;
   TrajectorySample truth_now_;
 };
