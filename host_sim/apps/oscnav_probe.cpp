@@ -5,7 +5,8 @@
 //   oscnav_probe satellites   SCENARIO T0 T1 DT OUT   rows: prn, week, tow, x, y, z, vx, vy, vz, clk_s, clk_rate
 //   oscnav_probe measurements SCENARIO DT DURATION OUT
 //        rows: t, prn, elev, pr, prr, range, range_rate, c*dphi, c*mean_df, sv_clock_m,
-//              iono, tropo, multipath_m, multipath_mps, noise_m, noise_mps, sv_clock_err_m
+//              iono, tropo, multipath_m, multipath_mps, noise_m, noise_mps, sv_clock_err_m,
+//              c*sv_clock_rate, broadcast_range
 // Exit codes: 0 ok, 2 bad arguments or scenario, 1 other error.
 #include <cstdio>
 #include <cstdlib>
@@ -111,7 +112,7 @@ int measurements(const Scenario& sc, double dt, double duration, const char* out
       w.row({t, static_cast<double>(c.prn), c.elevation, c.pr, c.prr, c.range, c.range_rate,
              kSpeedOfLight * osc.phase(), kSpeedOfLight * mean_df, c.sv_clock_m, c.err.iono_m,
              c.err.tropo_m, c.err.multipath_m, c.err.multipath_mps, c.err.noise_m, c.err.noise_mps,
-             c.err.sv_clock_m});
+             c.err.sv_clock_m, c.sv_clock_rate_mps, c.broadcast_range});
     }
     prev_phase = osc.phase();
     osc.step(t, 0.0, 0.0);

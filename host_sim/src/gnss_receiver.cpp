@@ -36,12 +36,12 @@ SatelliteState GnssReceiver::truth_state(const GpsEphemeris& e, int week, double
 
 double GnssReceiver::range_at(const GpsEphemeris& e, int week, double tow,
                               const Eigen::Vector3d& r_user, double& tau,
-                              SatelliteState* tx_state) const {
+                              SatelliteState* tx_state, bool truth_orbit) const {
   tau = 0.075;
   double rho = 0.0;
   SatelliteState s;
   for (int i = 0; i < 5; ++i) {  // light-time fixed point: converges to < 1 um in 3 passes
-    s = truth_state(e, week, tow - tau);
+    s = truth_orbit ? truth_state(e, week, tow - tau) : satellite_state(e, week, tow - tau);
     const double a = kEarthRate * tau;  // Earth rotation during transit (Sagnac)
     const Eigen::Vector3d rot(std::cos(a) * s.pos.x() + std::sin(a) * s.pos.y(),
                               -std::sin(a) * s.pos.x() + std::cos(a) * s.pos.y(), s.pos.z());
@@ -96,7 +96,10 @@ MeasurementEpoch GnssReceiver::measure(double t, const UserKinematics& user, dou
     ch.azimuth = std::atan2(los_ned.y(), los_ned.x());
     ch.range = rho;
     ch.range_rate = (rho_p - rho_m) / (2.0 * kDt);
+    double tau_b = 0.0;
+    ch.broadcast_range = range_at(e, week, tow, r_user, tau_b, nullptr, false);
     ch.sv_clock_m = kSpeedOfLight * tx.clock_s;
+    ch.sv_clock_rate_mps = kSpeedOfLight * tx.clock_rate;
     ch.err = signal_.sample(e.prn, elev);
     ch.pr = signal_.quantize_pr(rho + kSpeedOfLight * (clock_phase_s - tx.clock_s) +
                                 ch.err.pr_total());

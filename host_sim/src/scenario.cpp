@@ -64,6 +64,14 @@ class Reader {
     return t_.contains(key) ? string(key) : dflt;
   }
   bool has(const std::string& key) const { return t_.contains(key); }
+  // A path-valued string key, resolved relative to the file that defines it (so a base
+  // scenario's relative paths keep working from a derived scenario elsewhere).
+  fs::path path(const std::string& key) const {
+    const std::string v = string(key);
+    const toml::node& n = require(key);
+    const fs::path defining = n.source().path ? fs::path(*n.source().path) : fs::path(file_);
+    return defining.parent_path() / v;
+  }
   Reader table(const std::string& key) const {
     const toml::node& n = require(key);
     if (!n.is_table()) fail(n, key, "expected a table, got " + type_name(n));
@@ -266,9 +274,9 @@ void read_switch(const Reader& g, const std::string& name, bool& enabled) {
   enabled = g.table(name).boolean("enabled");
 }
 
-void read_gps(const Reader& root, const fs::path& scenario_dir, GpsParams& g) {
+void read_gps(const Reader& root, GpsParams& g) {
   const Reader r = root.table("gps");
-  const fs::path alm = scenario_dir / r.string("almanac");
+  const fs::path alm = r.path("almanac");
   if (!fs::exists(alm)) r.fail_key("almanac", "file not found: " + alm.string());
   g.almanac_path = alm.string();
   g.almanac_week = static_cast<int>(r.integer("almanac_week", -1, 9999));
@@ -332,7 +340,7 @@ Scenario load_scenario(const std::string& path_str) {
   read_trajectory(root, s);
   read_oscillator(root, s.oscillator);
   read_ins(root, s.ins, s.baro);
-  read_gps(root, path.parent_path(), s.gps);
+  read_gps(root, s.gps);
 
   // The GPS interval must be a whole number of steps so epochs fall on the step grid.
   const double ratio = s.gps.interval_s / s.step_s;

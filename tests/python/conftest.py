@@ -1,0 +1,42 @@
+"""Shared fixtures for the Python model-validation, streaming and system tests."""
+
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[2]
+BUILD = ROOT / "build"
+sys.path.insert(0, str(BUILD / "lcm_types" / "python" / "oscnav_lcm"))
+sys.path.insert(0, str(ROOT / "host_sim" / "python"))
+
+PROBE = BUILD / "host_sim" / "oscnav_probe"
+HOST_SIM = BUILD / "host_sim" / "host_sim"
+BASELINE = ROOT / "scenarios" / "baseline.toml"
+
+PROBE_COLUMNS = {"oscillator": 12, "osc-init": 10, "satellites": 11, "measurements": 19}
+
+
+def probe(kind: str, scenario: Path, *args, tmp_path: Path) -> np.ndarray:
+    """Runs oscnav_probe and returns its float64 rows."""
+    out = tmp_path / f"probe_{kind}.bin"
+    cmd = [str(PROBE), kind, str(scenario), *map(str, args), str(out)]
+    subprocess.run(cmd, check=True, timeout=300)
+    return np.fromfile(out, dtype="<f8").reshape(-1, PROBE_COLUMNS[kind])
+
+
+def derived_scenario(tmp_path: Path, name: str, body: str) -> Path:
+    """A scenario file that overrides the baseline (`base` is absolute, so it resolves anywhere)."""
+    path = tmp_path / f"{name}.toml"
+    path.write_text(f'[scenario]\nbase = "{BASELINE}"\nname = "{name}"\n{body}\n')
+    return path
+
+
+@pytest.fixture
+def scenario(tmp_path):
+    def make(name: str, body: str) -> Path:
+        return derived_scenario(tmp_path, name, body)
+
+    return make
