@@ -20,10 +20,10 @@ namespace oscnav::sim {
 
 struct InsIndication {
   Geodetic pos;               // indicated position
-  Eigen::Vector3d v_ned;      // [m/s] indicated velocity (computer NED frame)
-  Eigen::Vector3d attitude;   // [rad] indicated roll, pitch, yaw
-  Eigen::Vector3d f_platform; // [m/s^2] accelerometer output, platform axes
-  Eigen::Vector3d omega_cmd;  // [rad/s] commanded platform rate (computer frame)
+  Eigen::Vector3d v_ned = Eigen::Vector3d::Zero();       // [m/s] indicated velocity (computer NED frame)
+  Eigen::Vector3d attitude = Eigen::Vector3d::Zero();    // [rad] indicated roll, pitch, yaw
+  Eigen::Vector3d f_platform = Eigen::Vector3d::Zero();  // [m/s^2] accelerometer output, platform axes
+  Eigen::Vector3d omega_cmd = Eigen::Vector3d::Zero();   // [rad/s] commanded platform rate (computer frame)
   double baro_alt = 0.0;      // [m] baro reading used by the loop
 };
 

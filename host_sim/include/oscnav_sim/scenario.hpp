@@ -107,6 +107,7 @@ struct Scenario {
   uint64_t seed = 1;
   double step_s = 0.02;        // [s] truth / INS step (INS rate 1/step)
   double truth_rate_hz = 1.0;  // TRUTH and SIM_STATUS rate
+  std::string filter_config = "paper";  // receiver filter for SIL runs: "paper" or "modified"
   TrajectoryParams trajectory;
   OscillatorParams oscillator;
   InsParams ins;

@@ -15,9 +15,9 @@ namespace oscnav::sim {
 struct TrajectorySample {
   double t = 0.0;             // [s] since mission start
   Geodetic pos;               // true position
-  Eigen::Vector3d v_ned;      // [m/s] true velocity, NED
-  Eigen::Vector3d a_ned;      // [m/s^2] true kinematic acceleration dv_ned/dt (NED components)
-  Eigen::Vector3d attitude;   // [rad] roll, pitch, yaw (coordinated turn, 3-2-1 Euler)
+  Eigen::Vector3d v_ned = Eigen::Vector3d::Zero();      // [m/s] true velocity, NED
+  Eigen::Vector3d a_ned = Eigen::Vector3d::Zero();      // [m/s^2] true kinematic acceleration dv_ned/dt (NED components)
+  Eigen::Vector3d attitude = Eigen::Vector3d::Zero();   // [rad] roll, pitch, yaw (coordinated turn, 3-2-1 Euler)
   double speed = 0.0;         // [m/s] horizontal speed
   double heading = 0.0;       // [rad]
   double turn_rate = 0.0;     // [rad/s]
