@@ -31,6 +31,7 @@ Simulator::Simulator(const Scenario& s)
   truth_every_ = std::max<int64_t>(1, std::llround(1.0 / (s.truth_rate_hz * s.step_s)));
   window_steps_ = std::max<int64_t>(1, std::llround(s.gps.prr_window_s / s.step_s));
   phase_ring_.assign(static_cast<size_t>(window_steps_ + 1), osc_.phase());
+  df_a_now_ = acceleration_df(traj_.current());
 }
 
 void Simulator::start(MessageSink& sink) {
@@ -72,20 +73,24 @@ bool Simulator::step(MessageSink& sink) {
   if (k_ >= n_steps_) return false;
   const double t0 = time();
   const double t1 = static_cast<double>(k_ + 1) * sc_.step_s;
-  const TrajectorySample before = traj_.current();
   const TrajectorySample& after = traj_.advance_to(t1);
-  const Eigen::Vector3d f_body_before =
-      dcm_from_euler(before.attitude).transpose() * true_specific_force_ned(before);
-  const Eigen::Vector3d f_body_after =
-      dcm_from_euler(after.attitude).transpose() * true_specific_force_ned(after);
-  osc_.step(t0, osc_.acceleration_df(before.a_ned, f_body_before),
-            osc_.acceleration_df(after.a_ned, f_body_after));
+  const double df_a_next = acceleration_df(after);
+  osc_.step(t0, df_a_now_, df_a_next);
+  df_a_now_ = df_a_next;
   const double baro = baro_.read(after.pos.h, sc_.step_s);
   ins_->step(after, baro);
   ++k_;
   phase_ring_[static_cast<size_t>(k_ % (window_steps_ + 1))] = osc_.phase();
   emit(sink, k_ == n_steps_);
   return k_ < n_steps_;
+}
+
+double Simulator::acceleration_df(const TrajectorySample& s) const {
+  if (!sc_.oscillator.acceleration_enabled) return 0.0;
+  Eigen::Vector3d f_body = Eigen::Vector3d::Zero();
+  if (sc_.oscillator.accel_vector_model)
+    f_body = dcm_from_euler(s.attitude).transpose() * true_specific_force_ned(s);
+  return osc_.acceleration_df(s.a_ned, f_body);
 }
 
 double Simulator::mean_clock_freq() const {

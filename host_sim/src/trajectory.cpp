@@ -67,6 +67,12 @@ Trajectory::Trajectory(const TrajectoryParams& p) : p_(p) {
   evaluate(0.0, s_);
 }
 
+Eigen::Vector3d Trajectory::velocity(double t) const {
+  const double v = accel_.integral(t);
+  const double psi = p_.heading0 + turn_.integral(t);
+  return {v * std::cos(psi), v * std::sin(psi), -climb_.value(t)};
+}
+
 void Trajectory::evaluate(double t, TrajectorySample& s) const {
   s.t = t;
   s.along_accel = accel_.value(t);
@@ -92,14 +98,9 @@ const TrajectorySample& Trajectory::advance_to(double t) {
   const double t_start = s_.t;
   const int n = std::max(1, static_cast<int>(std::ceil((t - t_start) / 0.05 - 1e-9)));
   const double h = (t - t_start) / n;
-  TrajectorySample tmp = s_;
   for (int i = 0; i < n; ++i) {
     const double ta = t_start + i * h;
-    auto rate = [&](double tt, const Geodetic& p) {
-      tmp.pos = p;
-      evaluate(tt, tmp);
-      return geodetic_rates(p, tmp.v_ned);
-    };
+    auto rate = [&](double tt, const Geodetic& p) { return geodetic_rates(p, velocity(tt)); };
     const Geodetic p0 = s_.pos;
     auto add = [](const Geodetic& p, const Eigen::Vector3d& d, double k) {
       return Geodetic{p.lat + k * d.x(), p.lon + k * d.y(), p.h + k * d.z()};

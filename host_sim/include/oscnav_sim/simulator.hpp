@@ -48,6 +48,7 @@ class Simulator {
   oscnav::truth_t make_truth();
   oscnav::gps_measurement_t make_measurement();
   double mean_clock_freq() const;
+  double acceleration_df(const TrajectorySample& s) const;  // oscillator g-sensitivity input
   static int64_t utime_of(double t) { return static_cast<int64_t>(std::llround(t * 1e6)); }
 
   Scenario sc_;
@@ -61,6 +62,7 @@ class Simulator {
   int64_t epoch_every_ = 1;
   int64_t truth_every_ = 1;
   int64_t window_steps_ = 1;
+  double df_a_now_ = 0.0;           // acceleration-induced frequency at the current step
   std::vector<double> phase_ring_;  // dphi over the last window_steps_ + 1 steps
   int64_t seq_ins_ = 0, seq_eph_ = 0, seq_meas_ = 0, seq_truth_ = 0, seq_status_ = 0;
 };

@@ -44,6 +44,7 @@ class Trajectory {
   };
   void build_profile(Profile& pr, double (*get)(const TrajectorySegment&));
   void evaluate(double t, TrajectorySample& s) const;  // fills everything but pos
+  Eigen::Vector3d velocity(double t) const;             // closed-form NED velocity
 
   TrajectoryParams p_;
   Profile accel_, turn_, climb_;
