@@ -1,0 +1,42 @@
+/* GPS broadcast ephemeris store and the IS-GPS-200 user algorithm (Table 20-IV) for
+ * satellite position, velocity and clock. Satellite geometry stays in double precision in
+ * both builds: an ECEF coordinate needs ~1e-9 relative precision for centimetres. */
+#ifndef OSCNAV_ON_EPHEMERIS_H
+#define OSCNAV_ON_EPHEMERIS_H
+
+#include "oscnav/on_types.h"
+
+typedef struct {
+  int32_t prn;        /* [-] 1..32 */
+  int32_t health;     /* [-] 0 = healthy */
+  int32_t week;       /* [week] full GPS week of toe */
+  int32_t iode;       /* [-] */
+  double toe, toc;    /* [s of week] */
+  double sqrt_a;      /* [m^0.5] */
+  double e;           /* [-] */
+  double i0, omega0, omega, m0;  /* [rad] */
+  double delta_n, idot, omega_dot;  /* [rad/s] */
+  double cuc, cus, cic, cis;     /* [rad] harmonic corrections */
+  double crc, crs;               /* [m] */
+  double af0, af1, af2;          /* [s], [s/s], [s/s^2] */
+  double tgd;                    /* [s] */
+} on_ephemeris;
+
+typedef struct {
+  double pos[3];      /* [m] ECEF at the evaluation time */
+  double vel[3];      /* [m/s] ECEF (Earth-fixed) velocity */
+  double clock;       /* [s] SV clock offset incl. relativistic term */
+  double clock_rate;  /* [s/s] SV clock drift incl. relativistic rate */
+} on_sat_state;
+
+typedef struct {
+  on_ephemeris eph[ON_MAX_SV + 1]; /* indexed by PRN */
+  uint8_t valid[ON_MAX_SV + 1];    /* 1 = eph[prn] loaded */
+} on_ephemeris_store;
+
+/* Validates a broadcast ephemeris: finite, GPS orbit range, PRN range. */
+on_status on_ephemeris_check(const on_ephemeris* e);
+/* Satellite state at GPS time (week, tow) [s]. */
+on_status on_sat_state_at(const on_ephemeris* e, int32_t week, double tow, on_sat_state* out);
+
+#endif

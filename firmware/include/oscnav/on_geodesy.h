@@ -1,0 +1,20 @@
+/* WGS-84 helpers for the firmware core (Titterton & Weston ch. 3). */
+#ifndef OSCNAV_ON_GEODESY_H
+#define OSCNAV_ON_GEODESY_H
+
+#define ON_C 299792458.0              /* [m/s] speed of light */
+#define ON_GM 3.986005e14             /* [m^3/s^2] IS-GPS-200 */
+#define ON_OMEGA_E 7.2921151467e-5    /* [rad/s] Earth rate */
+#define ON_WGS84_A 6378137.0          /* [m] */
+#define ON_WGS84_E2 6.69437999014e-3  /* [-] first eccentricity squared */
+#define ON_SECONDS_PER_WEEK 604800.0
+
+/* Geodetic (lat, lon [rad], h [m]) to ECEF [m]. */
+void on_geodetic_to_ecef(double lat, double lon, double h, double ecef[3]);
+/* Rotation ECEF -> NED at (lat, lon), row-major 3x3. */
+void on_ecef_to_ned(double lat, double lon, double c[9]);
+double on_meridian_radius(double lat);
+double on_transverse_radius(double lat);
+double on_normal_gravity(double lat, double h); /* [m/s^2] */
+
+#endif

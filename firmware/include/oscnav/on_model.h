@@ -1,0 +1,50 @@
+/* Error-state model of the receiver filter (DESIGN 4.2): psi-angle INS error dynamics with
+ * the baro-damped vertical channel (Benson 1975; Titterton & Weston 12.2), baro Markov error,
+ * gyro drift random walk, accelerometer bias, and the clock: b' = d + x1f (+ w) + w_b,
+ * d' = w_d, the two-state flicker filter, and (modified filter) the warm-up state w' = -w/tau.
+ * Discretisation over an interval dt: INS block Phi = I + F dt + F^2 dt^2 / 2 with the mean
+ * specific force of the interval; clock block exact (Van Loan, series with scaling and
+ * squaring), cached per dt. */
+#ifndef OSCNAV_ON_MODEL_H
+#define OSCNAV_ON_MODEL_H
+
+#include "oscnav/on_config.h"
+#include "oscnav/on_types.h"
+
+#define ON_CLOCK_STATES 5 /* b, d, x1f, x2f, w */
+
+typedef struct {
+  double lat, h;        /* [rad, m] INS indicated position */
+  double v_ned[3];      /* [m/s] INS indicated velocity */
+  double f_ned[3];      /* [m/s^2] mean specific force over the interval (platform axes) */
+} on_model_context;
+
+typedef struct {
+  double dt;                                     /* [s] dt the cache holds, < 0 = empty */
+  on_real phi[ON_CLOCK_STATES][ON_CLOCK_STATES]; /* clock-block transition */
+  on_real g[ON_CLOCK_STATES][ON_CLOCK_STATES];   /* Qd = G diag(dq) G' (UD factor of Qd) */
+  on_real dq[ON_CLOCK_STATES];
+  int32_t nq;
+  /* scratch for the Van Loan exponential (10 x 10), kept here to stay off the stack */
+  double m[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES];
+  double t[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES];
+  double e[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES];
+} on_clock_cache;
+
+typedef struct {
+  on_real phi[ON_MAX_STATES][ON_MAX_STATES];  /* transition over dt */
+  on_real g[ON_MAX_STATES][ON_MAX_QCOLS];     /* process noise factor: Qd = G diag(dq) G' */
+  on_real dq[ON_MAX_QCOLS];
+  int32_t nq;
+  on_real f[ON_MAX_STATES][ON_MAX_STATES];    /* continuous F (scratch) */
+} on_model_discrete;
+
+/* Builds Phi, G, dq for the interval dt [s] (> 0). */
+on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_context* ctx,
+                              double dt, on_clock_cache* cache, on_model_discrete* out);
+
+/* Measurement rows in filter order for a unit line of sight u_ned (user to satellite). */
+void on_model_h_pr(const on_config* cfg, int32_t n, const double u_ned[3], on_real* h);
+void on_model_h_prr(const on_config* cfg, int32_t n, const double u_ned[3], on_real* h);
+
+#endif

@@ -1,0 +1,85 @@
+#include <math.h>
+
+#include "oscnav/on_config.h"
+#include "oscnav/on_geodesy.h"
+
+int32_t on_config_num_states(const on_config* cfg) {
+  return cfg->kind == ON_FILTER_MODIFIED ? ON_S_WARMUP + 1 : ON_S_WARMUP;
+}
+
+on_status on_config_clock(on_config* cfg, double h0, double h_2, double b1, double b2,
+                          double q1_frac, double q2_frac) {
+  if (!cfg) return ON_ERR_NULL;
+  const double c2 = ON_C * ON_C;
+  const double two_pi_sq = 2.0 * 3.14159265358979323846 * 3.14159265358979323846;
+  cfg->q_b = (on_real)(c2 * h0 / 2.0);
+  const double extra = cfg->kind == ON_FILTER_MODIFIED ? 1.83e-3 : 0.0; /* [paper] (m/s)^2/s */
+  cfg->q_d = (on_real)(c2 * two_pi_sq * h_2 + extra);
+  cfg->flicker_b1 = (on_real)b1;
+  cfg->flicker_b2 = (on_real)b2;
+  cfg->q_x1f = (on_real)(c2 * q1_frac);
+  cfg->q_x2f = (on_real)(c2 * q2_frac);
+  /* Initial sigma of the flicker states: their stationary spread (x2: q2 / 2 b2). */
+  const double s2 = sqrt(c2 * q2_frac / (2.0 * b2));
+  cfg->p0_sigma[ON_S_X1F] = (on_real)sqrt(s2 * s2 + c2 * q1_frac / (2.0 * b1));
+  cfg->p0_sigma[ON_S_X2F] = (on_real)s2;
+  return ON_OK;
+}
+
+on_status on_config_default(on_config* cfg, on_filter_kind kind) {
+  if (!cfg) return ON_ERR_NULL;
+  if (kind != ON_FILTER_PAPER && kind != ON_FILTER_MODIFIED) return ON_ERR_CONFIG;
+  cfg->kind = kind;
+  cfg->num_select = 4; /* [paper] four satellites */
+  const double sig[ON_MAX_STATES] = {
+      10.0, 10.0, 15.0,        /* position [m] (assumed) */
+      0.1, 0.1, 0.1,           /* velocity [m/s] */
+      2e-4, 2e-4, 2e-3,        /* psi [rad]: 2x the INS alignment spec */
+      15.0,                    /* baro [m] */
+      1e-7, 1e-7, 1e-7,        /* gyro drift [rad/s] ~ 0.02 deg/h */
+      1e-3, 1e-3, 1e-3,        /* accel bias [m/s^2] ~ 100 ug */
+      60.0, 1.0,               /* clock phase [m], frequency [m/s] */
+      0.1, 0.1,                /* flicker (set by on_config_clock) */
+      3.05};                   /* warm-up [m/s] [paper] */
+  for (int i = 0; i < ON_MAX_STATES; ++i) cfg->p0_sigma[i] = (on_real)sig[i];
+  cfg->q_accel = (on_real)9.6e-9;   /* (10 ug)^2/Hz */
+  cfg->q_gyro_rw = (on_real)2.6e-20;
+  cfg->baro_sigma = (on_real)10.0;
+  cfg->baro_tau = (on_real)600.0;
+  cfg->warmup_tau = (on_real)100.0; /* [paper] */
+  cfg->baro_k1 = (on_real)0.02;
+  cfg->baro_k2 = (on_real)1e-4;
+  cfg->r_pr = (on_real)7.5;         /* [paper] */
+  cfg->r_prr = (on_real)0.15;       /* [paper] */
+  cfg->gate_chi2 = (on_real)25.0;   /* 5-sigma scalar gate */
+  cfg->max_ins_gap = (on_real)0.5;
+  cfg->max_epoch_lag = (on_real)0.05;
+  /* Ovenized crystal defaults (h0, h-2) and the host_sim flicker design for h-1 = 2e-21,
+   * tau_min = 10 s; scenario-driven callers override with on_config_clock(). */
+  return on_config_clock(cfg, 8e-20, 4e-23, 1.0 / 10.0925, 1.0 / 285.772,
+                         28.4727 * 1.38629436111989 * 2e-21 / (5.48960 * 10.0),
+                         1.38629436111989 * 2e-21 / (5.48960 * 10.0));
+}
+
+static int positive(on_real v) { return isfinite((double)v) && v > ON_R(0.0); }
+static int nonneg(on_real v) { return isfinite((double)v) && v >= ON_R(0.0); }
+
+on_status on_config_validate(const on_config* cfg) {
+  if (!cfg) return ON_ERR_NULL;
+  if (cfg->kind != ON_FILTER_PAPER && cfg->kind != ON_FILTER_MODIFIED) return ON_ERR_CONFIG;
+  if (cfg->num_select < 4 || cfg->num_select > ON_MAX_CHANNELS) return ON_ERR_CONFIG;
+  const int32_t n = on_config_num_states(cfg);
+  for (int32_t i = 0; i < n; ++i)
+    if (!positive(cfg->p0_sigma[i])) return ON_ERR_CONFIG;
+  if (!nonneg(cfg->q_accel) || !nonneg(cfg->q_gyro_rw) || !nonneg(cfg->q_b) || !nonneg(cfg->q_d) ||
+      !nonneg(cfg->q_x1f) || !nonneg(cfg->q_x2f))
+    return ON_ERR_CONFIG;
+  if (!positive(cfg->baro_sigma) || !positive(cfg->baro_tau) || !positive(cfg->warmup_tau))
+    return ON_ERR_CONFIG;
+  if (!positive(cfg->flicker_b1) || !positive(cfg->flicker_b2) || cfg->flicker_b1 == cfg->flicker_b2)
+    return ON_ERR_CONFIG;
+  if (!positive(cfg->baro_k1) || !positive(cfg->baro_k2)) return ON_ERR_CONFIG;
+  if (!positive(cfg->r_pr) || !positive(cfg->r_prr) || !positive(cfg->gate_chi2)) return ON_ERR_CONFIG;
+  if (!positive(cfg->max_ins_gap) || !positive(cfg->max_epoch_lag)) return ON_ERR_CONFIG;
+  return ON_OK;
+}

@@ -1,0 +1,73 @@
+#include "oscnav/on_ephemeris.h"
+
+#include <math.h>
+
+#include "oscnav/on_geodesy.h"
+
+#define ON_REL_F (-4.442807633e-10) /* [s/m^0.5] IS-GPS-200 20.3.3.3.3.1 */
+
+static int finite_all(const double* v, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!isfinite(v[i])) return 0;
+  return 1;
+}
+
+on_status on_ephemeris_check(const on_ephemeris* e) {
+  if (!e) return ON_ERR_NULL;
+  const double v[] = {e->toe, e->toc, e->sqrt_a, e->e, e->i0, e->omega0, e->omega, e->m0,
+                      e->delta_n, e->idot, e->omega_dot, e->cuc, e->cus, e->cic, e->cis,
+                      e->crc, e->crs, e->af0, e->af1, e->af2, e->tgd};
+  if (!finite_all(v, (int)(sizeof v / sizeof v[0]))) return ON_ERR_BAD_EPHEMERIS;
+  if (e->prn < 1 || e->prn > ON_MAX_SV) return ON_ERR_BAD_EPHEMERIS;
+  if (e->week < 0 || e->week > 9999) return ON_ERR_BAD_EPHEMERIS;
+  if (!(e->sqrt_a > 5000.0 && e->sqrt_a < 5400.0)) return ON_ERR_BAD_EPHEMERIS; /* ~20200 km */
+  if (!(e->e >= 0.0 && e->e < 0.1)) return ON_ERR_BAD_EPHEMERIS;
+  if (!(e->toe >= 0.0 && e->toe < ON_SECONDS_PER_WEEK)) return ON_ERR_BAD_EPHEMERIS;
+  if (!(e->toc >= 0.0 && e->toc < ON_SECONDS_PER_WEEK)) return ON_ERR_BAD_EPHEMERIS;
+  if (fabs(e->af0) > 1e-2 || fabs(e->af1) > 1e-6) return ON_ERR_BAD_EPHEMERIS;
+  return ON_OK;
+}
+
+on_status on_sat_state_at(const on_ephemeris* eph, int32_t week, double tow, on_sat_state* s) {
+  if (!eph || !s) return ON_ERR_NULL;
+  const double a = eph->sqrt_a * eph->sqrt_a;
+  const double n = sqrt(ON_GM / (a * a * a)) + eph->delta_n;
+  const double tk = (double)(week - eph->week) * ON_SECONDS_PER_WEEK + (tow - eph->toe);
+  if (fabs(tk) > 4.0 * 3600.0 * 24.0) return ON_ERR_RANGE; /* stale ephemeris */
+  const double mk = eph->m0 + n * tk;
+  double ek = mk;
+  for (int i = 0; i < 10; ++i) { /* Kepler, Newton: <= 6 passes to 1e-15 for e < 0.1 */
+    const double d = (ek - eph->e * sin(ek) - mk) / (1.0 - eph->e * cos(ek));
+    ek -= d;
+    if (fabs(d) < 1e-15) break;
+  }
+  const double se = sin(ek), ce = cos(ek);
+  const double ek_dot = n / (1.0 - eph->e * ce);
+  const double root = sqrt(1.0 - eph->e * eph->e);
+  const double nu = atan2(root * se, ce - eph->e);
+  const double phi = nu + eph->omega;
+  const double s2 = sin(2.0 * phi), c2 = cos(2.0 * phi);
+  const double u = phi + eph->cus * s2 + eph->cuc * c2;
+  const double r = a * (1.0 - eph->e * ce) + eph->crs * s2 + eph->crc * c2;
+  const double inc = eph->i0 + eph->cis * s2 + eph->cic * c2 + eph->idot * tk;
+  const double nu_dot = ek_dot * root / (1.0 - eph->e * ce);
+  const double u_dot = nu_dot * (1.0 + 2.0 * (eph->cus * c2 - eph->cuc * s2));
+  const double r_dot = a * eph->e * se * ek_dot + 2.0 * nu_dot * (eph->crs * c2 - eph->crc * s2);
+  const double i_dot = eph->idot + 2.0 * nu_dot * (eph->cis * c2 - eph->cic * s2);
+  const double xp = r * cos(u), yp = r * sin(u);
+  const double xp_dot = r_dot * cos(u) - r * u_dot * sin(u);
+  const double yp_dot = r_dot * sin(u) + r * u_dot * cos(u);
+  const double om = eph->omega0 + (eph->omega_dot - ON_OMEGA_E) * tk - ON_OMEGA_E * eph->toe;
+  const double om_dot = eph->omega_dot - ON_OMEGA_E;
+  const double co = cos(om), so = sin(om), ci = cos(inc), si = sin(inc);
+  s->pos[0] = xp * co - yp * ci * so;
+  s->pos[1] = xp * so + yp * ci * co;
+  s->pos[2] = yp * si;
+  s->vel[0] = xp_dot * co - yp_dot * ci * so + yp * si * so * i_dot - s->pos[1] * om_dot;
+  s->vel[1] = xp_dot * so + yp_dot * ci * co - yp * si * co * i_dot + s->pos[0] * om_dot;
+  s->vel[2] = yp_dot * si + yp * ci * i_dot;
+  const double tc = (double)(week - eph->week) * ON_SECONDS_PER_WEEK + (tow - eph->toc);
+  s->clock = eph->af0 + eph->af1 * tc + eph->af2 * tc * tc + ON_REL_F * eph->e * eph->sqrt_a * se;
+  s->clock_rate = eph->af1 + 2.0 * eph->af2 * tc + ON_REL_F * eph->e * eph->sqrt_a * ce * ek_dot;
+  return ON_OK;
+}

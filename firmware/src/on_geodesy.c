@@ -1,0 +1,38 @@
+#include "oscnav/on_geodesy.h"
+
+#include <math.h>
+
+double on_meridian_radius(double lat) {
+  const double s = sin(lat);
+  const double d = 1.0 - ON_WGS84_E2 * s * s;
+  return ON_WGS84_A * (1.0 - ON_WGS84_E2) / (d * sqrt(d));
+}
+
+double on_transverse_radius(double lat) {
+  const double s = sin(lat);
+  return ON_WGS84_A / sqrt(1.0 - ON_WGS84_E2 * s * s);
+}
+
+double on_normal_gravity(double lat, double h) {
+  /* Somigliana with free-air correction (Titterton & Weston 3.89/3.91). */
+  const double s2 = sin(lat) * sin(lat);
+  const double g0 = 9.7803253359 * (1.0 + 0.00193185265241 * s2) / sqrt(1.0 - ON_WGS84_E2 * s2);
+  const double f = 1.0 / 298.257223563;
+  const double hr = h / ON_WGS84_A;
+  return g0 * (1.0 - 2.0 * (1.0 + f + 0.00344978650684 - 2.0 * f * s2) * hr + 3.0 * hr * hr);
+}
+
+void on_geodetic_to_ecef(double lat, double lon, double h, double ecef[3]) {
+  const double n = on_transverse_radius(lat);
+  const double cl = cos(lat);
+  ecef[0] = (n + h) * cl * cos(lon);
+  ecef[1] = (n + h) * cl * sin(lon);
+  ecef[2] = (n * (1.0 - ON_WGS84_E2) + h) * sin(lat);
+}
+
+void on_ecef_to_ned(double lat, double lon, double c[9]) {
+  const double sl = sin(lat), cl = cos(lat), so = sin(lon), co = cos(lon);
+  c[0] = -sl * co; c[1] = -sl * so; c[2] = cl;
+  c[3] = -so;      c[4] = co;       c[5] = 0.0;
+  c[6] = -cl * co; c[7] = -cl * so; c[8] = -sl;
+}

@@ -1,0 +1,232 @@
+#include "oscnav/on_model.h"
+
+#include <math.h>
+
+#include "oscnav/on_geodesy.h"
+
+#define NC ON_CLOCK_STATES
+#define NV (2 * ON_CLOCK_STATES)
+
+/* expm of the 10 x 10 Van Loan matrix: Taylor series to order 16 after scaling by 2^-s so
+ * that the norm is <= 0.5 (truncation < 1e-18), then s squarings. */
+static void expm10(on_clock_cache* c) {
+  double norm = 0.0;
+  for (int i = 0; i < NV; ++i) {
+    double row = 0.0;
+    for (int j = 0; j < NV; ++j) row += fabs(c->m[i][j]);
+    if (row > norm) norm = row;
+  }
+  int s = 0;
+  double scale = 1.0;
+  while (norm * scale > 0.5 && s < 40) {
+    scale *= 0.5;
+    ++s;
+  }
+  for (int i = 0; i < NV; ++i)
+    for (int j = 0; j < NV; ++j) {
+      c->m[i][j] *= scale;
+      c->e[i][j] = (i == j) ? 1.0 : 0.0;
+      c->t[i][j] = c->e[i][j];
+    }
+  double tmp[NV];
+  for (int k = 1; k <= 16; ++k) { /* t <- t m / k; e += t */
+    for (int i = 0; i < NV; ++i) {
+      for (int j = 0; j < NV; ++j) {
+        double a = 0.0;
+        for (int l = 0; l < NV; ++l) a += c->t[i][l] * c->m[l][j];
+        tmp[j] = a / (double)k;
+      }
+      for (int j = 0; j < NV; ++j) {
+        c->t[i][j] = tmp[j];
+        c->e[i][j] += tmp[j];
+      }
+    }
+  }
+  for (int q = 0; q < s; ++q) { /* e <- e e, row by row via t as scratch */
+    for (int i = 0; i < NV; ++i)
+      for (int j = 0; j < NV; ++j) {
+        double a = 0.0;
+        for (int l = 0; l < NV; ++l) a += c->e[i][l] * c->e[l][j];
+        c->t[i][j] = a;
+      }
+    for (int i = 0; i < NV; ++i)
+      for (int j = 0; j < NV; ++j) c->e[i][j] = c->t[i][j];
+  }
+}
+
+/* UD factorisation of a symmetric PSD 5 x 5 matrix q (in c->t[0..4][0..4]); writes G (unit
+ * upper) and dq; drops columns with dq <= tiny (noise-free directions). */
+static void factor_clock_q(on_clock_cache* c) {
+  double p[NC][NC];
+  for (int i = 0; i < NC; ++i)
+    for (int j = 0; j < NC; ++j) p[i][j] = 0.5 * (c->t[i][j] + c->t[j][i]);
+  double u[NC][NC] = {{0}};
+  double d[NC] = {0};
+  for (int j = NC - 1; j >= 0; --j) {
+    d[j] = p[j][j];
+    u[j][j] = 1.0;
+    const double inv = d[j] > 0.0 ? 1.0 / d[j] : 0.0;
+    for (int i = 0; i < j; ++i) {
+      u[i][j] = p[i][j] * inv;
+      for (int k = 0; k <= i; ++k) p[k][i] -= u[k][j] * d[j] * u[i][j];
+    }
+  }
+  c->nq = 0;
+  for (int j = 0; j < NC; ++j) {
+    if (!(d[j] > 0.0)) continue;
+    for (int i = 0; i < NC; ++i) c->g[i][c->nq] = (on_real)u[i][j];
+    c->dq[c->nq] = (on_real)d[j];
+    c->nq++;
+  }
+}
+
+static void clock_block(const on_config* cfg, int32_t n, double dt, on_clock_cache* c) {
+  /* Continuous A and Qc of (b, d, x1f, x2f, w). */
+  double a[NC][NC] = {{0}};
+  double qc[NC] = {(double)cfg->q_b, (double)cfg->q_d, (double)cfg->q_x1f, (double)cfg->q_x2f, 0.0};
+  a[0][1] = 1.0;
+  a[0][2] = 1.0;
+  a[2][2] = -(double)cfg->flicker_b1;
+  a[2][3] = (double)cfg->flicker_b1;
+  a[3][3] = -(double)cfg->flicker_b2;
+  if (n > ON_S_WARMUP) {
+    a[0][4] = 1.0;
+    a[4][4] = -1.0 / (double)cfg->warmup_tau;
+  }
+  /* Van Loan: M = [[-A, Qc], [0, A']] dt; Phi = E22', Qd = Phi E12. */
+  for (int i = 0; i < NV; ++i)
+    for (int j = 0; j < NV; ++j) c->m[i][j] = 0.0;
+  for (int i = 0; i < NC; ++i) {
+    for (int j = 0; j < NC; ++j) {
+      c->m[i][j] = -a[i][j] * dt;
+      c->m[NC + i][NC + j] = a[j][i] * dt;
+    }
+    c->m[i][NC + i] = qc[i] * dt;
+  }
+  expm10(c);
+  for (int i = 0; i < NC; ++i)
+    for (int j = 0; j < NC; ++j) c->phi[i][j] = (on_real)c->e[NC + j][NC + i];
+  for (int i = 0; i < NC; ++i)
+    for (int j = 0; j < NC; ++j) {
+      double s = 0.0;
+      for (int k = 0; k < NC; ++k) s += c->e[NC + k][NC + i] * c->e[k][NC + j];
+      c->t[i][j] = s;
+    }
+  factor_clock_q(c);
+  c->dt = dt;
+}
+
+static void cross_into(on_real f[][ON_MAX_STATES], int row, int col, const double w[3], double sign) {
+  /* f[row.., col..] += sign * [w x] */
+  f[row + 0][col + 1] += (on_real)(-sign * w[2]);
+  f[row + 0][col + 2] += (on_real)(sign * w[1]);
+  f[row + 1][col + 0] += (on_real)(sign * w[2]);
+  f[row + 1][col + 2] += (on_real)(-sign * w[0]);
+  f[row + 2][col + 0] += (on_real)(-sign * w[1]);
+  f[row + 2][col + 1] += (on_real)(sign * w[0]);
+}
+
+static void ins_block_f(const on_config* cfg, const on_model_context* ctx, on_real f[][ON_MAX_STATES]) {
+  for (int i = 0; i < ON_MAX_STATES; ++i)
+    for (int j = 0; j < ON_MAX_STATES; ++j) f[i][j] = ON_R(0.0);
+  const double rm = on_meridian_radius(ctx->lat) + ctx->h;
+  const double rn = on_transverse_radius(ctx->lat) + ctx->h;
+  const double r = sqrt(rm * rn);
+  const double g = on_normal_gravity(ctx->lat, ctx->h);
+  const double w_ie[3] = {ON_OMEGA_E * cos(ctx->lat), 0.0, -ON_OMEGA_E * sin(ctx->lat)};
+  const double rho[3] = {ctx->v_ned[1] / rn, -ctx->v_ned[0] / rm, -ctx->v_ned[1] * tan(ctx->lat) / rn};
+  const double k1 = (double)cfg->baro_k1, k2 = (double)cfg->baro_k2;
+  double w2[3], w1[3];
+  for (int i = 0; i < 3; ++i) {
+    w2[i] = 2.0 * w_ie[i] + rho[i];
+    w1[i] = w_ie[i] + rho[i];
+  }
+  /* position: dRn' = dVn, dRe' = dVe, dh' = -dVd - k1 (dh - ds_a) */
+  f[ON_S_RN][ON_S_VN] = ON_R(1.0);
+  f[ON_S_RE][ON_S_VE] = ON_R(1.0);
+  f[ON_S_H][ON_S_VD] = ON_R(-1.0);
+  f[ON_S_H][ON_S_H] = (on_real)(-k1);
+  f[ON_S_H][ON_S_BARO] = (on_real)k1;
+  /* velocity: dV' = -psi x f - (2 w_ie + rho) x dV + dg + mu (+ k2 (dh - ds_a) on down) */
+  const double* fs = ctx->f_ned;
+  /* -psi x f = f x psi = [f x] psi */
+  cross_into(f, ON_S_VN, ON_S_PSIN, fs, 1.0);
+  cross_into(f, ON_S_VN, ON_S_VN, w2, -1.0);
+  f[ON_S_VN][ON_S_RN] += (on_real)(-g / r);
+  f[ON_S_VE][ON_S_RE] += (on_real)(-g / r);
+  f[ON_S_VD][ON_S_H] += (on_real)(-2.0 * g / r + k2);
+  f[ON_S_VD][ON_S_BARO] += (on_real)(-k2);
+  for (int i = 0; i < 3; ++i) f[ON_S_VN + i][ON_S_MUN + i] = ON_R(1.0);
+  /* psi' = -(w_ie + rho) x psi + eps */
+  cross_into(f, ON_S_PSIN, ON_S_PSIN, w1, -1.0);
+  for (int i = 0; i < 3; ++i) f[ON_S_PSIN + i][ON_S_EPSN + i] = ON_R(1.0);
+  /* baro error: first-order Markov */
+  f[ON_S_BARO][ON_S_BARO] = (on_real)(-1.0 / (double)cfg->baro_tau);
+}
+
+on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_context* ctx,
+                              double dt, on_clock_cache* cache, on_model_discrete* out) {
+  if (!cfg || !ctx || !cache || !out) return ON_ERR_NULL;
+  if (!(dt > 0.0) || !isfinite(dt)) return ON_ERR_RANGE;
+  const int ni = ON_S_B; /* INS block size (16) */
+  ins_block_f(cfg, ctx, out->f);
+  /* Phi_ins = I + F dt + F^2 dt^2 / 2 (F sparse: zero entries skipped). */
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) out->phi[i][j] = (i == j) ? ON_R(1.0) : ON_R(0.0);
+  const on_real h = (on_real)dt, h2 = (on_real)(0.5 * dt * dt);
+  for (int i = 0; i < ni; ++i) {
+    for (int k = 0; k < ni; ++k) {
+      const on_real fik = out->f[i][k];
+      if (fik == ON_R(0.0)) continue;
+      out->phi[i][k] += fik * h;
+      for (int j = 0; j < ni; ++j) out->phi[i][j] += h2 * fik * out->f[k][j];
+    }
+  }
+  if (cache->dt != dt) clock_block(cfg, n, dt, cache);
+  const int nc = n - ON_S_B; /* 4 or 5 clock states */
+  for (int i = 0; i < nc; ++i)
+    for (int j = 0; j < nc; ++j) out->phi[ON_S_B + i][ON_S_B + j] = cache->phi[i][j];
+
+  /* Process noise: INS block diagonal (velocity random walk, gyro random walk, baro Markov),
+   * clock block exact (UD factor from the cache). */
+  for (int i = 0; i < ON_MAX_STATES; ++i)
+    for (int j = 0; j < ON_MAX_QCOLS; ++j) out->g[i][j] = ON_R(0.0);
+  int q = 0;
+  for (int i = 0; i < 3; ++i) {
+    out->g[ON_S_VN + i][q] = ON_R(1.0);
+    out->dq[q++] = (on_real)((double)cfg->q_accel * dt);
+  }
+  for (int i = 0; i < 3; ++i) {
+    out->g[ON_S_EPSN + i][q] = ON_R(1.0);
+    out->dq[q++] = (on_real)((double)cfg->q_gyro_rw * dt);
+  }
+  const double eb = exp(-2.0 * dt / (double)cfg->baro_tau);
+  out->g[ON_S_BARO][q] = ON_R(1.0);
+  out->dq[q++] = (on_real)((double)cfg->baro_sigma * (double)cfg->baro_sigma * (1.0 - eb));
+  for (int j = 0; j < cache->nq; ++j) {
+    for (int i = 0; i < nc; ++i) out->g[ON_S_B + i][q] = cache->g[i][j];
+    out->dq[q++] = cache->dq[j];
+  }
+  out->nq = q;
+  return ON_OK;
+}
+
+void on_model_h_pr(const on_config* cfg, int32_t n, const double u[3], on_real* h) {
+  (void)cfg;
+  for (int32_t i = 0; i < n; ++i) h[i] = ON_R(0.0);
+  h[ON_S_RN] = (on_real)u[0];
+  h[ON_S_RE] = (on_real)u[1];
+  h[ON_S_H] = (on_real)(-u[2]);
+  h[ON_S_B] = ON_R(1.0);
+}
+
+void on_model_h_prr(const on_config* cfg, int32_t n, const double u[3], on_real* h) {
+  (void)cfg;
+  for (int32_t i = 0; i < n; ++i) h[i] = ON_R(0.0);
+  h[ON_S_VN] = (on_real)u[0];
+  h[ON_S_VE] = (on_real)u[1];
+  h[ON_S_VD] = (on_real)u[2];
+  h[ON_S_D] = ON_R(1.0);
+  h[ON_S_X1F] = ON_R(1.0);
+  if (n > ON_S_WARMUP) h[ON_S_WARMUP] = ON_R(1.0);
+}

@@ -1,0 +1,91 @@
+// fw_replay: runs the firmware filter (host build) on a truth-simulator log.
+//   fw_replay SCENARIO LOG OUT_PREFIX
+// writes OUT_PREFIX.tape (PIL input), OUT_PREFIX.host.bin (pil_output per epoch) and
+// OUT_PREFIX.errors.bin (rows: utime, status, n, then n x [estimate, sigma, truth]).
+#include <cstdio>
+#include <cstring>
+#include <map>
+
+#include "fw_io.hpp"
+
+using namespace oscnav;
+
+int main(int argc, char** argv) {
+  if (argc != 4) {
+    std::fprintf(stderr, "usage: fw_replay SCENARIO LOG OUT_PREFIX\n");
+    return 2;
+  }
+  try {
+    const sim::Scenario sc = sim::load_scenario(argv[1]);
+    fwtest::Replay rp = fwtest::read_log(argv[2]);
+    pil_record cfg_rec{};
+    cfg_rec.kind = PIL_CONFIG;
+    cfg_rec.u.config = fwtest::config_for(sc);
+    rp.tape.insert(rp.tape.begin(), cfg_rec);
+    pil_record end{};
+    end.kind = PIL_END;
+    rp.tape.push_back(end);
+
+    const std::string prefix = argv[3];
+    FILE* tape = std::fopen((prefix + ".tape").c_str(), "wb");
+    FILE* host = std::fopen((prefix + ".host.bin").c_str(), "wb");
+    FILE* errs = std::fopen((prefix + ".errors.bin").c_str(), "wb");
+    if (!tape || !host || !errs) throw std::runtime_error("cannot open outputs");
+    std::fwrite(rp.tape.data(), sizeof(pil_record), rp.tape.size(), tape);
+
+    std::map<int64_t, const truth_t*> truth;
+    for (const truth_t& t : rp.truth) truth[t.utime] = &t;
+    static on_filter f;
+    if (on_init(&f, &cfg_rec.u.config) != ON_OK) throw std::runtime_error("on_init failed");
+    long rejected = 0;
+    for (const pil_record& r : rp.tape) {
+      if (r.kind == PIL_EPHEMERIS) {
+        if (on_load_ephemeris(&f, &r.u.ephemeris) != ON_OK) ++rejected;
+      } else if (r.kind == PIL_INS) {
+        if (on_ins_sample_in(&f, &r.u.ins) != ON_OK) ++rejected;
+      } else if (r.kind == PIL_EPOCH) {
+        const on_status st = on_gnss_epoch_in(&f, &r.u.epoch);
+        on_solution sol;
+        on_diagnostics dg;
+        on_get_solution(&f, &sol);
+        on_get_diagnostics(&f, &dg);
+        pil_output o{};
+        o.utime = r.u.epoch.utime;
+        o.status = st;
+        o.num_states = f.n;
+        for (int i = 0; i < f.n; ++i) {
+          o.state[i] = f.x[i];
+          o.sigma[i] = sol.sigma[i];
+        }
+        o.lat = sol.lat;
+        o.lon = sol.lon;
+        o.h = sol.h;
+        o.nis = dg.nis;
+        for (int k = 0; k < dg.num_meas; ++k) o.accepted += dg.accepted[k];
+        std::fwrite(&o, sizeof o, 1, host);
+        const auto it = truth.find(o.utime);
+        if (it != truth.end()) {
+          double tr[ON_MAX_STATES];
+          fwtest::truth_state(*it->second, f.n, tr);
+          double row[3 + 3 * ON_MAX_STATES] = {static_cast<double>(o.utime), static_cast<double>(st),
+                                               static_cast<double>(f.n)};
+          for (int i = 0; i < f.n; ++i) {
+            row[3 + 3 * i] = o.state[i];
+            row[4 + 3 * i] = o.sigma[i];
+            row[5 + 3 * i] = tr[i];
+          }
+          std::fwrite(row, sizeof(double), 3 + 3 * static_cast<size_t>(f.n), errs);
+        }
+      }
+    }
+    std::fclose(tape);
+    std::fclose(host);
+    std::fclose(errs);
+    std::printf("fw_replay: %lld epochs, %lld INS samples, %ld rejected calls\n",
+                static_cast<long long>(f.diag.epochs), static_cast<long long>(f.diag.ins_samples), rejected);
+    return 0;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "fw_replay: error: %s\n", e.what());
+    return 1;
+  }
+}
