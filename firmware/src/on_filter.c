@@ -302,7 +302,9 @@ static on_status channel_geometry(const on_filter* f, const on_gnss_epoch* e, co
   return ON_OK;
 }
 
-static on_status propagate_to_ins_time(on_filter* f) {
+on_status on_propagate(on_filter* f) {
+  if (!f) return ON_ERR_NULL;
+  if (!f->initialized || !f->have_ins) return ON_ERR_NOT_INIT;
   const double dt = (double)(f->ins.utime - f->epoch_utime) * 1e-6;
   if (!(dt > 0.0)) return ON_OK;
   on_model_context ctx;
@@ -330,8 +332,22 @@ static on_status propagate_to_ins_time(on_filter* f) {
   return ON_OK;
 }
 
-/* One gated scalar update; records it in the diagnostics. */
-static void scalar_update(on_filter* f, int32_t prn, int32_t type, double z, on_real r) {
+void on_begin_epoch(on_filter* f) {
+  f->diag.num_meas = 0;
+  f->diag.nis = ON_R(0.0);
+}
+
+on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double u_ned[3], double z) {
+  if (!f || !u_ned) return ON_ERR_NULL;
+  if (!f->initialized) return ON_ERR_NOT_INIT;
+  if (f->diag.num_meas >= ON_MAX_MEAS) return ON_ERR_BUFFER;
+  if (!isfinite(z) || !finite_n(u_ned, 3)) return reject(f, ON_REJ_NONFINITE, ON_ERR_NONFINITE);
+  if (type == 0) {
+    on_model_h_pr(&f->cfg, f->n, u_ned, f->scratch_h);
+  } else {
+    on_model_h_prr(&f->cfg, f->n, u_ned, f->scratch_h);
+  }
+  const on_real r = type == 0 ? f->cfg.r_pr : f->cfg.r_prr;
   on_real* h = f->scratch_h;
   on_real hx = ON_R(0.0);
   for (int32_t i = 0; i < f->n; ++i) hx += h[i] * f->x[i];
@@ -341,23 +357,26 @@ static void scalar_update(on_filter* f, int32_t prn, int32_t type, double z, on_
   const int32_t k = d->num_meas++;
   d->meas_prn[k] = prn;
   d->meas_type[k] = type;
+  d->meas_z[k] = (on_real)z;
+  for (int i = 0; i < 3; ++i) d->meas_los[k][i] = (on_real)u_ned[i];
   d->innovation[k] = nu;
   d->innovation_sigma[k] = (on_real)sqrt((double)s);
   d->accepted[k] = 0;
   if (!isfinite((double)nu) || !(s > ON_R(0.0))) {
     d->rejected[ON_REJ_NUMERIC]++;
-    return;
+    return ON_ERR_NUMERIC;
   }
   if (nu * nu > f->cfg.gate_chi2 * s) {
     d->rejected[type == 0 ? ON_REJ_GATE_PR : ON_REJ_GATE_PRR]++;
-    return;
+    return ON_OK; /* rejected by the gate: counted, the estimate is untouched */
   }
   if (on_ud_scalar_update(&f->ud, f->n, f->x, nu, r * r, f->scratch_f, f->scratch_v, f->scratch_k) != ON_OK) {
     d->rejected[ON_REJ_NUMERIC]++;
-    return;
+    return ON_ERR_NUMERIC;
   }
   d->accepted[k] = 1;
   d->nis += nu * nu / s;
+  return ON_OK;
 }
 
 on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
@@ -396,25 +415,18 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
     f->sol.status = (int32_t)st;
     return st;
   }
-  st = propagate_to_ins_time(f);
+  st = on_propagate(f);
   if (st != ON_OK) return reject(f, ON_REJ_NUMERIC, st);
 
   on_diagnostics* d = &f->diag;
-  d->num_meas = 0;
-  d->nis = ON_R(0.0);
+  on_begin_epoch(f);
   d->num_used_prn = num_sel;
   d->gdop = (on_real)gdop;
   for (int32_t k = 0; k < num_sel; ++k) {
     const on_geometry* g = &geo[sel[k]];
     d->used_prn[k] = g->prn;
-    if (g->flags & 1) {
-      on_model_h_pr(&f->cfg, f->n, g->u_ned, f->scratch_h);
-      scalar_update(f, g->prn, 0, g->z_pr, f->cfg.r_pr);
-    }
-    if (g->flags & 2) {
-      on_model_h_prr(&f->cfg, f->n, g->u_ned, f->scratch_h);
-      scalar_update(f, g->prn, 1, g->z_prr, f->cfg.r_prr);
-    }
+    if (g->flags & 1) (void)on_update_scalar(f, g->prn, 0, g->u_ned, g->z_pr);
+    if (g->flags & 2) (void)on_update_scalar(f, g->prn, 1, g->u_ned, g->z_prr);
   }
   for (int32_t i = 0; i < f->n; ++i) f->x_out[i] = f->x[i];
   f->have_epoch = 1;

@@ -61,6 +61,8 @@ typedef struct {
   int32_t num_meas;                     /* [-] scalar measurements of the last epoch */
   int32_t meas_prn[ON_MAX_MEAS];
   int32_t meas_type[ON_MAX_MEAS];       /* 0 PR, 1 PRR */
+  on_real meas_z[ON_MAX_MEAS];          /* [m or m/s] measurement minus INS-predicted value */
+  on_real meas_los[ON_MAX_MEAS][3];     /* [-] unit line of sight user -> SV, NED */
   on_real innovation[ON_MAX_MEAS];      /* [m or m/s] */
   on_real innovation_sigma[ON_MAX_MEAS];/* [m or m/s] sqrt(h P h' + r) */
   int8_t accepted[ON_MAX_MEAS];
@@ -101,8 +103,16 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e);
 on_status on_get_solution(const on_filter* f, on_solution* out);
 on_status on_get_diagnostics(const on_filter* f, on_diagnostics* out);
 
-/* Model access for tests and reference implementations: the discrete model the filter would
- * use from the last epoch to the current INS time. */
+/* Full covariance P = U D U' (for tests, reference implementations and telemetry). */
 on_status on_get_covariance(const on_filter* f, on_real p[][ON_MAX_STATES]);
+
+/* Lower-level steps of on_gnss_epoch_in, for verification against a reference filter and
+ * matched-model Monte Carlo: propagate covariance and estimate to the last INS sample time
+ * (the discrete model used is left in f->model), and one gated scalar update with a
+ * measurement z (minus INS prediction) along line of sight u_ned; type 0 PR, 1 PRR.
+ * on_begin_epoch clears the per-epoch diagnostics. */
+on_status on_propagate(on_filter* f);
+void on_begin_epoch(on_filter* f);
+on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double u_ned[3], double z);
 
 #endif
