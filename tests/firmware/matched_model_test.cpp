@@ -1,0 +1,133 @@
+// Matched-model Monte Carlo: truth generated from exactly the filter's own discrete model
+// (its Phi, G diag(dq) G', H and R), 50 runs; the average NEES and NIS must fall inside their
+// 95 % chi-square bounds. Built twice: double and float (OSCNAV_USE_FLOAT).
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+
+#include "oscnav_sim/rng.hpp"
+#include "world.hpp"
+
+using namespace oscnav;
+
+namespace {
+// Wilson-Hilferty approximation of the chi-square quantile (accurate to < 0.1 % for k > 100).
+double chi2_quantile(double k, double z) {
+  const double a = 2.0 / (9.0 * k);
+  return k * std::pow(1.0 - a + z * std::sqrt(a), 3.0);
+}
+constexpr double kZ975 = 1.959963985;
+
+struct McResult {
+  double nees_mean, nees_lo, nees_hi, nis_mean, nis_lo, nis_hi, epoch_in_bounds;
+};
+
+McResult run_monte_carlo(const char* kind, int runs) {
+  sim::Scenario sc = sim::load_scenario(OSCNAV_SOURCE_DIR "/scenarios/baseline.toml");
+  sc.filter_config = kind;
+  static const fwtest::Replay w = fwtest::simulate(sc);  // real INS dynamics (turns, climbs)
+  const on_config cfg = fwtest::config_for(sc);
+  static on_filter f;
+  const double kPi = 3.14159265358979323846;
+  double nees_sum = 0.0, nis_sum = 0.0;
+  long nees_count = 0, nis_count = 0;
+  std::vector<double> epoch_nees;
+  int n = 0;
+  for (int run = 0; run < runs; ++run) {
+    EXPECT_EQ(on_init(&f, &cfg), ON_OK);
+    n = f.n;
+    sim::Rng rng(1000 + static_cast<uint64_t>(run));
+    Eigen::VectorXd x(n);
+    for (int i = 0; i < n; ++i) x(i) = static_cast<double>(cfg.p0_sigma[i]) * rng.normal();
+    int epoch = 0;
+    for (const pil_record& r : w.tape) {
+      if (r.kind == PIL_INS) EXPECT_EQ(on_ins_sample_in(&f, &r.u.ins), ON_OK);
+      if (r.kind != PIL_EPOCH) continue;
+      const int64_t t_cov = f.epoch_utime;
+      EXPECT_EQ(on_propagate(&f), ON_OK);
+      if (f.epoch_utime != t_cov) {  // truth through the same discrete model
+        Eigen::MatrixXd phi(n, n);
+        for (int i = 0; i < n; ++i)
+          for (int j = 0; j < n; ++j) phi(i, j) = f.model.phi[i][j];
+        Eigen::VectorXd wq = Eigen::VectorXd::Zero(n);
+        for (int j = 0; j < f.model.nq; ++j) {
+          const double a = std::sqrt(static_cast<double>(f.model.dq[j])) * rng.normal();
+          for (int i = 0; i < n; ++i) wq(i) += static_cast<double>(f.model.g[i][j]) * a;
+        }
+        x = phi * x + wq;
+      }
+      on_begin_epoch(&f);
+      const double t = static_cast<double>(r.u.epoch.utime) * 1e-6;
+      const double el[4] = {1.2, 0.5, 0.35, 0.8}, az0[4] = {0.0, 1.6, 3.5, 5.2};
+      for (int s = 0; s < 4; ++s) {
+        const double az = az0[s] + 2.0 * kPi * t / 43082.0;  // slowly turning sky
+        const double u[3] = {std::cos(el[s]) * std::cos(az), std::cos(el[s]) * std::sin(az), -std::sin(el[s])};
+        for (int type = 0; type < 2; ++type) {
+          on_real h[ON_MAX_STATES];
+          if (type == 0)
+            on_model_h_pr(&cfg, n, u, h);
+          else
+            on_model_h_prr(&cfg, n, u, h);
+          double z = (type == 0 ? cfg.r_pr : cfg.r_prr) * rng.normal();
+          for (int i = 0; i < n; ++i) z += static_cast<double>(h[i]) * x(i);
+          EXPECT_EQ(on_update_scalar(&f, s + 1, type, u, z), ON_OK);
+        }
+      }
+      for (int k = 0; k < f.diag.num_meas; ++k) {
+        const double nu = f.diag.innovation[k], sig = f.diag.innovation_sigma[k];
+        nis_sum += nu * nu / (sig * sig);
+        ++nis_count;
+      }
+      on_real p[ON_MAX_STATES][ON_MAX_STATES];
+      on_get_covariance(&f, p);
+      Eigen::MatrixXd pm(n, n);
+      Eigen::VectorXd e(n);
+      for (int i = 0; i < n; ++i) {
+        e(i) = static_cast<double>(f.x[i]) - x(i);
+        for (int j = 0; j < n; ++j) pm(i, j) = p[i][j];
+      }
+      // Scaled to a correlation matrix first: the states span 1e-7 rad/s to 1e2 m.
+      const Eigen::VectorXd sd = pm.diagonal().cwiseSqrt();
+      const Eigen::MatrixXd corr = sd.asDiagonal().inverse() * pm * sd.asDiagonal().inverse();
+      const Eigen::VectorXd es = e.cwiseQuotient(sd);
+      const double nees = es.dot(corr.ldlt().solve(es));
+      nees_sum += nees;
+      ++nees_count;
+      if (static_cast<int>(epoch_nees.size()) <= epoch) epoch_nees.push_back(0.0);
+      epoch_nees[epoch++] += nees / runs;
+    }
+  }
+  McResult m;
+  m.nees_mean = nees_sum / nees_count;
+  // Runs are independent, epochs within a run are not (the estimation error is correlated
+  // from epoch to epoch), so the bound on the grand mean counts runs: chi2(n M) / (n M) x n.
+  m.nees_lo = chi2_quantile(n * runs, -kZ975) / runs;
+  m.nees_hi = chi2_quantile(n * runs, kZ975) / runs;
+  m.nis_mean = nis_sum / nis_count;
+  m.nis_lo = chi2_quantile(nis_count, -kZ975) / nis_count;
+  m.nis_hi = chi2_quantile(nis_count, kZ975) / nis_count;
+  const double lo = chi2_quantile(n * runs, -kZ975) / runs, hi = chi2_quantile(n * runs, kZ975) / runs;
+  int inside = 0;
+  for (double v : epoch_nees) inside += (v >= lo && v <= hi) ? 1 : 0;
+  m.epoch_in_bounds = static_cast<double>(inside) / static_cast<double>(epoch_nees.size());
+  std::printf("%s (%s, n=%d, %d runs): NEES %.3f in [%.3f, %.3f] (per state %.3f), NIS %.3f in [%.3f, %.3f], "
+              "epochs with run-mean NEES in 95%% bounds: %.0f %%\n",
+              kind, sizeof(on_real) == 4 ? "float" : "double", n, runs, m.nees_mean, m.nees_lo, m.nees_hi,
+              m.nees_mean / n, m.nis_mean, m.nis_lo, m.nis_hi, 100.0 * m.epoch_in_bounds);
+  return m;
+}
+}  // namespace
+
+class MatchedModel : public ::testing::TestWithParam<const char*> {};
+
+TEST_P(MatchedModel, AverageNeesAndNisInside95PercentBounds) {
+  const McResult m = run_monte_carlo(GetParam(), 50);
+  EXPECT_GE(m.nees_mean, m.nees_lo);
+  EXPECT_LE(m.nees_mean, m.nees_hi);
+  EXPECT_GE(m.nis_mean, m.nis_lo);
+  EXPECT_LE(m.nis_mean, m.nis_hi);
+  EXPECT_GE(m.epoch_in_bounds, 0.85);  // 95 % expected; 49 epochs
+}
+
+INSTANTIATE_TEST_SUITE_P(Configurations, MatchedModel, ::testing::Values("paper", "modified"));

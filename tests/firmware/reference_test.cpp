@@ -1,0 +1,57 @@
+// The firmware filter (UD, host build, double) against the dense Joseph-form Eigen reference,
+// epoch by epoch, on the baseline truth world.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "reference_filter.hpp"
+#include "world.hpp"
+
+using namespace oscnav;
+
+#ifndef OSCNAV_USE_FLOAT
+TEST(Reference, FirmwareAgreesWithJosephFormEigenFilterEpochByEpoch) {
+  for (const char* kind : {"paper", "modified"}) {
+    SCOPED_TRACE(kind);
+    sim::Scenario sc = sim::load_scenario(OSCNAV_SOURCE_DIR "/scenarios/baseline.toml");
+    sc.filter_config = kind;
+    const fwtest::Replay w = fwtest::simulate(sc);
+    const on_config cfg = fwtest::config_for(sc);
+    static on_filter f;
+    ASSERT_EQ(on_init(&f, &cfg), ON_OK);
+    fwtest::ReferenceFilter ref(cfg, f.n);
+    double worst_x = 0.0, worst_p = 0.0;
+    int epochs = 0;
+    for (const pil_record& r : w.tape) {
+      if (r.kind == PIL_EPHEMERIS) ASSERT_EQ(on_load_ephemeris(&f, &r.u.ephemeris), ON_OK);
+      if (r.kind == PIL_INS) ASSERT_EQ(on_ins_sample_in(&f, &r.u.ins), ON_OK);
+      if (r.kind != PIL_EPOCH) continue;
+      const int64_t t_cov = f.epoch_utime;
+      ASSERT_EQ(on_gnss_epoch_in(&f, &r.u.epoch), ON_OK);
+      if (f.epoch_utime != t_cov) ref.propagate(f.model);
+      for (int k = 0; k < f.diag.num_meas; ++k) {
+        const double u[3] = {f.diag.meas_los[k][0], f.diag.meas_los[k][1], f.diag.meas_los[k][2]};
+        const bool applied = ref.update(f.diag.meas_type[k], u, f.diag.meas_z[k]);
+        ASSERT_EQ(applied, f.diag.accepted[k] == 1) << "gate decision differs";
+        EXPECT_NEAR(f.diag.innovation[k], ref.last_nu(), 1e-6 * std::sqrt(ref.last_s()));
+      }
+      on_real p[ON_MAX_STATES][ON_MAX_STATES];
+      ASSERT_EQ(on_get_covariance(&f, p), ON_OK);
+      for (int i = 0; i < f.n; ++i) {
+        const double sig = std::sqrt(ref.p()(i, i));
+        worst_x = std::max(worst_x, std::fabs(f.x[i] - ref.x()(i)) / sig);
+        for (int j = 0; j < f.n; ++j) {
+          const double scale = std::sqrt(ref.p()(i, i) * ref.p()(j, j));
+          worst_p = std::max(worst_p, std::fabs(p[i][j] - ref.p()(i, j)) / scale);
+        }
+      }
+      ++epochs;
+    }
+    std::printf("%s: %d epochs, worst |x_fw - x_ref| / sigma = %.2e, worst |P_fw - P_ref| / "
+                "(sigma_i sigma_j) = %.2e\n", kind, epochs, worst_x, worst_p);
+    EXPECT_EQ(epochs, 49);
+    EXPECT_LT(worst_x, 1e-6);
+    EXPECT_LT(worst_p, 1e-6);
+  }
+}
+#endif
