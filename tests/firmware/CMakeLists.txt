@@ -27,3 +27,6 @@ gtest_discover_tests(firmware_tests_float TEST_PREFIX "float." DISCOVERY_TIMEOUT
 
 add_executable(fw_replay_float fw_replay.cpp)
 target_link_libraries(fw_replay_float PRIVATE fw_io_float)
+
+add_executable(fw_satpos fw_satpos.cpp)
+target_link_libraries(fw_satpos PRIVATE fw_io)

@@ -4,6 +4,7 @@
 // OUT_PREFIX.errors.bin (rows: utime, status, n, then n x [estimate, sigma, truth]).
 #include <cstdio>
 #include <cstring>
+#include <algorithm>
 #include <map>
 
 #include "fw_io.hpp"
@@ -61,6 +62,8 @@ int main(int argc, char** argv) {
         o.lon = sol.lon;
         o.h = sol.h;
         o.nis = dg.nis;
+        o.min_d = f.ud.d[0];
+        for (int i = 1; i < f.n; ++i) o.min_d = std::min<double>(o.min_d, f.ud.d[i]);
         for (int k = 0; k < dg.num_meas; ++k) o.accepted += dg.accepted[k];
         std::fwrite(&o, sizeof o, 1, host);
         const auto it = truth.find(o.utime);

@@ -28,6 +28,7 @@ typedef struct {
   double sigma[ON_MAX_STATES];    /* 1-sigma */
   double lat, lon, h;             /* corrected position */
   double nis;
+  double min_d;                   /* smallest UD diagonal (> 0 = covariance positive definite) */
   int32_t accepted;               /* accepted scalar measurements */
   int32_t pad;
   uint32_t cycles;                /* SysTick-derived instruction count of the epoch call (M7 only) */

@@ -1,0 +1,65 @@
+"""Firmware checks that need Python: satellite positions of the C core against gnss_lib_py,
+and the float build over 10 full missions (positive definite covariance, difference from
+double reported)."""
+
+import subprocess
+
+import numpy as np
+from conftest import BASELINE, BUILD, HOST_SIM, derived_scenario
+from gnss_lib_py.utils.sv_models import find_sv_states
+from gnss_lib_py.utils.time_conversions import tow_to_gps_millis
+from test_satellites import ALMANAC, WEEK, gnss_lib_py_ephemeris, parse_yuma
+
+FW = BUILD / "tests" / "firmware"
+N_OUT = 21
+
+
+def test_firmware_satellite_positions_match_gnss_lib_py(tmp_path):
+    out = tmp_path / "fw_sat.bin"
+    subprocess.run([str(FW / "fw_satpos"), str(BASELINE), "0", "3600", "300", str(out)], check=True)
+    rows = np.fromfile(out).reshape(-1, 11)
+    ref_nav = gnss_lib_py_ephemeris(parse_yuma(ALMANAC))
+    worst_pos = worst_vel = 0.0
+    for tow in np.unique(rows[:, 2]):
+        ref = find_sv_states(tow_to_gps_millis(WEEK, tow), ref_nav)
+        for r in rows[rows[:, 2] == tow]:
+            i = int(np.flatnonzero(ref["sv_id"] == int(r[0]))[0])
+            p = np.array([ref["x_sv_m"][i], ref["y_sv_m"][i], ref["z_sv_m"][i]])
+            v = np.array([ref["vx_sv_mps"][i], ref["vy_sv_mps"][i], ref["vz_sv_mps"][i]])
+            worst_pos = max(worst_pos, np.linalg.norm(r[3:6] - p))
+            worst_vel = max(worst_vel, np.linalg.norm(r[6:9] - v))
+    print(f"firmware vs gnss_lib_py: worst |dr| {worst_pos:.3e} m, |dv| {worst_vel:.3e} m/s")
+    assert worst_pos < 0.01 and worst_vel < 0.001
+
+
+OUTPUT_DTYPE = np.dtype(
+    [("utime", "<i8"), ("status", "<i4"), ("n", "<i4"), ("state", "<f8", N_OUT),
+     ("sigma", "<f8", N_OUT), ("lat", "<f8"), ("lon", "<f8"), ("h", "<f8"), ("nis", "<f8"),
+     ("min_d", "<f8"), ("accepted", "<i4"), ("pad", "<i4"), ("cycles", "<u4"),
+     ("ins_cycles", "<u4")]
+)
+
+
+def test_float_build_stays_positive_definite_over_ten_missions(tmp_path):
+    worst_sigma = worst_state = 0.0
+    for seed in range(10):
+        sc = derived_scenario(tmp_path, f"seed{seed}", f"seed = {seed + 100}")
+        log = tmp_path / f"m{seed}.lcmlog"
+        subprocess.run([str(HOST_SIM), "--scenario", str(sc), "--log", str(log), "--quiet"], check=True)
+        outs = {}
+        for tool in ("fw_replay", "fw_replay_float"):
+            prefix = tmp_path / f"{tool}{seed}"
+            subprocess.run([str(FW / tool), str(sc), str(log), str(prefix)], check=True,
+                           capture_output=True)
+            outs[tool] = np.fromfile(f"{prefix}.host.bin", dtype=OUTPUT_DTYPE)
+        d, f = outs["fw_replay"], outs["fw_replay_float"]
+        assert len(d) == len(f) == 49
+        assert np.all(f["status"] == 0) and np.all(f["min_d"] > 0.0), f"seed {seed}: float not PD"
+        n = int(d["n"][0])
+        rel_sigma = np.abs(f["sigma"][:, :n] - d["sigma"][:, :n]) / d["sigma"][:, :n]
+        rel_state = np.abs(f["state"][:, :n] - d["state"][:, :n]) / d["sigma"][:, :n]
+        worst_sigma = max(worst_sigma, rel_sigma.max())
+        worst_state = max(worst_state, rel_state.max())
+    print(f"float vs double over 10 missions: max |dsigma|/sigma = {worst_sigma:.2e}, "
+          f"max |dx|/sigma = {worst_state:.2e}")
+    assert worst_sigma < 1e-3 and worst_state < 1e-2
