@@ -1,0 +1,144 @@
+/* Processor-in-the-loop main: reads the input tape (pil.tape) written by the host from a
+ * truth-simulator log, runs the firmware filter, writes one pil_output per GNSS epoch to
+ * pil.out and a PIL_DONE marker line on the console. Instruction counts come from SysTick
+ * clocked by the core: under `qemu -icount shift=0` it advances once per 40 instructions
+ * (calibrated at start-up against a loop of known length, reported on the console). */
+#include <stdint.h>
+
+#include "oscnav/on_filter.h"
+#include "oscnav/pil_tape.h"
+#include "semihost.h"
+
+#define SYST_CSR (*(volatile uint32_t*)0xE000E010u)
+#define SYST_RVR (*(volatile uint32_t*)0xE000E014u)
+#define SYST_CVR (*(volatile uint32_t*)0xE000E018u)
+
+static on_filter filter;        /* the filter state: caller-owned, static here */
+static on_filter bench_copy;    /* copy for the filter-only cost measurement */
+#define BENCH_EPOCH 20            /* epoch at which the filter-only cost is measured */
+static pil_record record;
+static pil_output output;
+static uint32_t instructions_per_tick = 40u;
+
+static void systick_start(void) {
+  SYST_RVR = 0x00FFFFFFu;
+  SYST_CVR = 0u;
+  SYST_CSR = 5u; /* enable, processor clock, no interrupt */
+}
+static uint32_t ticks(void) { return SYST_CVR; }
+static uint32_t elapsed(uint32_t start, uint32_t end) { return (start - end) & 0x00FFFFFFu; }
+
+static void print_u32(const char* label, uint32_t v) {
+  char buf[80];
+  int32_t i = 0;
+  while (label[i] != '\0' && i < 60) {
+    buf[i] = label[i];
+    ++i;
+  }
+  char digits[12];
+  int32_t n = 0;
+  do {
+    digits[n++] = (char)('0' + (v % 10u));
+    v /= 10u;
+  } while (v != 0u && n < 11);
+  while (n > 0) buf[i++] = digits[--n];
+  buf[i++] = '\n';
+  buf[i] = '\0';
+  semihost_write0(buf);
+}
+
+/* A loop of known length: 4 instructions per pass (subs, bne, and two nops). */
+static void calibrate(void) {
+  const uint32_t passes = 100000u;
+  const uint32_t t0 = ticks();
+  __asm volatile(
+      "mov r2, %0\n"
+      "1: nop\n nop\n subs r2, r2, #1\n bne 1b\n" ::"r"(passes)
+      : "r2", "cc");
+  const uint32_t dt = elapsed(t0, ticks());
+  instructions_per_tick = dt > 0u ? (4u * passes + dt / 2u) / dt : 40u;
+  print_u32("PIL: instructions per SysTick tick = ", instructions_per_tick);
+}
+
+/* Filter-only cost on a copy of the live filter: covariance/state propagation over the
+ * 10-s interval plus 8 scalar updates (4 PR + 4 PRR) with the previous epoch's geometry. */
+static void bench_filter_only(void) {
+  bench_copy = filter;
+  const on_diagnostics prev = filter.diag;
+  const uint32_t t0 = ticks();
+  (void)on_propagate(&bench_copy);
+  const uint32_t t1 = ticks();
+  on_begin_epoch(&bench_copy);
+  for (int32_t k = 0; k < prev.num_meas && k < 8; ++k) {
+    const double u[3] = {(double)prev.meas_los[k][0], (double)prev.meas_los[k][1], (double)prev.meas_los[k][2]};
+    (void)on_update_scalar(&bench_copy, prev.meas_prn[k], prev.meas_type[k], u, (double)prev.meas_z[k]);
+  }
+  const uint32_t t2 = ticks();
+  print_u32("PIL bench: states = ", (uint32_t)filter.n);
+  print_u32("PIL bench: propagation instructions = ", elapsed(t0, t1) * instructions_per_tick);
+  print_u32("PIL bench: 8 scalar updates instructions = ", elapsed(t1, t2) * instructions_per_tick);
+  print_u32("PIL bench: filter epoch instructions = ", elapsed(t0, t2) * instructions_per_tick);
+}
+
+int main(void) {
+  systick_start();
+  calibrate();
+  const int32_t in = semihost_open("pil.tape", 1);
+  const int32_t out = semihost_open("pil.out", 5);
+  if (in < 0 || out < 0) {
+    semihost_write0("PIL: cannot open pil.tape / pil.out\n");
+    return 2;
+  }
+  uint32_t last_ins = 0u;
+  int32_t epochs = 0;
+  for (int32_t guard = 0; guard < 10000000; ++guard) {
+    if (semihost_read(in, &record, (int32_t)sizeof record) != 0) {
+      semihost_write0("PIL: tape ended without PIL_END\n");
+      return 4;
+    }
+    if (record.kind == PIL_END) break;
+    if (record.kind == PIL_CONFIG) {
+      if (on_init(&filter, &record.u.config) != ON_OK) return 5;
+    } else if (record.kind == PIL_EPHEMERIS) {
+      (void)on_load_ephemeris(&filter, &record.u.ephemeris);
+    } else if (record.kind == PIL_INS) {
+      const uint32_t t0 = ticks();
+      (void)on_ins_sample_in(&filter, &record.u.ins);
+      last_ins = elapsed(t0, ticks()) * instructions_per_tick;
+    } else if (record.kind == PIL_EPOCH) {
+      if (epochs == BENCH_EPOCH) bench_filter_only();
+      const uint32_t t0 = ticks();
+      const on_status st = on_gnss_epoch_in(&filter, &record.u.epoch);
+      const uint32_t cost = elapsed(t0, ticks()) * instructions_per_tick;
+      on_solution sol;
+      on_diagnostics dg;
+      (void)on_get_solution(&filter, &sol);
+      (void)on_get_diagnostics(&filter, &dg);
+      output.utime = record.u.epoch.utime;
+      output.status = (int32_t)st;
+      output.num_states = filter.n;
+      output.accepted = 0;
+      for (int32_t i = 0; i < filter.n; ++i) {
+        output.state[i] = (double)filter.x[i];
+        output.sigma[i] = (double)sol.sigma[i];
+      }
+      output.lat = sol.lat;
+      output.lon = sol.lon;
+      output.h = sol.h;
+      output.nis = (double)dg.nis;
+      output.min_d = (double)filter.ud.d[0];
+      for (int32_t i = 1; i < filter.n; ++i)
+        if ((double)filter.ud.d[i] < output.min_d) output.min_d = (double)filter.ud.d[i];
+      for (int32_t k = 0; k < dg.num_meas; ++k) output.accepted += dg.accepted[k];
+      output.cycles = cost;
+      output.ins_cycles = last_ins;
+      if (semihost_write(out, &output, (int32_t)sizeof output) != 0) return 6;
+      ++epochs;
+    }
+  }
+  semihost_close(in);
+  semihost_close(out);
+  print_u32("PIL: epochs = ", (uint32_t)epochs);
+  semihost_write0("PIL_DONE\n");
+  return 0;
+}

@@ -1,0 +1,72 @@
+"""Processor in the loop: the Cortex-M7 build (make firmware) under qemu-system-arm
+(mps2-an500, semihosting, -icount shift=0) on a recorded truth-simulator input tape must
+reproduce the host build's outputs epoch by epoch. QEMU's exit code is not trusted alone:
+the console must say PIL_DONE with the epoch count, and every output is compared."""
+
+import shutil
+import subprocess
+
+import numpy as np
+import pytest
+from conftest import BASELINE, BUILD, HOST_SIM, ROOT
+from test_firmware import OUTPUT_DTYPE
+
+ELF = BUILD / "firmware" / "m7" / "oscnav_pil.elf"
+FW = BUILD / "tests" / "firmware"
+# Tolerances. The M7 build uses newlib's libm and the host glibc's: sin/cos/atan2 may differ
+# in the last ulp, which the filter carries forward; anything beyond 1e-6 sigma is a real
+# divergence (a different gate decision, a different branch, a wrong struct layout).
+STATE_TOL_SIGMA = 1e-6
+SIGMA_TOL_REL = 1e-9
+
+
+def run_pil(tmp_path, scenario=BASELINE, timeout=300):
+    if shutil.which("qemu-system-arm") is None:
+        pytest.fail("qemu-system-arm missing: `make deps` installs it")
+    assert ELF.exists(), "run `make firmware` first (make test does)"
+    log = tmp_path / "pil.lcmlog"
+    subprocess.run([str(HOST_SIM), "--scenario", str(scenario), "--log", str(log), "--quiet"], check=True)
+    subprocess.run([str(FW / "fw_replay"), str(scenario), str(log), str(tmp_path / "run")], check=True,
+                   capture_output=True)
+    shutil.copy(tmp_path / "run.tape", tmp_path / "pil.tape")
+    cmd = ["qemu-system-arm", "-M", "mps2-an500", "-cpu", "cortex-m7", "-nographic", "-monitor", "none",
+           "-serial", "none", "-semihosting-config", "enable=on,target=native", "-icount", "shift=0",
+           "-kernel", str(ELF)]
+    res = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=timeout)
+    host = np.fromfile(tmp_path / "run.host.bin", dtype=OUTPUT_DTYPE)
+    pil = np.fromfile(tmp_path / "pil.out", dtype=OUTPUT_DTYPE) if (tmp_path / "pil.out").exists() else None
+    return res, host, pil
+
+
+def test_cortex_m7_build_matches_host_build(tmp_path):
+    res, host, pil = run_pil(tmp_path)
+    console = res.stdout + res.stderr
+    print(console)
+    assert res.returncode == 0, console
+    assert "PIL_DONE" in console and f"PIL: epochs = {len(host)}" in console
+    assert "instructions per SysTick tick = 40" in console  # the -icount calibration holds
+    assert pil is not None and len(pil) == len(host) == 49
+    n = int(host["n"][0])
+    assert np.array_equal(pil["status"], host["status"])
+    assert np.array_equal(pil["accepted"], host["accepted"])
+    dx = np.abs(pil["state"][:, :n] - host["state"][:, :n]) / host["sigma"][:, :n]
+    ds = np.abs(pil["sigma"][:, :n] - host["sigma"][:, :n]) / host["sigma"][:, :n]
+    print(f"M7 vs host: max |dx|/sigma {dx.max():.2e}, max |dsigma|/sigma {ds.max():.2e}")
+    assert dx.max() < STATE_TOL_SIGMA
+    assert ds.max() < SIGMA_TOL_REL
+    assert np.all(pil["min_d"] > 0)
+    assert np.all(pil["cycles"] > 0)
+
+
+def test_pil_detects_a_truncated_tape(tmp_path):
+    """The harness must fail (not pass silently) when the run does not finish."""
+    res, host, _ = run_pil(tmp_path)
+    tape = (tmp_path / "pil.tape").read_bytes()
+    (tmp_path / "pil.tape").write_bytes(tape[: len(tape) // 2])
+    (tmp_path / "pil.out").unlink()
+    cmd = ["qemu-system-arm", "-M", "mps2-an500", "-cpu", "cortex-m7", "-nographic", "-monitor", "none",
+           "-serial", "none", "-semihosting-config", "enable=on,target=native", "-icount", "shift=0",
+           "-kernel", str(ELF)]
+    res = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    assert res.returncode != 0 and "PIL_DONE" not in res.stdout + res.stderr
+    assert (ROOT / "firmware" / "ports" / "mps2_an500" / "pil_main.c").exists()
