@@ -11,7 +11,7 @@ SCENARIO  ?= baseline
 PYPATH    := $(CURDIR)/$(BUILD)/lcm_types/python/oscnav_lcm:$(CURDIR)/host_sim/python
 export PYTHONPATH := $(PYPATH)
 
-.PHONY: deps build test test-cpp test-python sim bench clean format lint
+.PHONY: deps build firmware pil test sim bench clean format lint
 
 deps:
 	@bash tools/deps.sh
@@ -22,7 +22,13 @@ $(BUILD)/build.ninja: CMakeLists.txt | deps
 build: deps $(BUILD)/build.ninja
 	@cmake --build $(BUILD)
 
-test: build
+firmware: build
+	@bash tools/build_firmware.sh
+
+pil: firmware
+	@.venv/bin/python -m pytest -q -s tests/python/test_pil.py
+
+test: build firmware
 	@bash tools/run_tests.sh
 
 sim: build
@@ -31,7 +37,7 @@ sim: build
 	  echo "available: $$(ls scenarios | sed 's/\.toml//' | tr '\n' ' ')"; exit 2; }
 	$(BUILD)/host_sim/host_sim --scenario scenarios/$(SCENARIO).toml --mode log --log out/sim/$(SCENARIO).lcmlog
 
-bench: build
+bench: build firmware
 	@bash tools/run_bench.sh
 
 format: deps
@@ -43,4 +49,4 @@ lint: deps
 	@clang-format --dry-run --Werror $$(git ls-files '*.cpp' '*.hpp' '*.c' '*.h')
 
 clean:
-	rm -rf $(BUILD) out
+	rm -rf $(BUILD) build-asan out

@@ -3,5 +3,11 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 mkdir -p out/bench
-echo "== truth simulator speed (baseline, one core)"
+echo "== truth simulator speed (baseline, one core; target >= 10000 x real time)"
 build/host_sim/oscnav_bench_sim scenarios/baseline.toml out/bench/baseline_bench.lcmlog 5
+echo "== firmware on the host: ns per epoch, firmware vs Eigen reference"
+build/tests/firmware/fw_bench
+echo "== firmware on Cortex-M7 (qemu mps2-an500; targets: <= 30000 instructions per filter epoch, <= 1 % load)"
+bash tools/pil_bench.sh
+echo "== firmware memory (targets: state <= 16 KiB RAM, core <= 64 KiB flash, stack <= 2 KiB)"
+cat build/firmware/m7/size.txt build/firmware/m7/stack.txt

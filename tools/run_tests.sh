@@ -1,9 +1,21 @@
 #!/usr/bin/env bash
-# `make test`: C++ unit tests (CTest) then the Python model/streaming tests (pytest). LCM
-# traffic stays inside a private network namespace (tests/python/netns.py) or a log file.
+# `make test`: static checks, C++ unit tests (CTest), the same firmware and simulator unit
+# tests under AddressSanitizer + UndefinedBehaviorSanitizer, then the Python model,
+# streaming, firmware and PIL tests (pytest). LCM traffic stays inside a private network
+# namespace (tests/python/netns.py) or goes to a log file.
 set -euo pipefail
 cd "$(dirname "$0")/.."
+echo "== static checks"
+bash tools/check_firmware.sh
 echo "== ctest"
 ctest --test-dir build --output-on-failure -j2
+echo "== ASan/UBSan: firmware_tests, host_sim_tests"
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOSCNAV_SANITIZE=ON \
+  -Dlcm_DIR="$PWD/.venv/lib/python3.11/site-packages/lib/lcm/cmake" > /dev/null
+cmake --build build-asan --target firmware_tests firmware_tests_float host_sim_tests
+export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+build-asan/tests/firmware/firmware_tests --gtest_brief=1
+build-asan/tests/firmware/firmware_tests_float --gtest_brief=1
+build-asan/tests/host_sim/host_sim_tests --gtest_brief=1
 echo "== pytest"
 .venv/bin/python -m pytest -q tests/python

@@ -83,7 +83,7 @@ static void factor_clock_q(on_clock_cache* c) {
 static void clock_block(const on_config* cfg, int32_t n, double dt, on_clock_cache* c) {
   /* Continuous A and Qc of (b, d, x1f, x2f, w). */
   double a[NC][NC] = {{0}};
-  double qc[NC] = {(double)cfg->q_b, (double)cfg->q_d, (double)cfg->q_x1f, (double)cfg->q_x2f, 0.0};
+  const double qc[NC] = {(double)cfg->q_b, (double)cfg->q_d, (double)cfg->q_x1f, (double)cfg->q_x2f, 0.0};
   a[0][1] = 1.0;
   a[0][2] = 1.0;
   a[2][2] = -(double)cfg->flicker_b1;

@@ -28,21 +28,31 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, const on_real phi[][ON_MAX_STA
   on_real* d_new = ws->d_new;
   on_real(*u_new)[ON_MAX_STATES] = ws->u_new;
   on_real* c = ws->c;
+  int32_t* nz = ws->nz;
   for (int32_t j = n - 1; j >= 0; --j) {
+    /* Row j's non-zero columns: the inner products and updates below only touch them (W is
+     * sparse: Phi is sparse and G has a few entries per column). */
+    int32_t nnz = 0;
     on_real dj = ON_R(0.0);
     for (int32_t k = 0; k < m; ++k) {
-      c[k] = ws->w[j][k] * ws->dw[k];
-      dj += ws->w[j][k] * c[k];
+      const on_real wjk = ws->w[j][k];
+      if (wjk == ON_R(0.0)) continue;
+      c[k] = wjk * ws->dw[k];
+      dj += wjk * c[k];
+      nz[nnz++] = k;
     }
     if (!(dj > ON_R(0.0))) return ON_ERR_NUMERIC;
     d_new[j] = dj;
     const on_real inv = ON_R(1.0) / dj;
     for (int32_t i = 0; i < j; ++i) {
+      on_real* wi = ws->w[i];
       on_real s = ON_R(0.0);
-      for (int32_t k = 0; k < m; ++k) s += ws->w[i][k] * c[k];
+      for (int32_t q = 0; q < nnz; ++q) s += wi[nz[q]] * c[nz[q]];
       s *= inv;
       u_new[i][j] = s;
-      for (int32_t k = 0; k < m; ++k) ws->w[i][k] -= s * ws->w[j][k];
+      if (s == ON_R(0.0)) continue;
+      const on_real* wj = ws->w[j];
+      for (int32_t q = 0; q < nnz; ++q) wi[nz[q]] -= s * wj[nz[q]];
     }
   }
   for (int32_t i = 0; i < n; ++i) {
@@ -54,10 +64,15 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, const on_real phi[][ON_MAX_STA
 
 on_real on_ud_innovation_variance(const on_ud* ud, int32_t n, const on_real* h, on_real r,
                                   on_real* f, on_real* v) {
+  /* f = U' h over the (few) non-zero entries of h: PR and PRR rows have 4 to 6. */
+  int32_t idx[ON_MAX_STATES];
+  int32_t nh = 0;
+  for (int32_t i = 0; i < n; ++i)
+    if (h[i] != ON_R(0.0)) idx[nh++] = i;
   on_real s = r;
   for (int32_t j = 0; j < n; ++j) {
     on_real fj = h[j];
-    for (int32_t i = 0; i < j; ++i) fj += ud->u[i][j] * h[i];
+    for (int32_t q = 0; q < nh && idx[q] < j; ++q) fj += ud->u[idx[q]][j] * h[idx[q]];
     f[j] = fj;
     v[j] = ud->d[j] * fj;
     s += fj * v[j];

@@ -30,3 +30,8 @@ target_link_libraries(fw_replay_float PRIVATE fw_io_float)
 
 add_executable(fw_satpos fw_satpos.cpp)
 target_link_libraries(fw_satpos PRIVATE fw_io)
+
+add_executable(fw_bench fw_bench.cpp)
+target_link_libraries(fw_bench PRIVATE fw_io)
+target_compile_definitions(fw_bench PRIVATE OSCNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_options(fw_bench PRIVATE -Wno-dangling-else)

@@ -16,7 +16,7 @@ typedef double on_real; /* filter arithmetic precision (default) */
 #define ON_MAX_STATES 21    /* [-] paper filter 20, modified filter 21 */
 #define ON_MAX_CHANNELS 12  /* [-] receiver channels */
 #define ON_MAX_SV 32        /* [-] GPS PRNs 1..32 */
-#define ON_MAX_QCOLS 16     /* [-] columns of the process-noise factor G */
+#define ON_MAX_QCOLS 12     /* [-] columns of the process-noise factor G: 3 + 3 + 1 + 5 */
 
 /* Status codes: every API function returns one. Negative = input rejected, state untouched. */
 typedef enum {

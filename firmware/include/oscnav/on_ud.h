@@ -19,6 +19,7 @@ typedef struct {
   on_real u_new[ON_MAX_STATES][ON_MAX_STATES]; /* MWGS output (committed only on success) */
   on_real d_new[ON_MAX_STATES];
   on_real c[ON_MAX_WCOLS];
+  int32_t nz[ON_MAX_WCOLS];
 } on_ud_workspace;
 
 /* U = I, D = diag(sigma^2). */

@@ -31,7 +31,10 @@ static uint32_t elapsed(uint32_t start, uint32_t end) { return (start - end) & 0
 static void print_u32(const char* label, uint32_t v) {
   char buf[80];
   int32_t i = 0;
-  while (label[i] != '\0' && i < 60) {
+  /* label is a NUL-terminated literal shorter than 60 characters */
+  // cppcheck-suppress arrayIndexOutOfBoundsCond
+  while (i < 60 && label[i] != '\0') {
+    // cppcheck-suppress arrayIndexOutOfBoundsCond
     buf[i] = label[i];
     ++i;
   }

@@ -9,7 +9,7 @@ static int32_t call(int32_t op, void* arg) {
 
 static int32_t length(const char* s) {
   int32_t n = 0;
-  while (s[n] != '\0' && n < 4096) ++n;
+  while (n < 4096 && s[n] != '\0') ++n;
   return n;
 }
 

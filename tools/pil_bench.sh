@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Cortex-M7 cost under qemu-system-arm -icount shift=0 (1 instruction = 1 virtual ns; SysTick
+# on the 25 MHz core clock = one tick per 40 instructions, calibrated by pil_main at start-up).
+# Prints the filter-only epoch cost (propagation + 8 scalar updates) for 20 and 21 states and
+# the full on_gnss_epoch_in / INS-sample cost from every epoch of the mission.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+W=out/bench/pil
+mkdir -p "$W"
+for sc in baseline modified_benign; do
+  build/host_sim/host_sim --scenario "scenarios/$sc.toml" --log "$W/$sc.lcmlog" --quiet
+  build/tests/firmware/fw_replay "scenarios/$sc.toml" "$W/$sc.lcmlog" "$W/$sc" > /dev/null
+  d="$W/run_$sc"; rm -rf "$d"; mkdir -p "$d"; cp "$W/$sc.tape" "$d/pil.tape"
+  (cd "$d" && timeout 300 qemu-system-arm -M mps2-an500 -cpu cortex-m7 -nographic -monitor none \
+     -serial none -semihosting-config enable=on,target=native -icount shift=0 \
+     -kernel ../../../../build/firmware/m7/oscnav_pil.elf) > "$d/console.txt" 2>&1
+  grep -q PIL_DONE "$d/console.txt" || { echo "pil_bench: $sc did not finish" >&2; cat "$d/console.txt"; exit 1; }
+  echo "-- $sc"
+  grep "PIL bench" "$d/console.txt" | sed 's/^PIL bench: /  M7 /'
+  .venv/bin/python - "$d/pil.out" <<'PY'
+import sys
+import numpy as np
+sys.path.insert(0, "tests/python")
+from test_firmware import OUTPUT_DTYPE
+o = np.fromfile(sys.argv[1], dtype=OUTPUT_DTYPE)
+full = o["cycles"][1:]
+ins = o["ins_cycles"][1:]
+per_s = (np.median(full) + 50 * 10 * np.median(ins)) / 10.0  # 1 epoch + 500 INS samples per 10 s
+print(f"  M7 full on_gnss_epoch_in (geometry + selection + filter): median {np.median(full):.0f}, "
+      f"max {full.max():.0f} instructions")
+print(f"  M7 on_ins_sample_in: median {np.median(ins):.0f} instructions")
+print(f"  M7 load at 50 Hz INS + 0.1 Hz GNSS: {per_s:.0f} instructions/s = "
+      f"{100 * per_s / 400e6:.4f} % of a 400 MHz Cortex-M7 at 1 instruction/cycle (target <= 1 %)")
+PY
+done
