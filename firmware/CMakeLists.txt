@@ -21,3 +21,16 @@ target_compile_definitions(oscnav_fw_float PUBLIC OSCNAV_USE_FLOAT)
 target_compile_options(oscnav_fw_float PRIVATE ${FW_WARNINGS} -std=c11 -Wconversion -Wdouble-promotion)
 target_link_libraries(oscnav_fw_float PUBLIC m)
 set_target_properties(oscnav_fw oscnav_fw_float PROPERTIES C_EXTENSIONS OFF)
+
+# SIL port: LCM conversions and scenario-derived configuration (host only).
+add_library(oscnav_sil_port STATIC ports/sil/lcm_convert.cpp ports/sil/sil_config.cpp)
+target_include_directories(oscnav_sil_port PUBLIC ports/sil)
+target_link_libraries(oscnav_sil_port PUBLIC oscnav_fw oscnav_sim oscnav_lcm_cpp)
+target_compile_options(oscnav_sil_port PRIVATE -Wall -Wextra -Werror)
+add_library(oscnav_sil_port_float STATIC ports/sil/lcm_convert.cpp ports/sil/sil_config.cpp)
+target_include_directories(oscnav_sil_port_float PUBLIC ports/sil)
+target_link_libraries(oscnav_sil_port_float PUBLIC oscnav_fw_float oscnav_sim oscnav_lcm_cpp)
+
+add_executable(oscnav_sil ports/sil/sil_node.cpp)
+target_link_libraries(oscnav_sil PRIVATE oscnav_sil_port)
+target_compile_options(oscnav_sil PRIVATE -Wall -Wextra -Werror)

@@ -1,7 +1,8 @@
 // host_sim: runs a scenario of the truth simulator and puts its messages on LCM.
 //   host_sim --scenario scenarios/baseline.toml [--mode fast|realtime|log] [--log out.lcmlog]
 //            [--url udpm://239.255.76.67:7667?ttl=0] [--rate 1.0] [--seed N] [--quiet]
-// Exit codes: 0 ok, 2 bad arguments or scenario, 3 LCM/output failure, 1 other error.
+// Exit codes: 0 ok, 2 bad arguments or scenario, 3 LCM/output failure, 4 lockstep timeout,
+// 1 other error.
 #include <chrono>
 #include <cstdio>
 #include <cstring>
@@ -22,15 +23,18 @@ struct Options {
   double rate = 1.0;
   long long seed = -1;
   bool quiet = false;
+  bool lockstep = false;
+  double lockstep_timeout_s = 10.0;
 };
 
 void usage() {
   std::fprintf(stderr,
                "usage: host_sim --scenario FILE [--mode fast|realtime|log] [--log FILE]\n"
-               "                [--url LCM_URL] [--rate X] [--seed N] [--quiet]\n"
+               "                [--url LCM_URL] [--rate X] [--seed N] [--quiet] [--lockstep [--lockstep-timeout S]]\n"
                "  fast      publish on LCM as fast as possible\n"
                "  realtime  publish paced at X times wall-clock rate (--rate, default 1)\n"
-               "  log       write an LCM event log (--log) stamped with simulated time\n");
+               "  log       write an LCM event log (--log) stamped with simulated time\n"
+               "  --lockstep  (fast mode) after each step wait for the SIL node's NAV_SOLUTION\n");
 }
 
 bool parse(int argc, char** argv, Options& o) {
@@ -75,6 +79,11 @@ bool parse(int argc, char** argv, Options& o) {
       }
     } else if (a == "--quiet") {
       o.quiet = true;
+    } else if (a == "--lockstep") {
+      o.lockstep = true;
+    } else if (a == "--lockstep-timeout") {
+      if (!(v = value("--lockstep-timeout"))) return false;
+      o.lockstep_timeout_s = std::atof(v);
     } else if (a == "--help" || a == "-h") {
       usage();
       std::exit(0);
@@ -91,12 +100,22 @@ bool parse(int argc, char** argv, Options& o) {
     std::fprintf(stderr, "host_sim: unknown --mode '%s'\n", o.mode.c_str());
     return false;
   }
+  if (o.lockstep && o.mode != "fast") {
+    std::fprintf(stderr, "host_sim: --lockstep needs --mode fast\n");
+    return false;
+  }
   if (o.mode == "log" && o.log_path.empty()) {
     std::fprintf(stderr, "host_sim: --mode log needs --log FILE\n");
     return false;
   }
   return true;
 }
+
+// Lockstep hook: only the live LCM sink can wait for the SIL's answer.
+inline bool lockstep_wait(oscnav::sim::LcmPublishSink& sink, const Options& o) {
+  return !o.lockstep || sink.wait_for_solution(o.lockstep_timeout_s);
+}
+inline bool lockstep_wait(oscnav::sim::LcmLogSink&, const Options&) { return true; }
 
 template <typename Sink>
 int run(oscnav::sim::Simulator& sim, Sink& sink, const Options& o) {
@@ -106,7 +125,14 @@ int run(oscnav::sim::Simulator& sim, Sink& sink, const Options& o) {
   const double duration = sim.scenario().duration_s;
   sim.start(sink);
   int last_decile = -1;
-  while (sim.step(sink)) {
+  bool more = true;
+  while (more) {
+    if (!lockstep_wait(sink, o)) {
+      std::fprintf(stderr, "host_sim: error: lockstep: no NAV_SOLUTION for t = %.2f s within %.1f s\n",
+                   sim.time(), o.lockstep_timeout_s);
+      return 4;
+    }
+    more = sim.step(sink);
     if (o.mode == "realtime") {
       const auto due = wall0 + std::chrono::duration<double>(sim.time() / o.rate);
       std::this_thread::sleep_until(due);
@@ -162,6 +188,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "host_sim: error: cannot open LCM URL '%s'\n", o.url.c_str());
       return 3;
     }
+    if (o.lockstep) sink.enable_lockstep();
     return run(sim, sink, o);
   } catch (const oscnav::sim::ScenarioError& e) {
     std::fprintf(stderr, "host_sim: scenario error: %s\n", e.what());

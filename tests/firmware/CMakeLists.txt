@@ -1,7 +1,7 @@
 # Firmware tests: host unit tests (gtest + CTest), the Eigen reference filter, and the
 # log replay / PIL tape tools.
 add_library(fw_io STATIC fw_io.cpp)
-target_link_libraries(fw_io PUBLIC oscnav_fw oscnav_sim)
+target_link_libraries(fw_io PUBLIC oscnav_sil_port)
 target_include_directories(fw_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(fw_replay fw_replay.cpp)
@@ -17,7 +17,7 @@ target_sources(firmware_tests PRIVATE reference_test.cpp matched_model_test.cpp)
 
 # Float build of the firmware: the same matched-model tests, float arithmetic.
 add_library(fw_io_float STATIC fw_io.cpp)
-target_link_libraries(fw_io_float PUBLIC oscnav_fw_float oscnav_sim)
+target_link_libraries(fw_io_float PUBLIC oscnav_sil_port_float)
 target_include_directories(fw_io_float PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(firmware_tests_float matched_model_test.cpp)
 target_link_libraries(firmware_tests_float PRIVATE fw_io_float GTest::gtest_main)

@@ -13,17 +13,17 @@ extern "C" {
 #include "oscnav/gps_measurement_t.hpp"
 #include "oscnav/ins_t.hpp"
 #include "oscnav/truth_t.hpp"
+#include "lcm_convert.hpp"
 #include "oscnav_sim/scenario.hpp"
+#include "sil_config.hpp"
 
 namespace oscnav::fwtest {
 
-// Filter configuration for a scenario: the paper/modified choice, the clock model from the
-// scenario's oscillator coefficients (flicker design as host_sim), INS loop gains and noise.
+// Filter configuration for a scenario (the SIL node's, firmware/ports/sil/sil_config.cpp).
 on_config config_for(const sim::Scenario& s);
-
-on_ins_sample to_ins(const oscnav::ins_t& m);
-on_gnss_epoch to_epoch(const oscnav::gps_measurement_t& m);
-on_ephemeris to_ephemeris(const oscnav::gps_ephemeris_t& m);
+using sil::to_ephemeris;
+using sil::to_epoch;
+using sil::to_ins;
 // Truth error state in filter order (DESIGN 4.1), range units for the clock.
 void truth_state(const oscnav::truth_t& t, int32_t n, double* out);
 

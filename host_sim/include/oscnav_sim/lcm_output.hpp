@@ -19,7 +19,14 @@ class LcmPublishSink : public MessageSink {
  public:
   explicit LcmPublishSink(const std::string& url);
   bool good() const { return lcm_.good(); }
-  void on_ins(const oscnav::ins_t& m) override { put("INS", m); }
+  void on_ins(const oscnav::ins_t& m) override {
+    put("INS", m);
+    last_ins_utime_ = m.utime;
+  }
+  // Lockstep: waits until a NAV_SOLUTION for the last INS sample has come back (the SIL node
+  // answers every INS sample). Returns false after timeout_s without it.
+  bool wait_for_solution(double timeout_s);
+  void enable_lockstep();  // subscribes NAV_SOLUTION; call before the first publish
   void on_ephemeris(const oscnav::gps_ephemeris_t& m) override { put("GPS_EPHEM", m); }
   void on_measurement(const oscnav::gps_measurement_t& m) override { put("GPS_MEAS", m); }
   void on_truth(const oscnav::truth_t& m) override { put("TRUTH", m); }
@@ -33,9 +40,13 @@ class LcmPublishSink : public MessageSink {
     if (lcm_.publish(channel, &m) != 0) ++failures_;
     ++counts_.sent[channel];
   }
+  void on_solution(const lcm::ReceiveBuffer* rb, const std::string& channel);
   lcm::LCM lcm_;
   ChannelCounts counts_;
   int64_t failures_ = 0;
+  int64_t last_ins_utime_ = -1;
+  int64_t last_solution_utime_ = -1;
+  lcm::Subscription* solution_sub_ = nullptr;
 };
 
 class LcmLogSink : public MessageSink {
