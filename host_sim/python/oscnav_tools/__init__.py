@@ -1,0 +1,1 @@
+"""oscnav host tooling (package oscnav_tools; `oscnav` is the generated LCM types): SIL orchestration, log analysis, report and the CAN bridge."""

@@ -1,0 +1,121 @@
+"""Estimation errors from a SIL run log: estimate minus truth beside the filter's 1-sigma,
+per flight phase, as the paper's Figs. 8-12 show them."""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+C = 299792458.0
+PHASES = {0: "calibration", 1: "maneuver", 2: "turns", 3: "straight_level"}
+A, E2 = 6378137.0, 6.69437999014e-3
+
+
+def radii(lat, h):
+    s2 = np.sin(lat) ** 2
+    rn = A / np.sqrt(1 - E2 * s2)
+    rm = A * (1 - E2) / (1 - E2 * s2) ** 1.5
+    return rm + h, rn + h
+
+
+@dataclass
+class Errors:
+    t: np.ndarray          # [s]
+    phase: np.ndarray      # truth phase code
+    pos: np.ndarray        # [m] N, E, altitude (up) errors
+    vel: np.ndarray        # [m/s] N, E, D errors
+    clock: np.ndarray      # [m] clock phase error (c dphi)
+    freq: np.ndarray       # [m/s] clock frequency error (c df)
+    sig_pos: np.ndarray
+    sig_vel: np.ndarray
+    sig_clock: np.ndarray
+    sig_freq: np.ndarray
+    truth_freq: np.ndarray  # [m/s] true total frequency error, for context
+
+    @property
+    def horiz_pos(self):
+        return np.hypot(self.pos[:, 0], self.pos[:, 1])
+
+    @property
+    def horiz_vel(self):
+        return np.hypot(self.vel[:, 0], self.vel[:, 1])
+
+    @property
+    def sig_horiz_pos(self):
+        return np.hypot(self.sig_pos[:, 0], self.sig_pos[:, 1])
+
+    @property
+    def sig_horiz_vel(self):
+        return np.hypot(self.sig_vel[:, 0], self.sig_vel[:, 1])
+
+
+def errors(log) -> Errors:
+    """Pairs every TRUTH message with the NAV_SOLUTION of the same time (the one after the
+    INS sample; at an epoch, before its update)."""
+    nav = {m.utime: m for m in log.messages["NAV_SOLUTION"]}
+    rows = [(tr, nav[tr.utime]) for tr in log.messages["TRUTH"] if tr.utime in nav]
+    if not rows:
+        raise ValueError("no TRUTH / NAV_SOLUTION pairs in the log")
+    tr = [r[0] for r in rows]
+    nv = [r[1] for r in rows]
+    lat_t = np.array([m.lat for m in tr])
+    h_t = np.array([m.h for m in tr])
+    rm, rn = radii(lat_t, h_t)
+    pos = np.column_stack([
+        (np.array([m.lat for m in nv]) - lat_t) * rm,
+        (np.array([m.lon for m in nv]) - np.array([m.lon for m in tr])) * rn * np.cos(lat_t),
+        np.array([m.h for m in nv]) - h_t,
+    ])
+    vel = np.array([m.v_ned for m in nv]) - np.array([m.v_ned for m in tr])
+    n = nv[0].num_states
+    sig = np.array([m.sigma[:n] for m in nv])
+    freq_states = [17, 18] + ([20] if n > 20 else [])
+    return Errors(
+        t=np.array([m.utime for m in tr]) / 1e6,
+        phase=np.array([m.phase for m in tr]),
+        pos=pos,
+        vel=vel,
+        clock=np.array([m.clock_bias for m in nv]) - C * np.array([m.clock_phase for m in tr]),
+        freq=np.array([m.clock_drift for m in nv]) - C * np.array([m.clock_freq_total for m in tr]),
+        sig_pos=np.array([m.sigma_pos_ned for m in nv]),
+        sig_vel=np.array([m.sigma_vel_ned for m in nv]),
+        sig_clock=sig[:, 16],
+        # Diagonal-only sum of the frequency states (their correlation is not in the message).
+        sig_freq=np.sqrt(np.sum(sig[:, freq_states] ** 2, axis=1)),
+        truth_freq=C * np.array([m.clock_freq_total for m in tr]),
+    )
+
+
+QUANTITIES = {
+    "horizontal_position_m": lambda e: e.horiz_pos,
+    "altitude_m": lambda e: e.pos[:, 2],
+    "horizontal_velocity_mps": lambda e: e.horiz_vel,
+    "vertical_velocity_mps": lambda e: e.vel[:, 2],
+    "clock_phase_m": lambda e: e.clock,
+    "clock_frequency_mps": lambda e: e.freq,
+}
+
+
+def summary(e: Errors) -> dict:
+    """RMS and peak |error| of each quantity, overall and by flight phase."""
+    out = {}
+    for name, fn in QUANTITIES.items():
+        x = fn(e)
+        entry = {"all": {"rms": float(np.sqrt(np.mean(x**2))), "peak": float(np.max(np.abs(x)))}}
+        for code, ph in PHASES.items():
+            sel = e.phase == code
+            if np.any(sel):
+                entry[ph] = {"rms": float(np.sqrt(np.mean(x[sel] ** 2))),
+                             "peak": float(np.max(np.abs(x[sel])))}
+        out[name] = entry
+    return out
+
+
+def within_sigma(e: Errors, k: float = 3.0) -> dict:
+    """Fraction of epochs with |error| <= k sigma, per component."""
+    comps = {
+        "north": (e.pos[:, 0], e.sig_pos[:, 0]), "east": (e.pos[:, 1], e.sig_pos[:, 1]),
+        "altitude": (e.pos[:, 2], e.sig_pos[:, 2]), "v_north": (e.vel[:, 0], e.sig_vel[:, 0]),
+        "v_east": (e.vel[:, 1], e.sig_vel[:, 1]), "v_down": (e.vel[:, 2], e.sig_vel[:, 2]),
+        "clock_phase": (e.clock, e.sig_clock), "clock_frequency": (e.freq, e.sig_freq),
+    }
+    return {k2: float(np.mean(np.abs(x) <= k * s)) for k2, (x, s) in comps.items()}

@@ -1,0 +1,195 @@
+"""`make sil`: runs the paper suite through the software-in-the-loop chain and reports.
+
+For each scenario it starts lcm-logger, the SIL node (firmware core over LCM) and the truth
+simulator inside a private network namespace (loopback only, multicast routed on lo, ttl=0),
+in lockstep by default (host_sim waits for each NAV_SOLUTION), verifies by sequence numbers
+that nothing was dropped, stops every process (on success, failure and Ctrl-C alike), then
+analyses the log. Logs go to out/sil/<scenario>/run.lcmlog, the report to out/report/.
+
+  python -m oscnav_tools.sil [--scenario NAME ...] [--realtime] [--no-sweep]
+"""
+
+import argparse
+import json
+import os
+import shutil
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from . import paths
+
+NETNS_SETUP = ["ip link set lo up", "ip route add 224.0.0.0/4 dev lo"]
+
+
+class RunError(RuntimeError):
+    pass
+
+
+# ---------------------------------------------------------------- inside the namespace
+def _terminate(procs: dict, grace: float = 3.0) -> None:
+    for p in procs.values():
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+    deadline = time.monotonic() + grace
+    for p in procs.values():
+        try:
+            p.wait(timeout=max(0.1, deadline - time.monotonic()))
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+def _wait_for(path: Path, text: str, proc, timeout: float) -> None:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if path.exists() and text in path.read_text(errors="replace"):
+            return
+        if proc.poll() is not None:
+            raise RunError(f"{proc.args[0]} exited early ({proc.returncode}): {path.read_text()[-2000:]}")
+        time.sleep(0.02)
+    raise RunError(f"timed out waiting for '{text}' in {path}")
+
+
+def _raise_interrupt(*_):
+    raise KeyboardInterrupt
+
+
+def run_inner(scenario: Path, out: Path, realtime: bool, url: str) -> int:
+    """Runs logger + SIL + host_sim; writes out/run.json. Must run inside the namespace."""
+    for cmd in NETNS_SETUP:
+        subprocess.run(cmd.split(), check=True)
+    out.mkdir(parents=True, exist_ok=True)
+    log = out / "run.lcmlog"
+    if log.exists():
+        log.unlink()
+    procs, result = {}, {"scenario": str(scenario), "realtime": realtime}
+    signal.signal(signal.SIGTERM, _raise_interrupt)
+    t0 = time.monotonic()
+    try:
+        logger_err = (out / "logger.err").open("w")
+        procs["logger"] = subprocess.Popen(
+            [str(paths.LCM_BIN / "lcm-logger"), f"--lcm-url={url}", "-q", str(log)],
+            stdout=logger_err, stderr=subprocess.STDOUT)
+        sil_err_path = out / "sil.err"
+        sil_err = sil_err_path.open("w")
+        procs["sil"] = subprocess.Popen(
+            [str(paths.SIL_NODE), "--scenario", str(scenario), "--url", url], stderr=sil_err)
+        _wait_for(sil_err_path, "[sil] ready", procs["sil"], 10.0)
+        deadline = time.monotonic() + 5.0
+        while not log.exists() and time.monotonic() < deadline:
+            time.sleep(0.02)
+        time.sleep(0.2)  # the logger has opened its file; give it time to join the group
+        mode = ["--mode", "realtime", "--rate", "1"] if realtime else ["--mode", "fast", "--lockstep"]
+        sim_err = (out / "host_sim.err").open("w")
+        t_sim = time.monotonic()
+        procs["host_sim"] = subprocess.Popen(
+            [str(paths.HOST_SIM), "--scenario", str(scenario), "--url", url, *mode], stderr=sim_err)
+        result["host_sim_rc"] = procs["host_sim"].wait()
+        result["sim_wall_s"] = time.monotonic() - t_sim
+        try:
+            result["sil_rc"] = procs["sil"].wait(timeout=30.0)
+        except subprocess.TimeoutExpired:
+            result["sil_rc"] = "timeout"
+        time.sleep(0.3)  # let the logger write the last messages
+    except KeyboardInterrupt:
+        result["interrupted"] = True
+    finally:
+        _terminate(procs)
+        result["logger_rc"] = procs["logger"].returncode if "logger" in procs else None
+        result["wall_s"] = time.monotonic() - t0
+        summary = [ln for ln in (out / "sil.err").read_text().splitlines() if ln.startswith("[sil] summary ")]
+        result["sil_summary"] = json.loads(summary[-1][len("[sil] summary "):]) if summary else None
+        (out / "run.json").write_text(json.dumps(result, indent=1))
+    return 130 if result.get("interrupted") else 0
+
+
+# ---------------------------------------------------------------- outside
+def run_scenario(scenario: Path, out: Path, realtime: bool = False, url: str = paths.DEFAULT_URL) -> dict:
+    """Runs one scenario in a fresh network namespace; raises RunError with a clear message."""
+    if shutil.which("unshare") is None or shutil.which("ip") is None:
+        raise RunError("unshare (util-linux) and ip (iproute2) are needed; run `make deps`")
+    cmd = ["unshare", "-n", "--", sys.executable, "-m", "oscnav_tools.sil", "--inner", str(scenario),
+           "--out", str(out), "--url", url] + (["--realtime"] if realtime else [])
+    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(paths.ROOT / "host_sim" / "python"),
+                                                       os.environ.get("PYTHONPATH", "")]))
+    proc = subprocess.Popen(cmd, env=env, start_new_session=True)
+    try:
+        rc = proc.wait()
+    except KeyboardInterrupt:
+        os.killpg(proc.pid, signal.SIGTERM)
+        try:
+            proc.wait(timeout=10)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+        raise
+    run = json.loads((out / "run.json").read_text()) if (out / "run.json").exists() else {}
+    if rc != 0 or not run:
+        raise RunError(f"{scenario.stem}: the SIL run failed (rc {rc}); see {out}/*.err")
+    problems = []
+    if run.get("host_sim_rc") != 0:
+        problems.append(f"host_sim exited {run.get('host_sim_rc')}: {(out / 'host_sim.err').read_text()[-500:]}")
+    if run.get("sil_rc") != 0:
+        problems.append(f"SIL node exited {run.get('sil_rc')}: {(out / 'sil.err').read_text()[-500:]}")
+    for ch, c in (run.get("sil_summary") or {}).items():
+        bad = {k: v for k, v in c.items() if k not in ("received", "accepted") and v}
+        if bad:
+            problems.append(f"SIL node input {ch}: {bad}")
+    if problems:
+        raise RunError(f"{scenario.stem}: " + "; ".join(problems))
+    return run
+
+
+def check_log(log) -> dict:
+    """Zero dropped messages, by sequence numbers, on every channel of the log."""
+    problems = log.sequence_problems()
+    if problems or log.undecodable:
+        raise RunError(f"messages dropped or undecodable in the log: {problems} {log.undecodable}")
+    return {ch: len(m) for ch, m in log.messages.items()}
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--scenario", action="append", help="scenario name (default: the paper suite)")
+    ap.add_argument("--realtime", action="store_true", help="pace at wall-clock rate (for lcm-spy)")
+    ap.add_argument("--no-sweep", action="store_true", help="skip the K_g sweep")
+    ap.add_argument("--url", default=paths.DEFAULT_URL)
+    ap.add_argument("--inner", help=argparse.SUPPRESS)
+    ap.add_argument("--out", help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    if args.inner:
+        return run_inner(Path(args.inner), Path(args.out), args.realtime, args.url)
+
+    from . import report  # noqa: PLC0415 (matplotlib import only where needed)
+
+    names = args.scenario or paths.SUITE
+    for n in names:
+        if not (paths.SCENARIOS / f"{n}.toml").exists():
+            avail = " ".join(sorted(p.stem for p in paths.SCENARIOS.glob("*.toml")))
+            print(f"make sil: no scenario '{n}' (available: {avail})", file=sys.stderr)
+            return 2
+    try:
+        runs = {}
+        for i, n in enumerate(names, 1):
+            print(f"[sil] ({i}/{len(names)}) {n}: running {'real-time' if args.realtime else 'lockstep'}",
+                  flush=True)
+            out = paths.OUT / "sil" / n
+            runs[n] = run_scenario(paths.SCENARIOS / f"{n}.toml", out, args.realtime, args.url)
+            print(f"[sil] ({i}/{len(names)}) {n}: done in {runs[n]['wall_s']:.1f} s "
+                  f"(simulation {runs[n]['sim_wall_s']:.2f} s)", flush=True)
+        sweep = [] if args.no_sweep or "acceleration" not in names else report.run_kg_sweep(run_scenario)
+        path = report.build(names, runs, sweep, check_log)
+    except RunError as e:
+        print(f"make sil: error: {e}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("make sil: interrupted; every process was stopped", file=sys.stderr)
+        return 130
+    print(f"[sil] report: {path}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
