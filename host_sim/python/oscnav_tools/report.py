@@ -140,7 +140,7 @@ def build(names, runs, sweep, check_log) -> str:
     errs, summ = {}, {}
     for n in names:
         log = lcmlog.read(paths.OUT / "sil" / n / "run.lcmlog")
-        counts = check_log(log)
+        counts = check_log(log, n)
         e = analysis.errors(log)
         errs[n] = e
         figures.scenario_figure(e, f"{n}: airborne user errors", REPORT / f"{n}.png")

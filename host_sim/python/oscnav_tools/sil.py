@@ -53,6 +53,11 @@ def _wait_for(path: Path, text: str, proc, timeout: float) -> None:
     raise RunError(f"timed out waiting for '{text}' in {path}")
 
 
+def _can_chrt() -> bool:
+    return shutil.which("chrt") is not None and subprocess.run(
+        ["chrt", "-f", "20", "true"], capture_output=True).returncode == 0
+
+
 def _raise_interrupt(*_):
     raise KeyboardInterrupt
 
@@ -70,13 +75,19 @@ def run_inner(scenario: Path, out: Path, realtime: bool, url: str) -> int:
     t0 = time.monotonic()
     try:
         logger_err = (out / "logger.err").open("w")
+        # A large socket buffer (clamped by net.core.rmem_max) so bursts are not lost while the
+        # logger's thread is descheduled on a 2-core machine.
+        big = url + ("&" if "?" in url else "?") + "recv_buf_size=4194304"
+        # lcm-logger keeps LCM's default subscription queue (30 messages) and drops bursts when
+        # it is descheduled, so it runs at real-time priority where allowed (root / CAP_SYS_NICE).
+        prio = ["chrt", "-f", "20"] if _can_chrt() else []
         procs["logger"] = subprocess.Popen(
-            [str(paths.LCM_BIN / "lcm-logger"), f"--lcm-url={url}", "-q", str(log)],
+            [*prio, str(paths.LCM_BIN / "lcm-logger"), f"--lcm-url={big}", "-q", str(log)],
             stdout=logger_err, stderr=subprocess.STDOUT)
         sil_err_path = out / "sil.err"
         sil_err = sil_err_path.open("w")
         procs["sil"] = subprocess.Popen(
-            [str(paths.SIL_NODE), "--scenario", str(scenario), "--url", url], stderr=sil_err)
+            [str(paths.SIL_NODE), "--scenario", str(scenario), "--url", big], stderr=sil_err)
         _wait_for(sil_err_path, "[sil] ready", procs["sil"], 10.0)
         deadline = time.monotonic() + 5.0
         while not log.exists() and time.monotonic() < deadline:
@@ -142,11 +153,11 @@ def run_scenario(scenario: Path, out: Path, realtime: bool = False, url: str = p
     return run
 
 
-def check_log(log) -> dict:
+def check_log(log, name: str) -> dict:
     """Zero dropped messages, by sequence numbers, on every channel of the log."""
     problems = log.sequence_problems()
     if problems or log.undecodable:
-        raise RunError(f"messages dropped or undecodable in the log: {problems} {log.undecodable}")
+        raise RunError(f"{name}: messages dropped or undecodable in the log: {problems} {log.undecodable}")
     return {ch: len(m) for ch, m in log.messages.items()}
 
 
