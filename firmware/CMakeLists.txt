@@ -34,3 +34,6 @@ target_link_libraries(oscnav_sil_port_float PUBLIC oscnav_fw_float oscnav_sim os
 add_executable(oscnav_sil ports/sil/sil_node.cpp)
 target_link_libraries(oscnav_sil PRIVATE oscnav_sil_port)
 target_compile_options(oscnav_sil PRIVATE -Wall -Wextra -Werror)
+add_executable(oscnav_recorder ports/sil/recorder.cpp)
+target_link_libraries(oscnav_recorder PRIVATE lcm)
+target_compile_options(oscnav_recorder PRIVATE -Wall -Wextra -Werror)

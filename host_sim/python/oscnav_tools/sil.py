@@ -78,12 +78,16 @@ def run_inner(scenario: Path, out: Path, realtime: bool, url: str) -> int:
         # A large socket buffer (clamped by net.core.rmem_max) so bursts are not lost while the
         # logger's thread is descheduled on a 2-core machine.
         big = url + ("&" if "?" in url else "?") + "recv_buf_size=4194304"
-        # lcm-logger keeps LCM's default subscription queue (30 messages) and drops bursts when
-        # it is descheduled, so it runs at real-time priority where allowed (root / CAP_SYS_NICE).
+        # Lockstep bursts: lcm-logger keeps LCM's default 30-message subscription queue and lost
+        # 5-140 messages per run here (2 cores), so lockstep runs record with oscnav_recorder
+        # (same log format, unbounded queue); real-time runs use lcm-logger. Both run at
+        # real-time priority where allowed (root / CAP_SYS_NICE).
         prio = ["chrt", "-f", "20"] if _can_chrt() else []
-        procs["logger"] = subprocess.Popen(
-            [*prio, str(paths.LCM_BIN / "lcm-logger"), f"--lcm-url={big}", "-q", str(log)],
-            stdout=logger_err, stderr=subprocess.STDOUT)
+        if realtime:
+            logger_cmd = [str(paths.LCM_BIN / "lcm-logger"), f"--lcm-url={big}", "-q", str(log)]
+        else:
+            logger_cmd = [str(paths.RECORDER), "--url", big, str(log)]
+        procs["logger"] = subprocess.Popen([*prio, *logger_cmd], stdout=logger_err, stderr=subprocess.STDOUT)
         sil_err_path = out / "sil.err"
         sil_err = sil_err_path.open("w")
         procs["sil"] = subprocess.Popen(
