@@ -7,11 +7,12 @@ PY        := $(VENV)/bin/python
 BUILD     := build
 BUILD_TYPE ?= Release
 LCM_DIR   := $(CURDIR)/$(VENV)/lib/python3.11/site-packages/lib/lcm/cmake
+SCENARIO_SET := $(SCENARIO)
 SCENARIO  ?= baseline
 PYPATH    := $(CURDIR)/$(BUILD)/lcm_types/python/oscnav_lcm:$(CURDIR)/host_sim/python
 export PYTHONPATH := $(PYPATH)
 
-.PHONY: deps build firmware pil test sim bench clean format lint
+.PHONY: deps build firmware pil test sim sil spy bench clean format lint
 
 deps:
 	@bash tools/deps.sh
@@ -36,6 +37,15 @@ sim: build
 	@test -f scenarios/$(SCENARIO).toml || { echo "make sim: no scenario 'scenarios/$(SCENARIO).toml'"; \
 	  echo "available: $$(ls scenarios | sed 's/\.toml//' | tr '\n' ' ')"; exit 2; }
 	$(BUILD)/host_sim/host_sim --scenario scenarios/$(SCENARIO).toml --mode log --log out/sim/$(SCENARIO).lcmlog
+
+# The paper suite through the SIL chain (or SCENARIO=<name>; REALTIME=1 paces at wall clock).
+sil: build
+	@PYTHONPATH=$(CURDIR)/host_sim/python $(PY) -m oscnav_tools.sil \
+	  $(if $(SCENARIO_SET),--scenario $(SCENARIO)) $(if $(REALTIME),--realtime)
+
+# Live monitoring: lcm-spy with the generated types jar (every channel decodes).
+spy: build
+	@CLASSPATH=$(CURDIR)/$(BUILD)/lcm_types/oscnav_types.jar $(VENV)/bin/lcm-spy --lcm-url='udpm://239.255.76.67:7667?ttl=0'
 
 bench: build firmware
 	@bash tools/run_bench.sh

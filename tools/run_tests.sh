@@ -7,6 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 echo "== static checks"
 bash tools/check_firmware.sh
+.venv/bin/ruff check host_sim/python tests/python
 echo "== ctest"
 ctest --test-dir build --output-on-failure -j2
 echo "== ASan/UBSan: firmware_tests, host_sim_tests"

@@ -21,11 +21,15 @@ Oscillator::Oscillator(const OscillatorParams& p, double dt, Rng rng)
   build_continuous_model();
   phi_ = van_loan(a_, OscMatrix::Zero(), dt_).phi;
   std::vector<Eigen::VectorXd> columns;
-  for (const OscMatrix& qc : qc_sources_) {
-    const Eigen::MatrixXd l = psd_factor(van_loan(a_, qc, dt_).qd);
+  for (size_t src = 0; src < qc_sources_.size(); ++src) {
+    const Eigen::MatrixXd l = psd_factor(van_loan(a_, qc_sources_[src], dt_).qd);
     const double largest = l.colwise().norm().maxCoeff();
     for (Eigen::Index c = 0; c < l.cols(); ++c)
-      if (largest > 0.0 && l.col(c).norm() > 1e-7 * largest) columns.push_back(l.col(c));
+      if (largest > 0.0 && l.col(c).norm() > 1e-7 * largest) {
+        columns.push_back(l.col(c));
+        column_source_.push_back(static_cast<int>(src));
+      }
+    source_rng_.push_back(rng_.fork(100 + static_cast<uint64_t>(source_tags_[src])));
   }
   noise_factor_.resize(kOscStates, static_cast<Eigen::Index>(columns.size()));
   for (size_t c = 0; c < columns.size(); ++c) noise_factor_.col(static_cast<Eigen::Index>(c)) = columns[c];
@@ -65,16 +69,20 @@ void Oscillator::build_continuous_model() {
   }
 
   // Noise sources. White FM h0: phase noise PSD h0/2; random-walk FM: 2 pi^2 h_-2 (DESIGN 3.2).
-  qc_sources_.push_back(single_source(kPhase, 0.5 * p_.h0));
-  qc_sources_.push_back(single_source(kFreq, 2.0 * kPi * kPi * p_.h_2));
-  qc_sources_.push_back(single_source(kX1f, flicker_.q1));
-  qc_sources_.push_back(single_source(kX2f, flicker_.q2));
+  // (source_tags_ holds the driven state of each source: a stable id for its random stream)
+  auto add = [this](int state, double psd) {
+    qc_sources_.push_back(single_source(state, psd));
+    source_tags_.push_back(state);
+  };
+  add(kPhase, 0.5 * p_.h0);
+  add(kFreq, 2.0 * kPi * kPi * p_.h_2);
+  add(kX1f, flicker_.q1);
+  add(kX2f, flicker_.q2);
   if (p_.temperature_enabled)
-    qc_sources_.push_back(
-        single_source(kTemperature, 2.0 * p_.temp_sigma_degc * p_.temp_sigma_degc / p_.temp_tau_s));
+    add(kTemperature, 2.0 * p_.temp_sigma_degc * p_.temp_sigma_degc / p_.temp_tau_s);
   if (p_.vibration_enabled) {
     const double gain = p_.vib_k_v_per_g * wn * wn;  // a_v in g, PSD q_v [g^2 s]
-    qc_sources_.push_back(single_source(kVibRate, gain * gain * p_.vib_q_v_g2s));
+    add(kVibRate, gain * gain * p_.vib_q_v_g2s);
   }
 }
 
@@ -127,7 +135,8 @@ double Oscillator::shock_df(double t) const {
 }
 
 void Oscillator::step(double t, double df_a_now, double df_a_next) {
-  for (Eigen::Index i = 0; i < noise_draw_.size(); ++i) noise_draw_(i) = rng_.normal();
+  for (Eigen::Index i = 0; i < noise_draw_.size(); ++i)
+    noise_draw_(i) = source_rng_[static_cast<size_t>(column_source_[static_cast<size_t>(i)])].normal();
   OscVector next = phi_ * x_ + noise_factor_ * noise_draw_;
   // Additive terms: acceleration (trapezoid of a known input) and shock (exact step integral).
   next(kPhase) += 0.5 * (df_a_now + df_a_next) * dt_;

@@ -1,6 +1,7 @@
 #include "oscnav_sim/simulator.hpp"
 
 #include <cmath>
+#include <limits>
 
 #include "oscnav_sim/almanac.hpp"
 #include "oscnav_sim/constants.hpp"
@@ -95,9 +96,10 @@ double Simulator::acceleration_df(const TrajectorySample& s) const {
 
 double Simulator::mean_clock_freq() const {
   // Mean fractional frequency over the Doppler window (phase difference / window); before a
-  // full window has elapsed, over the time since start; at t = 0 the instantaneous value.
+  // full window has elapsed, over the time since start. At t = 0 there is no count yet (the
+  // caller marks PRR invalid); NaN here makes any misuse visible.
   const int64_t w = std::min(k_, window_steps_);
-  if (w == 0) return osc_.freq_total();
+  if (w == 0) return std::numeric_limits<double>::quiet_NaN();
   const double now = phase_ring_[static_cast<size_t>(k_ % (window_steps_ + 1))];
   const double then = phase_ring_[static_cast<size_t>((k_ - w) % (window_steps_ + 1))];
   return (now - then) / (static_cast<double>(w) * sc_.step_s);
@@ -171,7 +173,9 @@ oscnav::truth_t Simulator::make_truth() {
 
 oscnav::gps_measurement_t Simulator::make_measurement() {
   const TrajectorySample& s = traj_.current();
-  const MeasurementEpoch ep = rx_->measure(time(), {s.pos, s.v_ned}, osc_.phase(), mean_clock_freq());
+  const bool have_doppler = k_ > 0;  // the first Doppler count ends one window after start
+  const MeasurementEpoch ep =
+      rx_->measure(time(), {s.pos, s.v_ned}, osc_.phase(), have_doppler ? mean_clock_freq() : 0.0);
   oscnav::gps_measurement_t m{};
   m.utime = utime_of(time());
   m.seq = seq_meas_++;
@@ -185,7 +189,9 @@ oscnav::gps_measurement_t Simulator::make_measurement() {
     m.pseudorange_rate[i] = c.prr;
     m.cn0[i] = sc_.gps.cn0_dbhz;
     m.elevation[i] = c.elevation;
-    m.flags[i] = oscnav::gps_measurement_t::FLAG_PR_VALID | oscnav::gps_measurement_t::FLAG_PRR_VALID;
+    m.flags[i] = oscnav::gps_measurement_t::FLAG_PR_VALID |
+                 (have_doppler ? oscnav::gps_measurement_t::FLAG_PRR_VALID : 0);
+    if (!have_doppler) m.pseudorange_rate[i] = 0.0;
   }
   return m;
 }

@@ -60,7 +60,17 @@ def main() -> int:
     deadline = time.monotonic() + args.timeout
     while not done[0] and time.monotonic() < deadline:
         lc.handle_timeout(100)
-    print(json.dumps({"counts": counts, "gaps": gaps, "undecodable": undecodable, "done": done[0], "first_seq": first}))
+    print(
+        json.dumps(
+            {
+                "counts": counts,
+                "gaps": gaps,
+                "undecodable": undecodable,
+                "done": done[0],
+                "first_seq": first,
+            }
+        )
+    )
     return 0
 
 

@@ -11,7 +11,9 @@ SETUP = "ip link set lo up && ip route add 224.0.0.0/4 dev lo && "
 
 def run_in_netns(script: str, timeout: float = 120.0) -> subprocess.CompletedProcess:
     if shutil.which("unshare") is None or shutil.which("ip") is None:
-        pytest.skip("SKIPPED LOUDLY: unshare/ip (util-linux, iproute2) missing; `make deps` installs them")
+        pytest.skip(
+            "SKIPPED LOUDLY: unshare/ip (util-linux, iproute2) missing; `make deps` installs them"
+        )
     probe = subprocess.run(["unshare", "-n", "true"], capture_output=True)
     if probe.returncode != 0:
         pytest.skip(

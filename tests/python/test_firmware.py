@@ -33,10 +33,22 @@ def test_firmware_satellite_positions_match_gnss_lib_py(tmp_path):
 
 
 OUTPUT_DTYPE = np.dtype(
-    [("utime", "<i8"), ("status", "<i4"), ("n", "<i4"), ("state", "<f8", N_OUT),
-     ("sigma", "<f8", N_OUT), ("lat", "<f8"), ("lon", "<f8"), ("h", "<f8"), ("nis", "<f8"),
-     ("min_d", "<f8"), ("accepted", "<i4"), ("pad", "<i4"), ("cycles", "<u4"),
-     ("ins_cycles", "<u4")]
+    [
+        ("utime", "<i8"),
+        ("status", "<i4"),
+        ("n", "<i4"),
+        ("state", "<f8", N_OUT),
+        ("sigma", "<f8", N_OUT),
+        ("lat", "<f8"),
+        ("lon", "<f8"),
+        ("h", "<f8"),
+        ("nis", "<f8"),
+        ("min_d", "<f8"),
+        ("accepted", "<i4"),
+        ("pad", "<i4"),
+        ("cycles", "<u4"),
+        ("ins_cycles", "<u4"),
+    ]
 )
 
 
@@ -45,12 +57,15 @@ def test_float_build_stays_positive_definite_over_ten_missions(tmp_path):
     for seed in range(10):
         sc = derived_scenario(tmp_path, f"seed{seed}", f"seed = {seed + 100}")
         log = tmp_path / f"m{seed}.lcmlog"
-        subprocess.run([str(HOST_SIM), "--scenario", str(sc), "--log", str(log), "--quiet"], check=True)
+        subprocess.run(
+            [str(HOST_SIM), "--scenario", str(sc), "--log", str(log), "--quiet"], check=True
+        )
         outs = {}
         for tool in ("fw_replay", "fw_replay_float"):
             prefix = tmp_path / f"{tool}{seed}"
-            subprocess.run([str(FW / tool), str(sc), str(log), str(prefix)], check=True,
-                           capture_output=True)
+            subprocess.run(
+                [str(FW / tool), str(sc), str(log), str(prefix)], check=True, capture_output=True
+            )
             outs[tool] = np.fromfile(f"{prefix}.host.bin", dtype=OUTPUT_DTYPE)
         d, f = outs["fw_replay"], outs["fw_replay_float"]
         assert len(d) == len(f) == 49
@@ -60,6 +75,8 @@ def test_float_build_stays_positive_definite_over_ten_missions(tmp_path):
         rel_state = np.abs(f["state"][:, :n] - d["state"][:, :n]) / d["sigma"][:, :n]
         worst_sigma = max(worst_sigma, rel_sigma.max())
         worst_state = max(worst_state, rel_state.max())
-    print(f"float vs double over 10 missions: max |dsigma|/sigma = {worst_sigma:.2e}, "
-          f"max |dx|/sigma = {worst_state:.2e}")
+    print(
+        f"float vs double over 10 missions: max |dsigma|/sigma = {worst_sigma:.2e}, "
+        f"max |dx|/sigma = {worst_state:.2e}"
+    )
     assert worst_sigma < 1e-3 and worst_state < 1e-2

@@ -59,7 +59,8 @@ def test_flicker_alone_is_flat_within_25_percent(scenario, tmp_path):
 def test_vibration_psd_peaks_at_120_hz_with_model_gain(scenario, tmp_path):
     sc = scenario(
         "vibration_only",
-        NO_ENV_NO_DRIFT + "h0 = 0.0\nh_1 = 0.0\nh_2 = 0.0\n[oscillator.vibration]\nenabled = true\n",
+        NO_ENV_NO_DRIFT
+        + "h0 = 0.0\nh_1 = 0.0\nh_2 = 0.0\n[oscillator.vibration]\nenabled = true\n",
     )
     fs = 2000.0
     n = 2**21
@@ -75,15 +76,19 @@ def test_vibration_psd_peaks_at_120_hz_with_model_gain(scenario, tmp_path):
 
     def log_psd(ff, wn_fit, zeta_fit, gain):
         ww = 2 * np.pi * ff
-        return np.log(gain * wn_fit**4 / ((wn_fit**2 - ww**2) ** 2 + (2 * zeta_fit * wn_fit * ww) ** 2))
+        return np.log(
+            gain * wn_fit**4 / ((wn_fit**2 - ww**2) ** 2 + (2 * zeta_fit * wn_fit * ww) ** 2)
+        )
 
     popt, _ = optimize.curve_fit(
         log_psd, f[band], np.log(pxx[band]), p0=[700.0, 0.2, 2 * kv**2 * qv]
     )
     wn_fit, zeta_fit, gain_fit = popt
     f_peak = wn_fit * np.sqrt(1 - 2 * zeta_fit**2) / (2 * np.pi)
-    print(f"fit: wn {wn_fit:.1f} rad/s, zeta {zeta_fit:.3f}, peak {f_peak:.2f} Hz, "
-          f"gain/model {gain_fit / (2 * kv**2 * qv):.3f}")
+    print(
+        f"fit: wn {wn_fit:.1f} rad/s, zeta {zeta_fit:.3f}, peak {f_peak:.2f} Hz, "
+        f"gain/model {gain_fit / (2 * kv**2 * qv):.3f}"
+    )
     assert abs(f_peak - 120.0) < 1.5  # paper: 754 rad/s, the 120 Hz resonance of Fig. 5
     assert wn_fit == pytest.approx(wn, rel=0.01)
     assert zeta_fit == pytest.approx(zeta, rel=0.05)

@@ -25,16 +25,40 @@ def run_pil(tmp_path, scenario=BASELINE, timeout=300):
         pytest.fail("qemu-system-arm missing: `make deps` installs it")
     assert ELF.exists(), "run `make firmware` first (make test does)"
     log = tmp_path / "pil.lcmlog"
-    subprocess.run([str(HOST_SIM), "--scenario", str(scenario), "--log", str(log), "--quiet"], check=True)
-    subprocess.run([str(FW / "fw_replay"), str(scenario), str(log), str(tmp_path / "run")], check=True,
-                   capture_output=True)
+    subprocess.run(
+        [str(HOST_SIM), "--scenario", str(scenario), "--log", str(log), "--quiet"], check=True
+    )
+    subprocess.run(
+        [str(FW / "fw_replay"), str(scenario), str(log), str(tmp_path / "run")],
+        check=True,
+        capture_output=True,
+    )
     shutil.copy(tmp_path / "run.tape", tmp_path / "pil.tape")
-    cmd = ["qemu-system-arm", "-M", "mps2-an500", "-cpu", "cortex-m7", "-nographic", "-monitor", "none",
-           "-serial", "none", "-semihosting-config", "enable=on,target=native", "-icount", "shift=0",
-           "-kernel", str(ELF)]
+    cmd = [
+        "qemu-system-arm",
+        "-M",
+        "mps2-an500",
+        "-cpu",
+        "cortex-m7",
+        "-nographic",
+        "-monitor",
+        "none",
+        "-serial",
+        "none",
+        "-semihosting-config",
+        "enable=on,target=native",
+        "-icount",
+        "shift=0",
+        "-kernel",
+        str(ELF),
+    ]
     res = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=timeout)
     host = np.fromfile(tmp_path / "run.host.bin", dtype=OUTPUT_DTYPE)
-    pil = np.fromfile(tmp_path / "pil.out", dtype=OUTPUT_DTYPE) if (tmp_path / "pil.out").exists() else None
+    pil = (
+        np.fromfile(tmp_path / "pil.out", dtype=OUTPUT_DTYPE)
+        if (tmp_path / "pil.out").exists()
+        else None
+    )
     return res, host, pil
 
 
@@ -64,9 +88,24 @@ def test_pil_detects_a_truncated_tape(tmp_path):
     tape = (tmp_path / "pil.tape").read_bytes()
     (tmp_path / "pil.tape").write_bytes(tape[: len(tape) // 2])
     (tmp_path / "pil.out").unlink()
-    cmd = ["qemu-system-arm", "-M", "mps2-an500", "-cpu", "cortex-m7", "-nographic", "-monitor", "none",
-           "-serial", "none", "-semihosting-config", "enable=on,target=native", "-icount", "shift=0",
-           "-kernel", str(ELF)]
+    cmd = [
+        "qemu-system-arm",
+        "-M",
+        "mps2-an500",
+        "-cpu",
+        "cortex-m7",
+        "-nographic",
+        "-monitor",
+        "none",
+        "-serial",
+        "none",
+        "-semihosting-config",
+        "enable=on,target=native",
+        "-icount",
+        "shift=0",
+        "-kernel",
+        str(ELF),
+    ]
     res = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300)
     assert res.returncode != 0 and "PIL_DONE" not in res.stdout + res.stderr
     assert (ROOT / "firmware" / "ports" / "mps2_an500" / "pil_main.c").exists()

@@ -26,8 +26,9 @@ G0 = 9.80665
 
 
 def run_sim(*args, check=True):
-    return subprocess.run([str(HOST_SIM), *map(str, args)], capture_output=True, text=True, check=check,
-                          timeout=120)
+    return subprocess.run(
+        [str(HOST_SIM), *map(str, args)], capture_output=True, text=True, check=check, timeout=120
+    )
 
 
 def read_log(path):
@@ -153,6 +154,11 @@ def test_live_lcm_in_private_network_namespace(tmp_path):
     assert res.returncode == 0, res.stderr
     summary = json.loads((tmp_path / "listener.json").read_text())
     assert summary["done"]
-    assert summary["counts"] == {"GPS_EPHEM": 31, "INS": 1001, "GPS_MEAS": 3, "TRUTH": 21,
-                                 "SIM_STATUS": 21}
+    assert summary["counts"] == {
+        "GPS_EPHEM": 31,
+        "INS": 1001,
+        "GPS_MEAS": 3,
+        "TRUTH": 21,
+        "SIM_STATUS": 21,
+    }
     assert summary["gaps"] == {} and summary["undecodable"] == {}

@@ -60,10 +60,15 @@ class Oscillator {
   OscMatrix a_ = OscMatrix::Zero();
   OscMatrix phi_ = OscMatrix::Zero();
   std::vector<OscMatrix> qc_sources_;     // one continuous noise PSD matrix per source
+  std::vector<int> source_tags_;          // driven state of each source (stream id)
   // Columns: [L_1 L_2 ...], L_i L_i' = Qd_i, each truncated to its numerical rank (the
-  // states source i reaches), so a step draws ~15 normals rather than 10 per source.
+  // states source i reaches), so a step draws ~15 normals rather than 10 per source. Each
+  // source has its own random stream (source_rng_), so switching one environmental source on
+  // leaves the others' realisations unchanged (paired comparisons with the baseline).
   Eigen::Matrix<double, kOscStates, Eigen::Dynamic> noise_factor_;
   Eigen::VectorXd noise_draw_;
+  std::vector<int> column_source_;  // noise column -> index into source_rng_
+  std::vector<Rng> source_rng_;
   OscVector x_ = OscVector::Zero();
   double df_a_ = 0.0;
   double df_s_ = 0.0;

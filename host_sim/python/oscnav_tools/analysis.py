@@ -19,12 +19,12 @@ def radii(lat, h):
 
 @dataclass
 class Errors:
-    t: np.ndarray          # [s]
-    phase: np.ndarray      # truth phase code
-    pos: np.ndarray        # [m] N, E, altitude (up) errors
-    vel: np.ndarray        # [m/s] N, E, D errors
-    clock: np.ndarray      # [m] clock phase error (c dphi)
-    freq: np.ndarray       # [m/s] clock frequency error (c df)
+    t: np.ndarray  # [s]
+    phase: np.ndarray  # truth phase code
+    pos: np.ndarray  # [m] N, E, altitude (up) errors
+    vel: np.ndarray  # [m/s] N, E, D errors
+    clock: np.ndarray  # [m] clock phase error (c dphi)
+    freq: np.ndarray  # [m/s] clock frequency error (c df)
     sig_pos: np.ndarray
     sig_vel: np.ndarray
     sig_clock: np.ndarray
@@ -60,28 +60,36 @@ def errors(log) -> Errors:
     lat_t = np.array([m.lat for m in tr])
     h_t = np.array([m.h for m in tr])
     rm, rn = radii(lat_t, h_t)
-    pos = np.column_stack([
-        (np.array([m.lat for m in nv]) - lat_t) * rm,
-        (np.array([m.lon for m in nv]) - np.array([m.lon for m in tr])) * rn * np.cos(lat_t),
-        np.array([m.h for m in nv]) - h_t,
-    ])
+    pos = np.column_stack(
+        [
+            (np.array([m.lat for m in nv]) - lat_t) * rm,
+            (np.array([m.lon for m in nv]) - np.array([m.lon for m in tr])) * rn * np.cos(lat_t),
+            np.array([m.h for m in nv]) - h_t,
+        ]
+    )
     vel = np.array([m.v_ned for m in nv]) - np.array([m.v_ned for m in tr])
     n = nv[0].num_states
     sig = np.array([m.sigma[:n] for m in nv])
     freq_states = [17, 18] + ([20] if n > 20 else [])
+    t = np.array([m.utime for m in tr]) / 1e6
+    # True frequency as the receiver can see it: the phase slope over +-1 s (central
+    # difference of the 1 Hz truth phase). The instantaneous value carries the 120 Hz
+    # vibration ripple (~1 m/s rms) that no Doppler count or filter state represents.
+    phase_m = C * np.array([m.clock_phase for m in tr])
+    mean_freq = np.gradient(phase_m, t)
     return Errors(
-        t=np.array([m.utime for m in tr]) / 1e6,
+        t=t,
         phase=np.array([m.phase for m in tr]),
         pos=pos,
         vel=vel,
         clock=np.array([m.clock_bias for m in nv]) - C * np.array([m.clock_phase for m in tr]),
-        freq=np.array([m.clock_drift for m in nv]) - C * np.array([m.clock_freq_total for m in tr]),
+        freq=np.array([m.clock_drift for m in nv]) - mean_freq,
         sig_pos=np.array([m.sigma_pos_ned for m in nv]),
         sig_vel=np.array([m.sigma_vel_ned for m in nv]),
         sig_clock=sig[:, 16],
         # Diagonal-only sum of the frequency states (their correlation is not in the message).
         sig_freq=np.sqrt(np.sum(sig[:, freq_states] ** 2, axis=1)),
-        truth_freq=C * np.array([m.clock_freq_total for m in tr]),
+        truth_freq=mean_freq,
     )
 
 
@@ -104,8 +112,10 @@ def summary(e: Errors) -> dict:
         for code, ph in PHASES.items():
             sel = e.phase == code
             if np.any(sel):
-                entry[ph] = {"rms": float(np.sqrt(np.mean(x[sel] ** 2))),
-                             "peak": float(np.max(np.abs(x[sel])))}
+                entry[ph] = {
+                    "rms": float(np.sqrt(np.mean(x[sel] ** 2))),
+                    "peak": float(np.max(np.abs(x[sel]))),
+                }
         out[name] = entry
     return out
 
@@ -113,9 +123,13 @@ def summary(e: Errors) -> dict:
 def within_sigma(e: Errors, k: float = 3.0) -> dict:
     """Fraction of epochs with |error| <= k sigma, per component."""
     comps = {
-        "north": (e.pos[:, 0], e.sig_pos[:, 0]), "east": (e.pos[:, 1], e.sig_pos[:, 1]),
-        "altitude": (e.pos[:, 2], e.sig_pos[:, 2]), "v_north": (e.vel[:, 0], e.sig_vel[:, 0]),
-        "v_east": (e.vel[:, 1], e.sig_vel[:, 1]), "v_down": (e.vel[:, 2], e.sig_vel[:, 2]),
-        "clock_phase": (e.clock, e.sig_clock), "clock_frequency": (e.freq, e.sig_freq),
+        "north": (e.pos[:, 0], e.sig_pos[:, 0]),
+        "east": (e.pos[:, 1], e.sig_pos[:, 1]),
+        "altitude": (e.pos[:, 2], e.sig_pos[:, 2]),
+        "v_north": (e.vel[:, 0], e.sig_vel[:, 0]),
+        "v_east": (e.vel[:, 1], e.sig_vel[:, 1]),
+        "v_down": (e.vel[:, 2], e.sig_vel[:, 2]),
+        "clock_phase": (e.clock, e.sig_clock),
+        "clock_frequency": (e.freq, e.sig_freq),
     }
     return {k2: float(np.mean(np.abs(x) <= k * s)) for k2, (x, s) in comps.items()}

@@ -12,7 +12,12 @@ PANELS = [
     ("Horizontal position error [m]", lambda e: e.horiz_pos, lambda e: e.sig_horiz_pos, True),
     ("Altitude error [m]", lambda e: e.pos[:, 2], lambda e: e.sig_pos[:, 2], False),
     ("Horizontal velocity error [m/s]", lambda e: e.horiz_vel, lambda e: e.sig_horiz_vel, True),
-    ("Vertical (down) velocity error [m/s]", lambda e: e.vel[:, 2], lambda e: e.sig_vel[:, 2], False),
+    (
+        "Vertical (down) velocity error [m/s]",
+        lambda e: e.vel[:, 2],
+        lambda e: e.sig_vel[:, 2],
+        False,
+    ),
     ("Clock phase error [m]", lambda e: e.clock, lambda e: e.sig_clock, False),
     ("Clock frequency error [m/s]", lambda e: e.freq, lambda e: e.sig_freq, False),
 ]
@@ -71,14 +76,20 @@ def sweep_figure(rows: list, path) -> None:
     for ax, key, label in zip(
         axes,
         ["clock_phase_peak_m", "horizontal_velocity_peak_mps", "horizontal_position_peak_m"],
-        ["peak clock phase error [m]", "peak horizontal velocity error [m/s]", "peak horizontal position error [m]"],
+        [
+            "peak clock phase error [m]",
+            "peak horizontal velocity error [m/s]",
+            "peak horizontal position error [m]",
+        ],
         strict=True,
     ):
         ax.plot(k, [r[key] for r in rows], "o-")
         ax.set_xlabel("K_g / 1e-9 per g")
         ax.set_ylabel(label, fontsize=8)
         ax.grid(alpha=0.3)
-    fig.suptitle("Acceleration sensitivity sweep (paper Q&A: real coefficients up to 4x)", fontsize=10)
+    fig.suptitle(
+        "Acceleration sensitivity sweep (paper Q&A: real coefficients up to 4x)", fontsize=10
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=90)
     plt.close(fig)

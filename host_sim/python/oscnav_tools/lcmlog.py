@@ -3,8 +3,6 @@
 from dataclasses import dataclass, field
 
 import lcm
-
-from . import paths  # noqa: F401  (puts the generated types on sys.path)
 from oscnav import (  # noqa: E402  (generated LCM types)
     can_frame_t,
     filter_diag_t,
@@ -15,6 +13,8 @@ from oscnav import (  # noqa: E402  (generated LCM types)
     sim_status_t,
     truth_t,
 )
+
+from . import paths  # noqa: F401  (puts the generated types on sys.path)
 
 TYPES = {
     "INS": ins_t,

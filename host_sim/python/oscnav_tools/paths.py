@@ -20,5 +20,13 @@ if str(_types) not in sys.path:
     sys.path.insert(0, str(_types))
 
 # The paper suite (DESIGN 8), in report order.
-SUITE = ["baseline", "temperature", "vibration", "warmup", "acceleration", "shock", "modified_all",
-         "modified_benign"]
+SUITE = [
+    "baseline",
+    "temperature",
+    "vibration",
+    "warmup",
+    "acceleration",
+    "shock",
+    "modified_all",
+    "modified_benign",
+]

@@ -21,16 +21,22 @@ def run_kg_sweep(run_scenario) -> list:
         d = paths.OUT / "sil" / f"sweep_kg{k}"
         d.mkdir(parents=True, exist_ok=True)
         sc = d / "scenario.toml"
-        sc.write_text(f'[scenario]\nbase = "{base}"\nname = "acceleration_kg{k}"\n'
-                      f"[oscillator.acceleration]\nk_g_per_g = {k}.0e-9\n")
+        sc.write_text(
+            f'[scenario]\nbase = "{base}"\nname = "acceleration_kg{k}"\n'
+            f"[oscillator.acceleration]\nk_g_per_g = {k}.0e-9\n"
+        )
         print(f"[sil] K_g sweep: x{k}", flush=True)
         run_scenario(sc, d)
         e = analysis.errors(lcmlog.read(d / "run.lcmlog"))
-        rows.append({"k_g_scale": k,
-                     "clock_phase_peak_m": float(np.max(np.abs(e.clock))),
-                     "horizontal_velocity_peak_mps": float(np.max(e.horiz_vel)),
-                     "horizontal_position_peak_m": float(np.max(e.horiz_pos)),
-                     "altitude_peak_m": float(np.max(np.abs(e.pos[:, 2])))})
+        rows.append(
+            {
+                "k_g_scale": k,
+                "clock_phase_peak_m": float(np.max(np.abs(e.clock))),
+                "horizontal_velocity_peak_mps": float(np.max(e.horiz_vel)),
+                "horizontal_position_peak_m": float(np.max(e.horiz_pos)),
+                "altitude_peak_m": float(np.max(np.abs(e.pos[:, 2]))),
+            }
+        )
     return rows
 
 
@@ -45,8 +51,15 @@ def statements(errs: dict, sweep: list) -> list:
     b = errs.get("baseline")
 
     def add(scenario, paper, measured, reproduces, why=""):
-        out.append({"scenario": scenario, "paper": paper, "measured": measured,
-                    "reproduces": bool(reproduces), "note": why})
+        out.append(
+            {
+                "scenario": scenario,
+                "paper": paper,
+                "measured": measured,
+                "reproduces": bool(reproduces),
+                "note": why,
+            }
+        )
 
     if b is None:
         return out
@@ -54,62 +67,104 @@ def statements(errs: dict, sweep: list) -> list:
         e = errs.get(name)
         if e is None:
             continue
-        ratios = {q: _rms(f(e)) / max(_rms(f(b)), 1e-12) for q, f in analysis.QUANTITIES.items()
-                  if not q.startswith("clock")}
+        ratios = {
+            q: _rms(f(e)) / max(_rms(f(b)), 1e-12)
+            for q, f in analysis.QUANTITIES.items()
+            if not q.startswith("clock")
+        }
         worst = max(abs(r - 1) for r in ratios.values())
-        add(name, "indistinguishable from baseline",
+        add(
+            name,
+            "indistinguishable from baseline",
             "navigation RMS / baseline: " + ", ".join(f"{q} {r:.3f}" for q, r in ratios.items()),
-            worst < 0.10, "within 10 % of baseline on every navigation quantity")
+            worst < 0.10,
+            "within 10 % of baseline on every navigation quantity",
+        )
     e = errs.get("warmup")
     if e is not None:
         r = {q: _rms(f(e)) / _rms(f(b)) for q, f in analysis.QUANTITIES.items()}
-        keys = ["clock_frequency_mps", "horizontal_velocity_mps", "clock_phase_m", "horizontal_position_m"]
-        add("warmup", "raises frequency, velocity, phase and position errors",
-            ", ".join(f"{k} x{r[k]:.2f}" for k in keys), all(r[k] > 1.0 for k in keys),
-            "RMS over the mission relative to baseline")
+        keys = [
+            "clock_frequency_mps",
+            "horizontal_velocity_mps",
+            "clock_phase_m",
+            "horizontal_position_m",
+        ]
+        add(
+            "warmup",
+            "raises frequency, velocity, phase and position errors",
+            ", ".join(f"{k} x{r[k]:.2f}" for k in keys),
+            all(r[k] > 1.0 for k in keys),
+            "RMS over the mission relative to baseline",
+        )
     e = errs.get("acceleration")
     if e is not None:
         phase_peak = float(np.max(np.abs(e.clock)))
         hv, hp = float(np.max(e.horiz_vel)), float(np.max(e.horiz_pos))
         ok = 100 <= phase_peak <= 400 and 0.5 <= hv <= 2 and 30 <= hp <= 140
-        note = ("magnitudes depend on the unstated turn lengths and speeds of Fig. 7; see the K_g sweep"
-                if not ok else "")
+        note = (
+            "magnitudes depend on the unstated turn lengths and speeds of Fig. 7; see the K_g sweep"
+            if not ok
+            else ""
+        )
         if sweep:
             reach = [r["k_g_scale"] for r in sweep if r["clock_phase_peak_m"] >= 200]
-            note += (f"; 200 m of clock phase error is reached at K_g x{reach[0]}" if reach
-                     else f"; even K_g x4 gives {sweep[-1]['clock_phase_peak_m']:.0f} m of clock phase error")
-        add("acceleration", "clock phase error ~200 m, horizontal velocity ~1 m/s, horizontal position 60-70 m",
+            note += (
+                f"; 200 m of clock phase error is reached at K_g x{reach[0]}"
+                if reach
+                else f"; even K_g x4 gives {sweep[-1]['clock_phase_peak_m']:.0f} m of clock phase error"
+            )
+        add(
+            "acceleration",
+            "clock phase error ~200 m, horizontal velocity ~1 m/s, horizontal position 60-70 m",
             f"clock phase peak {phase_peak:.1f} m, horizontal velocity peak {hv:.2f} m/s, "
-            f"horizontal position peak {hp:.1f} m", ok, note)
+            f"horizontal position peak {hp:.1f} m",
+            ok,
+            note,
+        )
     e = errs.get("shock")
     if e is not None:
         ts = 330.0
         before = e.t < ts
         after = (e.t > ts) & (e.t < ts + 20)
-        jump = float(np.max(np.abs(e.freq[after])) - np.max(np.abs(e.freq[before & (e.t > ts - 60)])))
+        jump = float(
+            np.max(np.abs(e.freq[after])) - np.max(np.abs(e.freq[before & (e.t > ts - 60)]))
+        )
         late = e.t > 350
         grow = float(np.max(e.horiz_pos[late]) - e.horiz_pos[np.searchsorted(e.t, 350)])
-        add("shock", "jump in frequency error at t_s, phase growth, errors diverge after ~350 s",
+        add(
+            "shock",
+            "jump in frequency error at t_s, phase growth, errors diverge after ~350 s",
             f"frequency-error jump {jump:.2f} m/s, clock phase peak after t_s "
             f"{float(np.max(np.abs(e.clock[e.t > ts]))):.1f} m, horizontal position growth after 350 s "
-            f"{grow:.1f} m", jump > 0.1 and grow > 0, "")
+            f"{grow:.1f} m",
+            jump > 0.1 and grow > 0,
+            "",
+        )
     e = errs.get("modified_all")
     if e is not None:
         hp_ratio = _rms(e.horiz_pos) / _rms(b.horiz_pos)
         last = e.t > e.t[-1] - 120
         alt = _rms(e.pos[:, 2], last)
         vv = _rms(e.vel[:, 2], last)
-        add("modified_all", "horizontal errors like baseline; altitude settles at 4-5 m; vertical velocity ~0.05 m/s",
+        add(
+            "modified_all",
+            "horizontal errors like baseline; altitude settles at 4-5 m; vertical velocity ~0.05 m/s",
             f"horizontal position RMS / baseline {hp_ratio:.2f}; last 120 s: altitude RMS {alt:.2f} m, "
             f"vertical velocity RMS {vv:.3f} m/s",
-            0.67 <= hp_ratio <= 1.5 and alt <= 8 and vv <= 0.1, "")
+            0.67 <= hp_ratio <= 1.5 and alt <= 8 and vv <= 0.1,
+            "",
+        )
     e = errs.get("modified_benign")
     if e is not None:
         r = _rms(e.horiz_vel) / _rms(b.horiz_vel)
         rp = _rms(e.clock) / _rms(b.clock)
-        add("modified_benign", "minor degradation in a benign environment",
+        add(
+            "modified_benign",
+            "minor degradation in a benign environment",
             f"horizontal velocity RMS / baseline {r:.2f}, clock phase RMS / baseline {rp:.2f}",
-            r >= 0.95, "")
+            r >= 0.95,
+            "",
+        )
     return out
 
 
@@ -145,57 +200,80 @@ def build(names, runs, sweep, check_log) -> str:
         errs[n] = e
         figures.scenario_figure(e, f"{n}: airborne user errors", REPORT / f"{n}.png")
         run = runs[n]
-        summ[n] = {"errors": analysis.summary(e), "within_3_sigma": analysis.within_sigma(e),
-                   "messages": counts, "dropped": 0, "sil_wall_s": run["wall_s"],
-                   "sim_wall_s": run["sim_wall_s"]}
+        summ[n] = {
+            "errors": analysis.summary(e),
+            "within_3_sigma": analysis.within_sigma(e),
+            "messages": counts,
+            "dropped": 0,
+            "sil_wall_s": run["wall_s"],
+            "sim_wall_s": run["sim_wall_s"],
+        }
     figures.comparison_figure(errs, REPORT / "comparison.png")
     if sweep:
         figures.sweep_figure(sweep, REPORT / "kg_sweep.png")
     stmts = statements(errs, sweep)
-    (REPORT / "summary.json").write_text(json.dumps(
-        {"scenarios": summ, "paper_statements": stmts, "kg_sweep": sweep}, indent=1))
+    (REPORT / "summary.json").write_text(
+        json.dumps({"scenarios": summ, "paper_statements": stmts, "kg_sweep": sweep}, indent=1)
+    )
     (REPORT / "index.html").write_text(_html(names, summ, stmts, sweep))
     print_table(summ)
-    print(f"dropped messages: 0 in every run ({sum(sum(s['messages'].values()) for s in summ.values())} logged)")
+    print(
+        f"dropped messages: 0 in every run ({sum(sum(s['messages'].values()) for s in summ.values())} logged)"
+    )
     return str(REPORT / "index.html")
 
 
 def _html(names, summ, stmts, sweep) -> str:
     esc = html.escape
-    parts = ["<!doctype html><html><head><meta charset='utf-8'><title>oscnav SIL report</title>",
-             "<style>body{font-family:sans-serif;margin:2em;max-width:1400px}table{border-collapse:collapse;"
-             "font-size:12px}td,th{border:1px solid #bbb;padding:3px 6px}th{background:#eee}"
-             ".ok{color:#060}.no{color:#a00}img{max-width:100%}.grid{display:grid;"
-             "grid-template-columns:1fr 1fr;gap:1em}</style></head><body>",
-             "<h1>oscnav: receiver oscillator errors and user navigation (Mealy, TASC) &mdash; SIL report</h1>",
-             "<p>Each scenario ran through the truth simulator, LCM and the firmware filter (SIL node) in "
-             "lockstep; estimation error = estimate minus truth, beside the filter's 1-sigma.</p>",
-             "<h2>Paper statements vs measured</h2><table><tr><th>scenario</th><th>paper</th>"
-             "<th>measured</th><th>reproduces</th><th>note</th></tr>"]
+    parts = [
+        "<!doctype html><html><head><meta charset='utf-8'><title>oscnav SIL report</title>",
+        "<style>body{font-family:sans-serif;margin:2em;max-width:1400px}table{border-collapse:collapse;"
+        "font-size:12px}td,th{border:1px solid #bbb;padding:3px 6px}th{background:#eee}"
+        ".ok{color:#060}.no{color:#a00}img{max-width:100%}.grid{display:grid;"
+        "grid-template-columns:1fr 1fr;gap:1em}</style></head><body>",
+        "<h1>oscnav: receiver oscillator errors and user navigation (Mealy, TASC) &mdash; SIL report</h1>",
+        "<p>Each scenario ran through the truth simulator, LCM and the firmware filter (SIL node) in "
+        "lockstep; estimation error = estimate minus truth, beside the filter's 1-sigma.</p>",
+        "<h2>Paper statements vs measured</h2><table><tr><th>scenario</th><th>paper</th>"
+        "<th>measured</th><th>reproduces</th><th>note</th></tr>",
+    ]
     for s in stmts:
         cls = "ok" if s["reproduces"] else "no"
-        parts.append(f"<tr><td>{esc(s['scenario'])}</td><td>{esc(s['paper'])}</td><td>{esc(s['measured'])}</td>"
-                     f"<td class='{cls}'>{'yes' if s['reproduces'] else 'no'}</td><td>{esc(s['note'])}</td></tr>")
+        parts.append(
+            f"<tr><td>{esc(s['scenario'])}</td><td>{esc(s['paper'])}</td><td>{esc(s['measured'])}</td>"
+            f"<td class='{cls}'>{'yes' if s['reproduces'] else 'no'}</td><td>{esc(s['note'])}</td></tr>"
+        )
     parts.append("</table>")
     if sweep:
-        parts.append("<h2>K_g sweep (acceleration scenario)</h2><table><tr><th>K_g scale</th>"
-                     "<th>clock phase peak [m]</th><th>horizontal velocity peak [m/s]</th>"
-                     "<th>horizontal position peak [m]</th><th>altitude peak [m]</th></tr>")
+        parts.append(
+            "<h2>K_g sweep (acceleration scenario)</h2><table><tr><th>K_g scale</th>"
+            "<th>clock phase peak [m]</th><th>horizontal velocity peak [m/s]</th>"
+            "<th>horizontal position peak [m]</th><th>altitude peak [m]</th></tr>"
+        )
         for r in sweep:
-            parts.append(f"<tr><td>x{r['k_g_scale']}</td><td>{r['clock_phase_peak_m']:.1f}</td>"
-                         f"<td>{r['horizontal_velocity_peak_mps']:.2f}</td><td>{r['horizontal_position_peak_m']:.1f}"
-                         f"</td><td>{r['altitude_peak_m']:.1f}</td></tr>")
+            parts.append(
+                f"<tr><td>x{r['k_g_scale']}</td><td>{r['clock_phase_peak_m']:.1f}</td>"
+                f"<td>{r['horizontal_velocity_peak_mps']:.2f}</td><td>{r['horizontal_position_peak_m']:.1f}"
+                f"</td><td>{r['altitude_peak_m']:.1f}</td></tr>"
+            )
         parts.append("</table><img src='kg_sweep.png'>")
-    parts.append("<h2>RMS / peak |error| by flight phase</h2><table><tr><th>scenario</th><th>quantity</th>"
-                 + "".join(f"<th>{p}</th>" for p in ["all", *PHASE_ORDER]) + "</tr>")
+    parts.append(
+        "<h2>RMS / peak |error| by flight phase</h2><table><tr><th>scenario</th><th>quantity</th>"
+        + "".join(f"<th>{p}</th>" for p in ["all", *PHASE_ORDER])
+        + "</tr>"
+    )
     for r in _table_rows(summ):
         parts.append("<tr>" + "".join(f"<td>{esc(str(c))}</td>" for c in r) + "</tr>")
-    parts.append("</table><h2>All scenarios</h2><img src='comparison.png'><h2>Per scenario</h2><div class='grid'>")
+    parts.append(
+        "</table><h2>All scenarios</h2><img src='comparison.png'><h2>Per scenario</h2><div class='grid'>"
+    )
     for n in names:
         w = summ[n]["within_3_sigma"]
-        parts.append(f"<div><h3>{esc(n)}</h3><img src='{esc(n)}.png'><p>within 3 sigma: "
-                     + ", ".join(f"{k} {100 * v:.0f}%" for k, v in w.items())
-                     + f"; messages logged {sum(summ[n]['messages'].values())}, dropped 0; "
-                     f"SIL wall {summ[n]['sil_wall_s']:.1f} s</p></div>")
+        parts.append(
+            f"<div><h3>{esc(n)}</h3><img src='{esc(n)}.png'><p>within 3 sigma: "
+            + ", ".join(f"{k} {100 * v:.0f}%" for k, v in w.items())
+            + f"; messages logged {sum(summ[n]['messages'].values())}, dropped 0; "
+            f"SIL wall {summ[n]['sil_wall_s']:.1f} s</p></div>"
+        )
     parts.append("</div></body></html>")
     return "\n".join(parts)

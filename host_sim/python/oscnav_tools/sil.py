@@ -48,21 +48,25 @@ def _wait_for(path: Path, text: str, proc, timeout: float) -> None:
         if path.exists() and text in path.read_text(errors="replace"):
             return
         if proc.poll() is not None:
-            raise RunError(f"{proc.args[0]} exited early ({proc.returncode}): {path.read_text()[-2000:]}")
+            raise RunError(
+                f"{proc.args[0]} exited early ({proc.returncode}): {path.read_text()[-2000:]}"
+            )
         time.sleep(0.02)
     raise RunError(f"timed out waiting for '{text}' in {path}")
 
 
 def _can_chrt() -> bool:
-    return shutil.which("chrt") is not None and subprocess.run(
-        ["chrt", "-f", "20", "true"], capture_output=True).returncode == 0
+    return (
+        shutil.which("chrt") is not None
+        and subprocess.run(["chrt", "-f", "20", "true"], capture_output=True).returncode == 0
+    )
 
 
 def _raise_interrupt(*_):
     raise KeyboardInterrupt
 
 
-def run_inner(scenario: Path, out: Path, realtime: bool, url: str) -> int:
+def run_inner(scenario: Path, out: Path, realtime: bool, url: str, inject: bool = False) -> int:
     """Runs logger + SIL + host_sim; writes out/run.json. Must run inside the namespace."""
     for cmd in NETNS_SETUP:
         subprocess.run(cmd.split(), check=True)
@@ -87,22 +91,35 @@ def run_inner(scenario: Path, out: Path, realtime: bool, url: str) -> int:
             logger_cmd = [str(paths.LCM_BIN / "lcm-logger"), f"--lcm-url={big}", "-q", str(log)]
         else:
             logger_cmd = [str(paths.RECORDER), "--url", big, str(log)]
-        procs["logger"] = subprocess.Popen([*prio, *logger_cmd], stdout=logger_err, stderr=subprocess.STDOUT)
+        procs["logger"] = subprocess.Popen(
+            [*prio, *logger_cmd], stdout=logger_err, stderr=subprocess.STDOUT
+        )
         sil_err_path = out / "sil.err"
         sil_err = sil_err_path.open("w")
         procs["sil"] = subprocess.Popen(
-            [str(paths.SIL_NODE), "--scenario", str(scenario), "--url", big], stderr=sil_err)
+            [str(paths.SIL_NODE), "--scenario", str(scenario), "--url", big], stderr=sil_err
+        )
         _wait_for(sil_err_path, "[sil] ready", procs["sil"], 10.0)
+        if inject:  # corrupted / wrong-type / stale messages on every input channel (tests)
+            procs["injector"] = subprocess.Popen(
+                [sys.executable, "-m", "oscnav_tools.inject", "--url", url],
+                stderr=(out / "inject.err").open("w"),
+            )
         deadline = time.monotonic() + 5.0
         while not log.exists() and time.monotonic() < deadline:
             time.sleep(0.02)
         time.sleep(0.2)  # the logger has opened its file; give it time to join the group
-        mode = ["--mode", "realtime", "--rate", "1"] if realtime else ["--mode", "fast", "--lockstep"]
+        mode = (
+            ["--mode", "realtime", "--rate", "1"] if realtime else ["--mode", "fast", "--lockstep"]
+        )
         sim_err = (out / "host_sim.err").open("w")
         t_sim = time.monotonic()
         procs["host_sim"] = subprocess.Popen(
-            [str(paths.HOST_SIM), "--scenario", str(scenario), "--url", url, *mode], stderr=sim_err)
+            [str(paths.HOST_SIM), "--scenario", str(scenario), "--url", url, *mode], stderr=sim_err
+        )
         result["host_sim_rc"] = procs["host_sim"].wait()
+        if "injector" in procs:
+            result["injector_rc"] = procs["injector"].wait(timeout=30)
         result["sim_wall_s"] = time.monotonic() - t_sim
         try:
             result["sil_rc"] = procs["sil"].wait(timeout=30.0)
@@ -115,21 +132,53 @@ def run_inner(scenario: Path, out: Path, realtime: bool, url: str) -> int:
         _terminate(procs)
         result["logger_rc"] = procs["logger"].returncode if "logger" in procs else None
         result["wall_s"] = time.monotonic() - t0
-        summary = [ln for ln in (out / "sil.err").read_text().splitlines() if ln.startswith("[sil] summary ")]
-        result["sil_summary"] = json.loads(summary[-1][len("[sil] summary "):]) if summary else None
+        summary = [
+            ln
+            for ln in (out / "sil.err").read_text().splitlines()
+            if ln.startswith("[sil] summary ")
+        ]
+        result["sil_summary"] = (
+            json.loads(summary[-1][len("[sil] summary ") :]) if summary else None
+        )
         (out / "run.json").write_text(json.dumps(result, indent=1))
     return 130 if result.get("interrupted") else 0
 
 
 # ---------------------------------------------------------------- outside
-def run_scenario(scenario: Path, out: Path, realtime: bool = False, url: str = paths.DEFAULT_URL) -> dict:
+def run_scenario(
+    scenario: Path,
+    out: Path,
+    realtime: bool = False,
+    url: str = paths.DEFAULT_URL,
+    inject: bool = False,
+) -> dict:
     """Runs one scenario in a fresh network namespace; raises RunError with a clear message."""
     if shutil.which("unshare") is None or shutil.which("ip") is None:
         raise RunError("unshare (util-linux) and ip (iproute2) are needed; run `make deps`")
-    cmd = ["unshare", "-n", "--", sys.executable, "-m", "oscnav_tools.sil", "--inner", str(scenario),
-           "--out", str(out), "--url", url] + (["--realtime"] if realtime else [])
-    env = dict(os.environ, PYTHONPATH=os.pathsep.join([str(paths.ROOT / "host_sim" / "python"),
-                                                       os.environ.get("PYTHONPATH", "")]))
+    cmd = (
+        [
+            "unshare",
+            "-n",
+            "--",
+            sys.executable,
+            "-m",
+            "oscnav_tools.sil",
+            "--inner",
+            str(scenario),
+            "--out",
+            str(out),
+            "--url",
+            url,
+        ]
+        + (["--realtime"] if realtime else [])
+        + (["--inject"] if inject else [])
+    )
+    env = dict(
+        os.environ,
+        PYTHONPATH=os.pathsep.join(
+            [str(paths.ROOT / "host_sim" / "python"), os.environ.get("PYTHONPATH", "")]
+        ),
+    )
     proc = subprocess.Popen(cmd, env=env, start_new_session=True)
     try:
         rc = proc.wait()
@@ -145,12 +194,16 @@ def run_scenario(scenario: Path, out: Path, realtime: bool = False, url: str = p
         raise RunError(f"{scenario.stem}: the SIL run failed (rc {rc}); see {out}/*.err")
     problems = []
     if run.get("host_sim_rc") != 0:
-        problems.append(f"host_sim exited {run.get('host_sim_rc')}: {(out / 'host_sim.err').read_text()[-500:]}")
+        problems.append(
+            f"host_sim exited {run.get('host_sim_rc')}: {(out / 'host_sim.err').read_text()[-500:]}"
+        )
     if run.get("sil_rc") != 0:
-        problems.append(f"SIL node exited {run.get('sil_rc')}: {(out / 'sil.err').read_text()[-500:]}")
+        problems.append(
+            f"SIL node exited {run.get('sil_rc')}: {(out / 'sil.err').read_text()[-500:]}"
+        )
     for ch, c in (run.get("sil_summary") or {}).items():
         bad = {k: v for k, v in c.items() if k not in ("received", "accepted") and v}
-        if bad:
+        if bad and not inject:
             problems.append(f"SIL node input {ch}: {bad}")
     if problems:
         raise RunError(f"{scenario.stem}: " + "; ".join(problems))
@@ -161,21 +214,26 @@ def check_log(log, name: str) -> dict:
     """Zero dropped messages, by sequence numbers, on every channel of the log."""
     problems = log.sequence_problems()
     if problems or log.undecodable:
-        raise RunError(f"{name}: messages dropped or undecodable in the log: {problems} {log.undecodable}")
+        raise RunError(
+            f"{name}: messages dropped or undecodable in the log: {problems} {log.undecodable}"
+        )
     return {ch: len(m) for ch, m in log.messages.items()}
 
 
 def main(argv=None) -> int:
-    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap = argparse.ArgumentParser(
+        description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
+    )
     ap.add_argument("--scenario", action="append", help="scenario name (default: the paper suite)")
     ap.add_argument("--realtime", action="store_true", help="pace at wall-clock rate (for lcm-spy)")
     ap.add_argument("--no-sweep", action="store_true", help="skip the K_g sweep")
     ap.add_argument("--url", default=paths.DEFAULT_URL)
     ap.add_argument("--inner", help=argparse.SUPPRESS)
     ap.add_argument("--out", help=argparse.SUPPRESS)
+    ap.add_argument("--inject", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.inner:
-        return run_inner(Path(args.inner), Path(args.out), args.realtime, args.url)
+        return run_inner(Path(args.inner), Path(args.out), args.realtime, args.url, args.inject)
 
     from . import report  # noqa: PLC0415 (matplotlib import only where needed)
 
@@ -188,13 +246,22 @@ def main(argv=None) -> int:
     try:
         runs = {}
         for i, n in enumerate(names, 1):
-            print(f"[sil] ({i}/{len(names)}) {n}: running {'real-time' if args.realtime else 'lockstep'}",
-                  flush=True)
+            print(
+                f"[sil] ({i}/{len(names)}) {n}: running {'real-time' if args.realtime else 'lockstep'}",
+                flush=True,
+            )
             out = paths.OUT / "sil" / n
             runs[n] = run_scenario(paths.SCENARIOS / f"{n}.toml", out, args.realtime, args.url)
-            print(f"[sil] ({i}/{len(names)}) {n}: done in {runs[n]['wall_s']:.1f} s "
-                  f"(simulation {runs[n]['sim_wall_s']:.2f} s)", flush=True)
-        sweep = [] if args.no_sweep or "acceleration" not in names else report.run_kg_sweep(run_scenario)
+            print(
+                f"[sil] ({i}/{len(names)}) {n}: done in {runs[n]['wall_s']:.1f} s "
+                f"(simulation {runs[n]['sim_wall_s']:.2f} s)",
+                flush=True,
+            )
+        sweep = (
+            []
+            if args.no_sweep or "acceleration" not in names
+            else report.run_kg_sweep(run_scenario)
+        )
         path = report.build(names, runs, sweep, check_log)
     except RunError as e:
         print(f"make sil: error: {e}", file=sys.stderr)

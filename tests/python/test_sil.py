@@ -1,0 +1,64 @@
+"""End to end over real LCM (private network namespace): truth simulator -> SIL node
+(firmware core) -> logger, in lockstep, then the analysis. Baseline errors stay inside the
+filter's 3 sigma; every process exits; corrupted input on every channel is counted and
+survived."""
+
+import subprocess
+
+import numpy as np
+import pytest
+from conftest import BASELINE
+from netns import run_in_netns  # noqa: F401  (same namespace requirements; skips loudly if absent)
+from oscnav_tools import analysis, lcmlog, sil
+
+
+def _require_netns():
+    if subprocess.run(["unshare", "-n", "true"], capture_output=True).returncode != 0:
+        pytest.skip(
+            "SKIPPED LOUDLY: cannot create a network namespace (needs root or CAP_SYS_ADMIN)"
+        )
+
+
+def _no_leftovers():
+    for name in ("oscnav_sil", "oscnav_recorder", "host_sim --scenario"):
+        res = subprocess.run(["pgrep", "-f", name], capture_output=True, text=True)
+        assert res.stdout.strip() == "", f"process left behind: {name}"
+
+
+def test_baseline_lockstep_nothing_dropped_and_processes_exit(baseline_run):
+    run, log = baseline_run
+    assert run["host_sim_rc"] == 0 and run["sil_rc"] == 0 and run["logger_rc"] == 0
+    counts = sil.check_log(log, "baseline")  # raises on any sequence gap
+    assert counts["INS"] == 24001 and counts["NAV_SOLUTION"] == 24001
+    assert counts["FILTER_DIAG"] == 49 and counts["CAN_TX"] == 6 * (480 * 10 + 1)  # 10 Hz, 6 frames
+    assert run["sil_summary"]["INS"]["accepted"] == 24001
+    _no_leftovers()
+
+
+def test_baseline_errors_within_three_sigma(baseline_run):
+    _, log = baseline_run
+    e = analysis.errors(log)
+    w = analysis.within_sigma(e)
+    print("fraction within 3 sigma:", w)
+    for comp in ("north", "east", "altitude", "v_north", "v_east", "v_down", "clock_frequency"):
+        assert w[comp] >= 0.99, comp
+    # The clock phase estimate absorbs the common-mode ranging errors the paper's filter does
+    # not model (iono, tropo, SV clock residuals: several metres): checked at 90 %.
+    assert w["clock_phase"] >= 0.90
+    assert np.max(e.horiz_pos) < 10.0
+
+
+def test_corrupted_input_on_every_channel_is_counted_and_survived(tmp_path):
+    _require_netns()
+    run = sil.run_scenario(BASELINE, tmp_path, inject=True)
+    assert run["host_sim_rc"] == 0 and run["sil_rc"] == 0 and run.get("injector_rc") == 0
+    s = run["sil_summary"]
+    for ch in ("INS", "GPS_EPHEM", "GPS_MEAS"):
+        c = s[ch]
+        assert c["undecodable"] >= 1, (ch, c)  # the truncated message
+        assert c["wrong_fingerprint"] >= 2, (ch, c)  # random bytes and the truth_t
+        assert c["duplicate"] + c["out_of_order"] >= 1, (ch, c)
+    assert s["INS"]["accepted"] == 24001  # every real sample still processed
+    e = analysis.errors(lcmlog.read(tmp_path / "run.lcmlog"))
+    assert np.max(e.horiz_pos) < 10.0
+    _no_leftovers()
