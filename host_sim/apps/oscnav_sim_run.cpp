@@ -25,6 +25,7 @@ struct Options {
   bool quiet = false;
   bool lockstep = false;
   double lockstep_timeout_s = 10.0;
+  int lockstep_window = 4;
 };
 
 void usage() {
@@ -34,7 +35,8 @@ void usage() {
                "  fast      publish on LCM as fast as possible\n"
                "  realtime  publish paced at X times wall-clock rate (--rate, default 1)\n"
                "  log       write an LCM event log (--log) stamped with simulated time\n"
-               "  --lockstep  (fast mode) after each step wait for the SIL node's NAV_SOLUTION\n");
+               "  --lockstep  (fast mode) flow control: wait for the SIL node's NAV_SOLUTION of the\n"
+               "              INS sample --lockstep-window (default 4, 1 = strict) samples back\n");
 }
 
 bool parse(int argc, char** argv, Options& o) {
@@ -81,6 +83,13 @@ bool parse(int argc, char** argv, Options& o) {
       o.quiet = true;
     } else if (a == "--lockstep") {
       o.lockstep = true;
+    } else if (a == "--lockstep-window") {
+      if (!(v = value("--lockstep-window"))) return false;
+      o.lockstep_window = std::atoi(v);
+      if (o.lockstep_window < 1 || o.lockstep_window > 64) {
+        std::fprintf(stderr, "host_sim: --lockstep-window must be 1..64\n");
+        return false;
+      }
     } else if (a == "--lockstep-timeout") {
       if (!(v = value("--lockstep-timeout"))) return false;
       o.lockstep_timeout_s = std::atof(v);
@@ -113,7 +122,7 @@ bool parse(int argc, char** argv, Options& o) {
 
 // Lockstep hook: only the live LCM sink can wait for the SIL's answer.
 inline bool lockstep_wait(oscnav::sim::LcmPublishSink& sink, const Options& o) {
-  return !o.lockstep || sink.wait_for_solution(o.lockstep_timeout_s);
+  return !o.lockstep || sink.wait_for_solution(o.lockstep_timeout_s, o.lockstep_window);
 }
 inline bool lockstep_wait(oscnav::sim::LcmLogSink&, const Options&) { return true; }
 

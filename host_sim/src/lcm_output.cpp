@@ -1,5 +1,6 @@
 #include "oscnav_sim/lcm_output.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include "oscnav/nav_solution_t.hpp"
@@ -20,10 +21,13 @@ void LcmPublishSink::enable_lockstep() {
   solution_sub_->setQueueCapacity(100000);
 }
 
-bool LcmPublishSink::wait_for_solution(double timeout_s) {
+bool LcmPublishSink::wait_for_solution(double timeout_s, int window) {
   if (!solution_sub_) return false;
+  const size_t w = static_cast<size_t>(std::max(1, window));
+  if (ins_utimes_.size() < w) return true;
+  const int64_t need = ins_utimes_[ins_utimes_.size() - w];
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
-  while (last_solution_utime_ < last_ins_utime_) {
+  while (last_solution_utime_ < need) {
     const auto left = std::chrono::duration<double, std::milli>(deadline - std::chrono::steady_clock::now()).count();
     if (left <= 0.0) return false;
     if (lcm_.handleTimeout(static_cast<int>(std::min(left, 100.0)) + 1) < 0) return false;

@@ -3,6 +3,7 @@
 // (deterministic: same seed, same bytes).
 #pragma once
 #include <lcm/lcm-cpp.hpp>
+#include <deque>
 #include <map>
 #include <memory>
 #include <string>
@@ -21,11 +22,14 @@ class LcmPublishSink : public MessageSink {
   bool good() const { return lcm_.good(); }
   void on_ins(const oscnav::ins_t& m) override {
     put("INS", m);
-    last_ins_utime_ = m.utime;
+    ins_utimes_.push_back(m.utime);
+    if (ins_utimes_.size() > 64) ins_utimes_.pop_front();
   }
-  // Lockstep: waits until a NAV_SOLUTION for the last INS sample has come back (the SIL node
-  // answers every INS sample). Returns false after timeout_s without it.
-  bool wait_for_solution(double timeout_s);
+  // Lockstep (flow control): waits until the SIL node's NAV_SOLUTION has come back for the
+  // INS sample published `window` samples ago (window 1 = strict lockstep; a small window
+  // keeps both processes busy without letting either run away). Returns false after
+  // timeout_s without it.
+  bool wait_for_solution(double timeout_s, int window = 1);
   void enable_lockstep();  // subscribes NAV_SOLUTION; call before the first publish
   void on_ephemeris(const oscnav::gps_ephemeris_t& m) override { put("GPS_EPHEM", m); }
   void on_measurement(const oscnav::gps_measurement_t& m) override { put("GPS_MEAS", m); }
@@ -44,7 +48,7 @@ class LcmPublishSink : public MessageSink {
   lcm::LCM lcm_;
   ChannelCounts counts_;
   int64_t failures_ = 0;
-  int64_t last_ins_utime_ = -1;
+  std::deque<int64_t> ins_utimes_;
   int64_t last_solution_utime_ = -1;
   lcm::Subscription* solution_sub_ = nullptr;
 };

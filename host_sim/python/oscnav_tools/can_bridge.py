@@ -14,9 +14,11 @@ import sys
 
 import can
 import lcm
-from oscnav import can_frame_t  # noqa: E402  (generated LCM types)
 
-from . import paths  # noqa: F401  (generated types on sys.path)
+from . import paths  # noqa: F401  (puts the generated LCM types on sys.path)
+
+# isort: split
+from oscnav import can_frame_t  # noqa: E402  (generated LCM types)
 
 
 def to_can_message(f) -> can.Message:

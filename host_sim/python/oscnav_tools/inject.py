@@ -8,9 +8,11 @@ import sys
 import time
 
 import lcm
-from oscnav import gps_ephemeris_t, gps_measurement_t, ins_t, truth_t  # noqa: E402
 
-from . import paths  # noqa: F401
+from . import paths  # noqa: F401  (puts the generated LCM types on sys.path)
+
+# isort: split
+from oscnav import gps_ephemeris_t, gps_measurement_t, ins_t, truth_t  # noqa: E402
 
 CHANNELS = {"INS": ins_t, "GPS_EPHEM": gps_ephemeris_t, "GPS_MEAS": gps_measurement_t}
 

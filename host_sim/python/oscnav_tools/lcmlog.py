@@ -3,6 +3,10 @@
 from dataclasses import dataclass, field
 
 import lcm
+
+from . import paths  # noqa: F401  (puts the generated LCM types on sys.path)
+
+# isort: split
 from oscnav import (  # noqa: E402  (generated LCM types)
     can_frame_t,
     filter_diag_t,
@@ -13,8 +17,6 @@ from oscnav import (  # noqa: E402  (generated LCM types)
     sim_status_t,
     truth_t,
 )
-
-from . import paths  # noqa: F401  (puts the generated types on sys.path)
 
 TYPES = {
     "INS": ins_t,
