@@ -248,13 +248,6 @@ static on_status validate_epoch(const on_filter* f, const on_gnss_epoch* e, on_r
   return ON_OK;
 }
 
-typedef struct {
-  int32_t prn;
-  double u_ned[3];   /* unit line of sight user -> SV, NED */
-  double z_pr;       /* [m] PR minus predicted range (+ SV clock) */
-  double z_prr;      /* [m/s] */
-  int32_t flags;
-} on_geometry;
 
 /* Predicted range/rate from the INS position, light time and Sagnac (IS-GPS-200 20.3.3.4.3). */
 static on_status channel_geometry(const on_filter* f, const on_gnss_epoch* e, const on_channel* c,
@@ -387,8 +380,8 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
   if (st != ON_OK) return reject(f, why, st);
 
   /* Usable channels: ephemeris present and healthy (others are counted and skipped). */
-  on_geometry geo[ON_MAX_CHANNELS];
-  double u[ON_MAX_CHANNELS][3];
+  on_geometry* geo = f->geo; /* per-epoch scratch lives in the filter (keeps the stack small) */
+  double(*u)[3] = f->los;
   int32_t m = 0;
   for (int32_t i = 0; i < e->num_channels; ++i) {
     const on_channel* c = &e->ch[i];

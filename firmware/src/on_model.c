@@ -57,10 +57,13 @@ static void expm10(on_clock_cache* c) {
 /* UD factorisation of a symmetric PSD 5 x 5 matrix q (in c->t[0..4][0..4]); writes G (unit
  * upper) and dq; drops columns with dq <= tiny (noise-free directions). */
 static void factor_clock_q(on_clock_cache* c) {
-  double p[NC][NC];
+  double(*p)[NC] = c->p;
+  double(*u)[NC] = c->u;
   for (int i = 0; i < NC; ++i)
-    for (int j = 0; j < NC; ++j) p[i][j] = 0.5 * (c->t[i][j] + c->t[j][i]);
-  double u[NC][NC] = {{0}};
+    for (int j = 0; j < NC; ++j) {
+      p[i][j] = 0.5 * (c->t[i][j] + c->t[j][i]);
+      u[i][j] = 0.0;
+    }
   double d[NC] = {0};
   for (int j = NC - 1; j >= 0; --j) {
     d[j] = p[j][j];
@@ -82,7 +85,9 @@ static void factor_clock_q(on_clock_cache* c) {
 
 static void clock_block(const on_config* cfg, int32_t n, double dt, on_clock_cache* c) {
   /* Continuous A and Qc of (b, d, x1f, x2f, w). */
-  double a[NC][NC] = {{0}};
+  double(*a)[NC] = c->a;
+  for (int i = 0; i < NC; ++i)
+    for (int j = 0; j < NC; ++j) a[i][j] = 0.0;
   const double qc[NC] = {(double)cfg->q_b, (double)cfg->q_d, (double)cfg->q_x1f, (double)cfg->q_x2f, 0.0};
   a[0][1] = 1.0;
   a[0][2] = 1.0;

@@ -73,6 +73,15 @@ typedef struct {
   int32_t status;                       /* [-] status of the last epoch */
 } on_diagnostics;
 
+/* Per-channel geometry of one epoch (scratch). */
+typedef struct {
+  int32_t prn;
+  double u_ned[3];   /* unit line of sight user -> SV, NED */
+  double z_pr;       /* [m] PR minus predicted range (+ SV clock) */
+  double z_prr;      /* [m/s] */
+  int32_t flags;
+} on_geometry;
+
 typedef struct {
   on_config cfg;
   int32_t n;                 /* [-] number of states */
@@ -92,6 +101,8 @@ typedef struct {
   int32_t f_count;
   on_real scratch_h[ON_MAX_STATES], scratch_f[ON_MAX_STATES], scratch_v[ON_MAX_STATES],
       scratch_k[ON_MAX_STATES];
+  on_geometry geo[ON_MAX_CHANNELS];   /* epoch scratch: usable channels' geometry */
+  double los[ON_MAX_CHANNELS][3];     /* epoch scratch: their lines of sight (selection input) */
   on_diagnostics diag;
   on_solution sol;
 } on_filter;

@@ -29,6 +29,9 @@ typedef struct {
   double m[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES];
   double t[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES];
   double e[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES];
+  double a[ON_CLOCK_STATES][ON_CLOCK_STATES];  /* continuous clock model (scratch) */
+  double p[ON_CLOCK_STATES][ON_CLOCK_STATES];  /* Qd being factorised (scratch) */
+  double u[ON_CLOCK_STATES][ON_CLOCK_STATES];  /* its UD factor (scratch) */
 } on_clock_cache;
 
 typedef struct {
