@@ -10,7 +10,7 @@ DEB_PACKAGES=(
   libeigen3-dev libtomlplusplus-dev libgtest-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
   cppcheck clang-format
-  default-jdk-headless iproute2 util-linux
+  default-jdk-headless iproute2 util-linux procps
   python3 python3-venv
 )
 
