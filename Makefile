@@ -45,7 +45,7 @@ sil: build
 
 # Live monitoring: lcm-spy with the generated types jar (every channel decodes).
 spy: build
-	@CLASSPATH=$(CURDIR)/$(BUILD)/lcm_types/oscnav_types.jar $(VENV)/bin/lcm-spy --lcm-url='udpm://239.255.76.67:7667?ttl=0'
+	@bash tools/spy.sh
 
 bench: build firmware
 	@bash tools/run_bench.sh

@@ -22,6 +22,7 @@ from pathlib import Path
 from . import paths
 
 NETNS_SETUP = ["ip link set lo up", "ip route add 224.0.0.0/4 dev lo"]
+SPY_PID = paths.OUT / "sil" / "live_netns.pid"
 
 
 class RunError(RuntimeError):
@@ -71,6 +72,9 @@ def run_inner(scenario: Path, out: Path, realtime: bool, url: str, inject: bool 
     for cmd in NETNS_SETUP:
         subprocess.run(cmd.split(), check=True)
     out.mkdir(parents=True, exist_ok=True)
+    # `make spy` joins this namespace (nsenter -t PID -n) while the run is live.
+    SPY_PID.parent.mkdir(parents=True, exist_ok=True)
+    SPY_PID.write_text(str(os.getpid()))
     log = out / "run.lcmlog"
     if log.exists():
         log.unlink()
@@ -141,6 +145,7 @@ def run_inner(scenario: Path, out: Path, realtime: bool, url: str, inject: bool 
             json.loads(summary[-1][len("[sil] summary ") :]) if summary else None
         )
         (out / "run.json").write_text(json.dumps(result, indent=1))
+        SPY_PID.unlink(missing_ok=True)
     return 130 if result.get("interrupted") else 0
 
 
