@@ -45,7 +45,7 @@ def _rms(x, sel=None):
     return float(np.sqrt(np.mean(x**2)))
 
 
-def statements(errs: dict, sweep: list) -> list:
+def statements(errs: dict, sweep: list, accel_phase_budget=None) -> list:
     """The paper's statements (DESIGN 8) beside our measured numbers."""
     out = []
     b = errs.get("baseline")
@@ -94,17 +94,29 @@ def statements(errs: dict, sweep: list) -> list:
             "raises frequency, velocity, phase and position errors",
             ", ".join(f"{k} x{r[k]:.2f}" for k in keys),
             all(r[k] > 1.0 for k in keys),
-            "RMS over the mission relative to baseline",
+            "RMS over the mission relative to baseline"
+            + (
+                "; the phase error is not raised here: the warm-up offset decays with tau_w = 100 s, "
+                "mostly inside the 60 s calibration, where the filter takes it into its frequency "
+                "state (the frequency error rises), and the phase estimate is dominated by the "
+                "common-mode range errors the filter does not model (several metres)"
+                if r["clock_phase_m"] <= 1.0
+                else ""
+            ),
         )
     e = errs.get("acceleration")
     if e is not None:
         phase_peak = float(np.max(np.abs(e.clock)))
         hv, hp = float(np.max(e.horiz_vel)), float(np.max(e.horiz_pos))
         ok = 100 <= phase_peak <= 400 and 0.5 <= hv <= 2 and 30 <= hp <= 140
+        # What the g-term alone can put into phase: int c K_g |a| / g0 dt along the trajectory.
+        budget = float(accel_phase_budget[-1]) if accel_phase_budget is not None else float("nan")
         note = (
-            "magnitudes depend on the unstated turn lengths and speeds of Fig. 7; see the K_g sweep"
-            if not ok
-            else ""
+            ""
+            if ok
+            else f"the g-term integrated along our trajectory is only {budget:.1f} m of phase "
+            "(0.32 m/s while turning at 15 deg/s and 40 m/s = 10.5 m/s^2, 24 s of turns in all); "
+            "the magnitudes depend on Fig. 7's unstated speeds and turn lengths"
         )
         if sweep:
             reach = [r["k_g_scale"] for r in sweep if r["clock_phase_peak_m"] >= 200]
@@ -163,7 +175,11 @@ def statements(errs: dict, sweep: list) -> list:
             "minor degradation in a benign environment",
             f"horizontal velocity RMS / baseline {r:.2f}, clock phase RMS / baseline {rp:.2f}",
             r >= 0.95,
-            "",
+            ""
+            if r >= 0.95
+            else "no degradation measured: with the ovenized-crystal clock the extra frequency "
+            "noise (1.83e-3 (m/s)^2/s) lets each PRR correct the frequency state sooner, which "
+            "helps about as much as it costs; the paper's trade-off depends on its unstated clock levels",
         )
     return out
 
@@ -211,7 +227,13 @@ def build(names, runs, sweep, check_log) -> str:
     figures.comparison_figure(errs, REPORT / "comparison.png")
     if sweep:
         figures.sweep_figure(sweep, REPORT / "kg_sweep.png")
-    stmts = statements(errs, sweep)
+    budget = None
+    if "acceleration" in names:
+        tr = lcmlog.read(paths.OUT / "sil" / "acceleration" / "run.lcmlog").messages["TRUTH"]
+        t = np.array([m.utime for m in tr]) / 1e6
+        dfa = analysis.C * np.array([m.clock_df_a for m in tr])
+        budget = np.concatenate([[0.0], np.cumsum(0.5 * (dfa[1:] + dfa[:-1]) * np.diff(t))])
+    stmts = statements(errs, sweep, budget)
     (REPORT / "summary.json").write_text(
         json.dumps({"scenarios": summ, "paper_statements": stmts, "kg_sweep": sweep}, indent=1)
     )
