@@ -10,22 +10,8 @@ from pathlib import Path
 
 import lcm
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "build/lcm_types/python/oscnav_lcm"))
-from oscnav import (  # noqa: E402
-    gps_ephemeris_t,
-    gps_measurement_t,
-    ins_t,
-    sim_status_t,
-    truth_t,
-)
-
-TYPES = {
-    "INS": ins_t,
-    "GPS_EPHEM": gps_ephemeris_t,
-    "GPS_MEAS": gps_measurement_t,
-    "TRUTH": truth_t,
-    "SIM_STATUS": sim_status_t,
-}
+sys.path.insert(0, str(Path(__file__).resolve().parents[2] / "host_sim" / "python"))
+from oscnav_tools.lcmlog import TYPES  # noqa: E402  (one table of channel -> type)
 
 
 def main() -> int:

@@ -20,6 +20,16 @@ STATE_TOL_SIGMA = 1e-6
 SIGMA_TOL_REL = 1e-9
 
 
+QEMU = ["qemu-system-arm", "-M", "mps2-an500", "-cpu", "cortex-m7", "-nographic", "-monitor",
+        "none", "-serial", "none", "-semihosting-config", "enable=on,target=native", "-icount",
+        "shift=0", "-kernel", str(ELF)]  # fmt: skip
+
+
+def run_qemu(cwd, timeout):
+    """The M7 image on the tape in cwd (pil.tape -> pil.out); semihosting console captured."""
+    return subprocess.run(QEMU, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+
+
 def run_pil(tmp_path, scenario=BASELINE, timeout=300):
     if shutil.which("qemu-system-arm") is None:
         pytest.fail("qemu-system-arm missing: `make deps` installs it")
@@ -34,25 +44,7 @@ def run_pil(tmp_path, scenario=BASELINE, timeout=300):
         capture_output=True,
     )
     shutil.copy(tmp_path / "run.tape", tmp_path / "pil.tape")
-    cmd = [
-        "qemu-system-arm",
-        "-M",
-        "mps2-an500",
-        "-cpu",
-        "cortex-m7",
-        "-nographic",
-        "-monitor",
-        "none",
-        "-serial",
-        "none",
-        "-semihosting-config",
-        "enable=on,target=native",
-        "-icount",
-        "shift=0",
-        "-kernel",
-        str(ELF),
-    ]
-    res = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=timeout)
+    res = run_qemu(tmp_path, timeout)
     host = np.fromfile(tmp_path / "run.host.bin", dtype=OUTPUT_DTYPE)
     pil = (
         np.fromfile(tmp_path / "pil.out", dtype=OUTPUT_DTYPE)
@@ -88,24 +80,6 @@ def test_pil_detects_a_truncated_tape(tmp_path):
     tape = (tmp_path / "pil.tape").read_bytes()
     (tmp_path / "pil.tape").write_bytes(tape[: len(tape) // 2])
     (tmp_path / "pil.out").unlink()
-    cmd = [
-        "qemu-system-arm",
-        "-M",
-        "mps2-an500",
-        "-cpu",
-        "cortex-m7",
-        "-nographic",
-        "-monitor",
-        "none",
-        "-serial",
-        "none",
-        "-semihosting-config",
-        "enable=on,target=native",
-        "-icount",
-        "shift=0",
-        "-kernel",
-        str(ELF),
-    ]
-    res = subprocess.run(cmd, cwd=tmp_path, capture_output=True, text=True, timeout=300)
+    res = run_qemu(tmp_path, 300)
     assert res.returncode != 0 and "PIL_DONE" not in res.stdout + res.stderr
     assert (ROOT / "firmware" / "ports" / "mps2_an500" / "pil_main.c").exists()

@@ -13,15 +13,8 @@ import numpy as np
 import pytest
 from conftest import BASELINE, HOST_SIM, ROOT
 from netns import run_in_netns
-from oscnav import gps_ephemeris_t, gps_measurement_t, ins_t, sim_status_t, truth_t
+from oscnav_tools.lcmlog import TYPES
 
-TYPES = {
-    "INS": ins_t,
-    "GPS_EPHEM": gps_ephemeris_t,
-    "GPS_MEAS": gps_measurement_t,
-    "TRUTH": truth_t,
-    "SIM_STATUS": sim_status_t,
-}
 G0 = 9.80665
 
 
