@@ -40,12 +40,56 @@ def run_kg_sweep(run_scenario) -> list:
     return rows
 
 
+def _segment_toml(seg: dict) -> str:
+    return "[[trajectory.segment]]\n" + "".join(
+        f"{k} = {v!r}\n".replace("'", '"') for k, v in seg.items()
+    )
+
+
+def run_turn_sweep(run_scenario, scales=(1, 2, 4, 8)) -> list:
+    """Acceleration scenario (K_g as the paper) with every turn lasting `scale` times longer
+    (same 15 deg/s, so 90 deg becomes 90 x scale deg); the final straight leg is shortened so
+    the mission keeps its 480 s. Fig. 7's turn lengths are not stated in the paper."""
+    import tomllib  # noqa: PLC0415
+
+    base = tomllib.loads((paths.SCENARIOS / "baseline.toml").read_text())
+    rows = []
+    for k in scales:
+        segs = [dict(s) for s in base["trajectory"]["segment"]]
+        extra = 0.0
+        for s in segs:
+            if s["phase"] == "turn":
+                extra += s["duration_s"] * (k - 1)
+                s["duration_s"] = s["duration_s"] * k
+        segs[-1]["duration_s"] -= extra
+        d = paths.OUT / "sil" / f"sweep_turn{k}"
+        d.mkdir(parents=True, exist_ok=True)
+        sc = d / "scenario.toml"
+        sc.write_text(
+            f'[scenario]\nbase = "{paths.SCENARIOS / "acceleration.toml"}"\nname = "acceleration_turn{k}"\n'
+            + "\n".join(_segment_toml(s) for s in segs)
+        )
+        print(f"[sil] turn-length sweep: x{k}", flush=True)
+        run_scenario(sc, d)
+        e = analysis.errors(lcmlog.read(d / "run.lcmlog"))
+        rows.append(
+            {
+                "turn_scale": k,
+                "turning_s": sum(s["duration_s"] for s in segs if s["phase"] == "turn"),
+                "clock_phase_peak_m": float(np.max(np.abs(e.clock))),
+                "horizontal_velocity_peak_mps": float(np.max(e.horiz_vel)),
+                "horizontal_position_peak_m": float(np.max(e.horiz_pos)),
+            }
+        )
+    return rows
+
+
 def _rms(x, sel=None):
     x = x if sel is None else x[sel]
     return float(np.sqrt(np.mean(x**2)))
 
 
-def statements(errs: dict, sweep: list, accel_phase_budget=None) -> list:
+def statements(errs: dict, sweep: list, accel_phase_budget=None, turn_sweep=()) -> list:
     """The paper's statements (DESIGN 8) beside our measured numbers."""
     out = []
     b = errs.get("baseline")
@@ -124,6 +168,15 @@ def statements(errs: dict, sweep: list, accel_phase_budget=None) -> list:
                 f"; 200 m of clock phase error is reached at K_g x{reach[0]}"
                 if reach
                 else f"; even K_g x4 gives {sweep[-1]['clock_phase_peak_m']:.0f} m of clock phase error"
+            )
+        if turn_sweep:
+            reach = [r["turn_scale"] for r in turn_sweep if r["clock_phase_peak_m"] >= 200]
+            last = turn_sweep[-1]
+            note += (
+                f"; 200 m is reached with turns x{reach[0]} longer"
+                if reach
+                else f"; turns x{last['turn_scale']} longer ({last['turning_s']:.0f} s of turning) give "
+                f"{last['clock_phase_peak_m']:.0f} m"
             )
         add(
             "acceleration",
@@ -206,7 +259,8 @@ def print_table(summ: dict) -> None:
         print("  ".join(str(c).ljust(w) for c, w in zip(r, widths, strict=True)))
 
 
-def build(names, runs, sweep, check_log) -> str:
+def build(names, runs, sweep, check_log, turn_sweep=None) -> str:
+    turn_sweep = turn_sweep or []
     REPORT.mkdir(parents=True, exist_ok=True)
     errs, summ = {}, {}
     for n in names:
@@ -233,11 +287,19 @@ def build(names, runs, sweep, check_log) -> str:
         t = np.array([m.utime for m in tr]) / 1e6
         dfa = analysis.C * np.array([m.clock_df_a for m in tr])
         budget = np.concatenate([[0.0], np.cumsum(0.5 * (dfa[1:] + dfa[:-1]) * np.diff(t))])
-    stmts = statements(errs, sweep, budget)
+    stmts = statements(errs, sweep, budget, turn_sweep)
     (REPORT / "summary.json").write_text(
-        json.dumps({"scenarios": summ, "paper_statements": stmts, "kg_sweep": sweep}, indent=1)
+        json.dumps(
+            {
+                "scenarios": summ,
+                "paper_statements": stmts,
+                "kg_sweep": sweep,
+                "turn_sweep": turn_sweep,
+            },
+            indent=1,
+        )
     )
-    (REPORT / "index.html").write_text(_html(names, summ, stmts, sweep))
+    (REPORT / "index.html").write_text(_html(names, summ, stmts, sweep, turn_sweep))
     print_table(summ)
     print(
         f"dropped messages: 0 in every run ({sum(sum(s['messages'].values()) for s in summ.values())} logged)"
@@ -245,7 +307,7 @@ def build(names, runs, sweep, check_log) -> str:
     return str(REPORT / "index.html")
 
 
-def _html(names, summ, stmts, sweep) -> str:
+def _html(names, summ, stmts, sweep, turn_sweep) -> str:
     esc = html.escape
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'><title>oscnav SIL report</title>",
@@ -279,6 +341,19 @@ def _html(names, summ, stmts, sweep) -> str:
                 f"</td><td>{r['altitude_peak_m']:.1f}</td></tr>"
             )
         parts.append("</table><img src='kg_sweep.png'>")
+    if turn_sweep:
+        parts.append(
+            "<h2>Turn-length sweep (acceleration scenario, K_g as the paper)</h2><table><tr>"
+            "<th>turn scale</th><th>turning [s]</th><th>clock phase peak [m]</th>"
+            "<th>horizontal velocity peak [m/s]</th><th>horizontal position peak [m]</th></tr>"
+        )
+        for r in turn_sweep:
+            parts.append(
+                f"<tr><td>x{r['turn_scale']}</td><td>{r['turning_s']:.0f}</td>"
+                f"<td>{r['clock_phase_peak_m']:.1f}</td><td>{r['horizontal_velocity_peak_mps']:.2f}</td>"
+                f"<td>{r['horizontal_position_peak_m']:.1f}</td></tr>"
+            )
+        parts.append("</table>")
     parts.append(
         "<h2>RMS / peak |error| by flight phase</h2><table><tr><th>scenario</th><th>quantity</th>"
         + "".join(f"<th>{p}</th>" for p in ["all", *PHASE_ORDER])

@@ -231,7 +231,7 @@ def main(argv=None) -> int:
     )
     ap.add_argument("--scenario", action="append", help="scenario name (default: the paper suite)")
     ap.add_argument("--realtime", action="store_true", help="pace at wall-clock rate (for lcm-spy)")
-    ap.add_argument("--no-sweep", action="store_true", help="skip the K_g sweep")
+    ap.add_argument("--no-sweep", action="store_true", help="skip the K_g and turn-length sweeps")
     ap.add_argument("--url", default=paths.DEFAULT_URL)
     ap.add_argument("--inner", help=argparse.SUPPRESS)
     ap.add_argument("--out", help=argparse.SUPPRESS)
@@ -267,7 +267,12 @@ def main(argv=None) -> int:
             if args.no_sweep or "acceleration" not in names
             else report.run_kg_sweep(run_scenario)
         )
-        path = report.build(names, runs, sweep, check_log)
+        turns = (
+            []
+            if args.no_sweep or "acceleration" not in names
+            else report.run_turn_sweep(run_scenario)
+        )
+        path = report.build(names, runs, sweep, check_log, turns)
     except RunError as e:
         print(f"make sil: error: {e}", file=sys.stderr)
         return 1
