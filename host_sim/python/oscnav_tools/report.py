@@ -11,6 +11,7 @@ from . import analysis, figures, lcmlog, paths
 
 REPORT = paths.OUT / "report"
 PHASE_ORDER = ["calibration", "maneuver", "turns", "straight_level"]
+CALIBRATION_END_S = 60.0  # [s] end of the stationary clock calibration (paper Fig. 7)
 
 
 def run_kg_sweep(run_scenario) -> list:
@@ -31,10 +32,10 @@ def run_kg_sweep(run_scenario) -> list:
         rows.append(
             {
                 "k_g_scale": k,
-                "clock_phase_peak_m": float(np.max(np.abs(e.clock))),
-                "horizontal_velocity_peak_mps": float(np.max(e.horiz_vel)),
-                "horizontal_position_peak_m": float(np.max(e.horiz_pos)),
-                "altitude_peak_m": float(np.max(np.abs(e.pos[:, 2]))),
+                "clock_phase_peak_m": float(np.max(np.abs(e.clock[e.t > CALIBRATION_END_S]))),
+                "horizontal_velocity_peak_mps": float(np.max(e.horiz_vel[e.t > CALIBRATION_END_S])),
+                "horizontal_position_peak_m": float(np.max(e.horiz_pos[e.t > CALIBRATION_END_S])),
+                "altitude_peak_m": float(np.max(np.abs(e.pos[e.t > CALIBRATION_END_S, 2]))),
             }
         )
     return rows
@@ -76,9 +77,9 @@ def run_turn_sweep(run_scenario, scales=(1, 2, 4, 8)) -> list:
             {
                 "turn_scale": k,
                 "turning_s": sum(s["duration_s"] for s in segs if s["phase"] == "turn"),
-                "clock_phase_peak_m": float(np.max(np.abs(e.clock))),
-                "horizontal_velocity_peak_mps": float(np.max(e.horiz_vel)),
-                "horizontal_position_peak_m": float(np.max(e.horiz_pos)),
+                "clock_phase_peak_m": float(np.max(np.abs(e.clock[e.t > CALIBRATION_END_S]))),
+                "horizontal_velocity_peak_mps": float(np.max(e.horiz_vel[e.t > CALIBRATION_END_S])),
+                "horizontal_position_peak_m": float(np.max(e.horiz_pos[e.t > CALIBRATION_END_S])),
             }
         )
     return rows
@@ -150,8 +151,9 @@ def statements(errs: dict, sweep: list, accel_phase_budget=None, turn_sweep=()) 
         )
     e = errs.get("acceleration")
     if e is not None:
-        phase_peak = float(np.max(np.abs(e.clock)))
-        hv, hp = float(np.max(e.horiz_vel)), float(np.max(e.horiz_pos))
+        flying = e.t > CALIBRATION_END_S  # peaks after take-off, not the start-up transient
+        phase_peak = float(np.max(np.abs(e.clock[flying])))
+        hv, hp = float(np.max(e.horiz_vel[flying])), float(np.max(e.horiz_pos[flying]))
         ok = 100 <= phase_peak <= 400 and 0.5 <= hv <= 2 and 30 <= hp <= 140
         # What the g-term alone can put into phase: int c K_g |a| / g0 dt along the trajectory.
         budget = float(accel_phase_budget[-1]) if accel_phase_budget is not None else float("nan")
@@ -181,7 +183,7 @@ def statements(errs: dict, sweep: list, accel_phase_budget=None, turn_sweep=()) 
         add(
             "acceleration",
             "clock phase error ~200 m, horizontal velocity ~1 m/s, horizontal position 60-70 m",
-            f"clock phase peak {phase_peak:.1f} m, horizontal velocity peak {hv:.2f} m/s, "
+            f"after take-off: clock phase peak {phase_peak:.1f} m, horizontal velocity peak {hv:.2f} m/s, "
             f"horizontal position peak {hp:.1f} m",
             ok,
             note,
@@ -331,7 +333,7 @@ def _html(names, summ, stmts, sweep, turn_sweep) -> str:
     if sweep:
         parts.append(
             "<h2>K_g sweep (acceleration scenario)</h2><table><tr><th>K_g scale</th>"
-            "<th>clock phase peak [m]</th><th>horizontal velocity peak [m/s]</th>"
+            "<th>clock phase peak after take-off [m]</th><th>horizontal velocity peak [m/s]</th>"
             "<th>horizontal position peak [m]</th><th>altitude peak [m]</th></tr>"
         )
         for r in sweep:
@@ -344,7 +346,7 @@ def _html(names, summ, stmts, sweep, turn_sweep) -> str:
     if turn_sweep:
         parts.append(
             "<h2>Turn-length sweep (acceleration scenario, K_g as the paper)</h2><table><tr>"
-            "<th>turn scale</th><th>turning [s]</th><th>clock phase peak [m]</th>"
+            "<th>turn scale</th><th>turning [s]</th><th>clock phase peak after take-off [m]</th>"
             "<th>horizontal velocity peak [m/s]</th><th>horizontal position peak [m]</th></tr>"
         )
         for r in turn_sweep:
