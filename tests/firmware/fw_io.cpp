@@ -21,39 +21,27 @@ void truth_state(const oscnav::truth_t& t, int32_t n, double* out) {
   if (warm) out[ON_S_WARMUP] = c * t.clock_df_w;
 }
 
+namespace {
+template <typename T>
+void decode_into(const lcm::LogEvent* ev, CaptureSink& sink, void (CaptureSink::*on)(const T&), T msg) {
+  if (msg.decode(ev->data, 0, ev->datalen) < 0) throw std::runtime_error("undecodable " + ev->channel + " in log");
+  (sink.*on)(msg);
+}
+}  // namespace
+
 Replay read_log(const std::string& path) {
   lcm::LogFile log(path, "r");
   if (!log.good()) throw std::runtime_error("cannot open log " + path);
-  Replay r;
+  CaptureSink sink;  // the same conversions as an in-process simulation
   for (const lcm::LogEvent* ev = log.readNextEvent(); ev; ev = log.readNextEvent()) {
-    pil_record rec{};
     const std::string ch = ev->channel;
-    if (ch == "INS") {
-      oscnav::ins_t m;
-      m.decode(ev->data, 0, ev->datalen);
-      rec.kind = PIL_INS;
-      rec.u.ins = to_ins(m);
-    } else if (ch == "GPS_MEAS") {
-      oscnav::gps_measurement_t m;
-      m.decode(ev->data, 0, ev->datalen);
-      rec.kind = PIL_EPOCH;
-      rec.u.epoch = to_epoch(m);
-    } else if (ch == "GPS_EPHEM") {
-      oscnav::gps_ephemeris_t m;
-      m.decode(ev->data, 0, ev->datalen);
-      rec.kind = PIL_EPHEMERIS;
-      rec.u.ephemeris = to_ephemeris(m);
-    } else if (ch == "TRUTH") {
-      oscnav::truth_t m;
-      m.decode(ev->data, 0, ev->datalen);
-      r.truth.push_back(m);
-      continue;
-    } else {
-      continue;
-    }
-    r.tape.push_back(rec);
+    if (ch == "INS") decode_into(ev, sink, &CaptureSink::on_ins, oscnav::ins_t{});
+    else if (ch == "GPS_MEAS") decode_into(ev, sink, &CaptureSink::on_measurement, oscnav::gps_measurement_t{});
+    else if (ch == "GPS_EPHEM") decode_into(ev, sink, &CaptureSink::on_ephemeris, oscnav::gps_ephemeris_t{});
+    else if (ch == "TRUTH") decode_into(ev, sink, &CaptureSink::on_truth, oscnav::truth_t{});
   }
-  return r;
+  return sink.out;
 }
+
 
 }  // namespace oscnav::fwtest

@@ -15,6 +15,7 @@ extern "C" {
 #include "oscnav/truth_t.hpp"
 #include "lcm_convert.hpp"
 #include "oscnav_sim/scenario.hpp"
+#include "oscnav_sim/simulator.hpp"
 #include "sil_config.hpp"
 
 namespace oscnav::fwtest {
@@ -31,7 +32,33 @@ struct Replay {
   std::vector<pil_record> tape;             // every input, in log order
   std::vector<oscnav::truth_t> truth;       // TRUTH messages, in order
 };
-// Reads an LCM log written by host_sim.
+// Collects the simulator's messages as firmware inputs (tape records) and truth.
+class CaptureSink : public sim::MessageSink {
+ public:
+  Replay out;
+  void on_ins(const oscnav::ins_t& m) override {
+    pil_record r{};
+    r.kind = PIL_INS;
+    r.u.ins = to_ins(m);
+    out.tape.push_back(r);
+  }
+  void on_ephemeris(const oscnav::gps_ephemeris_t& m) override {
+    pil_record r{};
+    r.kind = PIL_EPHEMERIS;
+    r.u.ephemeris = to_ephemeris(m);
+    out.tape.push_back(r);
+  }
+  void on_measurement(const oscnav::gps_measurement_t& m) override {
+    pil_record r{};
+    r.kind = PIL_EPOCH;
+    r.u.epoch = to_epoch(m);
+    out.tape.push_back(r);
+  }
+  void on_truth(const oscnav::truth_t& m) override { out.truth.push_back(m); }
+  void on_status(const oscnav::sim_status_t&) override {}
+};
+
+// Reads an LCM log written by host_sim (through a CaptureSink).
 Replay read_log(const std::string& path);
 
 }  // namespace oscnav::fwtest
