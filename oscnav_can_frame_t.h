@@ -6,10 +6,10 @@
 #ifndef _oscnav_can_frame_t_h
 #define _oscnav_can_frame_t_h
 
+#include <lcm/lcm.h>
+#include <lcm/lcm_coretypes.h>
 #include <stdint.h>
 #include <stdlib.h>
-#include <lcm/lcm_coretypes.h>
-#include <lcm/lcm.h>
 
 #ifdef __cplusplus
 extern "C" {
@@ -17,47 +17,46 @@ extern "C" {
 
 /// One raw classic CAN frame emitted by the firmware. Channel CAN_TX, one per frame.
 typedef struct _oscnav_can_frame_t oscnav_can_frame_t;
-struct _oscnav_can_frame_t
-{
-    int64_t    utime;
+struct _oscnav_can_frame_t {
+  int64_t utime;
 
-    /**
-     * [us] simulated time at which the firmware emitted the frame
-     */
-    int64_t    seq;
+  /**
+   * [us] simulated time at which the firmware emitted the frame
+   */
+  int64_t seq;
 
-    /**
-     * [-] message sequence number on this channel
-     */
-    int32_t    id;
+  /**
+   * [-] message sequence number on this channel
+   */
+  int32_t id;
 
-    /**
-     * [-] CAN identifier (11-bit standard unless extended)
-     */
-    int8_t     extended;
+  /**
+   * [-] CAN identifier (11-bit standard unless extended)
+   */
+  int8_t extended;
 
-    /**
-     * [-] true for a 29-bit identifier
-     */
-    int8_t     dlc;
+  /**
+   * [-] true for a 29-bit identifier
+   */
+  int8_t dlc;
 
-    /**
-     * [bytes] data length code, 0..8
-     * LCM Type: byte[8]
-     */
-    uint8_t    data[8];
+  /**
+   * [bytes] data length code, 0..8
+   * LCM Type: byte[8]
+   */
+  uint8_t data[8];
 };
 
 /**
  * Create a deep copy of a oscnav_can_frame_t.
  * When no longer needed, destroy it with oscnav_can_frame_t_destroy()
  */
-oscnav_can_frame_t* oscnav_can_frame_t_copy(const oscnav_can_frame_t* to_copy);
+oscnav_can_frame_t *oscnav_can_frame_t_copy(const oscnav_can_frame_t *to_copy);
 
 /**
  * Destroy an instance of oscnav_can_frame_t created by oscnav_can_frame_t_copy()
  */
-void oscnav_can_frame_t_destroy(oscnav_can_frame_t* to_destroy);
+void oscnav_can_frame_t_destroy(oscnav_can_frame_t *to_destroy);
 
 /**
  * Identifies a single subscription.  This is an opaque data type.
@@ -68,9 +67,8 @@ typedef struct _oscnav_can_frame_t_subscription_t oscnav_can_frame_t_subscriptio
  * Prototype for a callback function invoked when a message of type
  * oscnav_can_frame_t is received.
  */
-typedef void(*oscnav_can_frame_t_handler_t)(
-    const lcm_recv_buf_t *rbuf, const char *channel,
-    const oscnav_can_frame_t *msg, void *userdata);
+typedef void (*oscnav_can_frame_t_handler_t)(const lcm_recv_buf_t *rbuf, const char *channel,
+                                             const oscnav_can_frame_t *msg, void *userdata);
 
 /**
  * Publish a message of type oscnav_can_frame_t using LCM.
@@ -94,13 +92,13 @@ int oscnav_can_frame_t_publish(lcm_t *lcm, const char *channel, const oscnav_can
  * @param userdata An opaque pointer passed to @p handler when it is invoked.
  * @return 0 on success, <0 if an error occured
  */
-oscnav_can_frame_t_subscription_t* oscnav_can_frame_t_subscribe(
+oscnav_can_frame_t_subscription_t *oscnav_can_frame_t_subscribe(
     lcm_t *lcm, const char *channel, oscnav_can_frame_t_handler_t handler, void *userdata);
 
 /**
  * Removes and destroys a subscription created by oscnav_can_frame_t_subscribe()
  */
-int oscnav_can_frame_t_unsubscribe(lcm_t *lcm, oscnav_can_frame_t_subscription_t* hid);
+int oscnav_can_frame_t_unsubscribe(lcm_t *lcm, oscnav_can_frame_t_subscription_t *hid);
 
 /**
  * Sets the queue capacity for a subscription.
@@ -115,8 +113,8 @@ int oscnav_can_frame_t_unsubscribe(lcm_t *lcm, oscnav_can_frame_t_subscription_t
  *  on the subscription.
  * @return 0 on success, <0 if an error occured
  */
-int oscnav_can_frame_t_subscription_set_queue_capacity(
-    oscnav_can_frame_t_subscription_t* subs, int num_messages);
+int oscnav_can_frame_t_subscription_set_queue_capacity(oscnav_can_frame_t_subscription_t *subs,
+                                                       int num_messages);
 
 /**
  * Encode a message of type oscnav_can_frame_t into binary form.
@@ -158,13 +156,14 @@ int oscnav_can_frame_t_encoded_size(const oscnav_can_frame_t *p);
 // LCM support functions. Users should not call these
 int64_t __oscnav_can_frame_t_get_hash(void);
 uint64_t __oscnav_can_frame_t_hash_recursive(const __lcm_hash_ptr *p);
-int __oscnav_can_frame_t_encode_array(
-    void *buf, int offset, int maxlen, const oscnav_can_frame_t *p, int elements);
-int __oscnav_can_frame_t_decode_array(
-    const void *buf, int offset, int maxlen, oscnav_can_frame_t *p, int elements);
+int __oscnav_can_frame_t_encode_array(void *buf, int offset, int maxlen,
+                                      const oscnav_can_frame_t *p, int elements);
+int __oscnav_can_frame_t_decode_array(const void *buf, int offset, int maxlen,
+                                      oscnav_can_frame_t *p, int elements);
 int __oscnav_can_frame_t_decode_array_cleanup(oscnav_can_frame_t *p, int elements);
 int __oscnav_can_frame_t_encoded_array_size(const oscnav_can_frame_t *p, int elements);
-int __oscnav_can_frame_t_clone_array(const oscnav_can_frame_t *p, oscnav_can_frame_t *q, int elements);
+int __oscnav_can_frame_t_clone_array(const oscnav_can_frame_t *p, oscnav_can_frame_t *q,
+                                     int elements);
 
 #ifdef __cplusplus
 }

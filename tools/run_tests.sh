@@ -8,6 +8,8 @@ cd "$(dirname "$0")/.."
 echo "== static checks"
 bash tools/check_firmware.sh
 .venv/bin/ruff check host_sim/python tests/python
+.venv/bin/ruff format --check -q host_sim/python tests/python
+clang-format --dry-run --Werror $(git ls-files '*.c' '*.h' '*.cpp' '*.hpp')
 echo "== ctest"
 ctest --test-dir build --output-on-failure -j2
 echo "== ASan/UBSan: firmware_tests, host_sim_tests"

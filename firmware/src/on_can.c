@@ -56,7 +56,9 @@ on_status on_can_encode(on_can_encoder* enc, const on_solution* s, const on_diag
   finish(enc, 0, ON_CAN_ID_POS_LAT, &fr[0]);
   /* 0x101: lon [1e-7 deg] int32 @0, sigma horizontal [0.1 m] uint8 @32, vertical uint8 @40 */
   put(fr[1].data, 0, 4, quantize(s->lon * RAD2DEG, 1e-7, i32lo, i32hi));
-  put(fr[1].data, 4, 1, quantize(sqrt(s->sigma_pos[0] * s->sigma_pos[0] + s->sigma_pos[1] * s->sigma_pos[1]), 0.1, 0, 255));
+  put(fr[1].data, 4, 1,
+      quantize(sqrt(s->sigma_pos[0] * s->sigma_pos[0] + s->sigma_pos[1] * s->sigma_pos[1]), 0.1, 0,
+               255));
   put(fr[1].data, 5, 1, quantize(s->sigma_pos[2], 0.1, 0, 255));
   finish(enc, 1, ON_CAN_ID_POS_LON, &fr[1]);
   /* 0x102: v_n, v_e, v_d [0.01 m/s] int16 @0, @16, @32 */
@@ -78,7 +80,9 @@ on_status on_can_encode(on_can_encoder* enc, const on_solution* s, const on_diag
   put(fr[5].data, 0, 1, s->health);
   put(fr[5].data, 1, 1, quantize((double)s->status, 1.0, -128, 127));
   put(fr[5].data, 2, 1, dg->num_used_prn);
-  put(fr[5].data, 3, 2, quantize((double)(dg->rejected[ON_REJ_GATE_PR] + dg->rejected[ON_REJ_GATE_PRR]), 1.0, 0, 65535));
+  put(fr[5].data, 3, 2,
+      quantize((double)(dg->rejected[ON_REJ_GATE_PR] + dg->rejected[ON_REJ_GATE_PRR]), 1.0, 0,
+               65535));
   put(fr[5].data, 5, 1, quantize((double)dg->gdop, 0.1, 0, 255));
   finish(enc, 5, ON_CAN_ID_STATUS, &fr[5]);
   *num_frames = ON_CAN_NUM_FRAMES;

@@ -1,6 +1,7 @@
+#include "oscnav/on_config.h"
+
 #include <math.h>
 
-#include "oscnav/on_config.h"
 #include "oscnav/on_geodesy.h"
 
 int32_t on_config_num_states(const on_config* cfg) {
@@ -30,28 +31,27 @@ on_status on_config_default(on_config* cfg, on_filter_kind kind) {
   if (!cfg) return ON_ERR_NULL;
   if (kind != ON_FILTER_PAPER && kind != ON_FILTER_MODIFIED) return ON_ERR_CONFIG;
   cfg->kind = kind;
-  cfg->num_select = 4; /* [paper] four satellites */
-  const double sig[ON_MAX_STATES] = {
-      10.0, 10.0, 15.0,        /* position [m] (assumed) */
-      0.1, 0.1, 0.1,           /* velocity [m/s] */
-      2e-4, 2e-4, 2e-3,        /* psi [rad]: 2x the INS alignment spec */
-      15.0,                    /* baro [m] */
-      1e-7, 1e-7, 1e-7,        /* gyro drift [rad/s] ~ 0.02 deg/h */
-      1e-3, 1e-3, 1e-3,        /* accel bias [m/s^2] ~ 100 ug */
-      60.0, 1.0,               /* clock phase [m], frequency [m/s] */
-      0.1, 0.1,                /* flicker (set by on_config_clock) */
-      3.05};                   /* warm-up [m/s] [paper] */
+  cfg->num_select = 4;                                 /* [paper] four satellites */
+  const double sig[ON_MAX_STATES] = {10.0, 10.0, 15.0, /* position [m] (assumed) */
+                                     0.1,  0.1,  0.1,  /* velocity [m/s] */
+                                     2e-4, 2e-4, 2e-3, /* psi [rad]: 2x the INS alignment spec */
+                                     15.0,             /* baro [m] */
+                                     1e-7, 1e-7, 1e-7, /* gyro drift [rad/s] ~ 0.02 deg/h */
+                                     1e-3, 1e-3, 1e-3, /* accel bias [m/s^2] ~ 100 ug */
+                                     60.0, 1.0,        /* clock phase [m], frequency [m/s] */
+                                     0.1,  0.1,        /* flicker (set by on_config_clock) */
+                                     3.05};            /* warm-up [m/s] [paper] */
   for (int i = 0; i < ON_MAX_STATES; ++i) cfg->p0_sigma[i] = (on_real)sig[i];
-  cfg->q_accel = (on_real)9.6e-9;   /* (10 ug)^2/Hz */
+  cfg->q_accel = (on_real)9.6e-9; /* (10 ug)^2/Hz */
   cfg->q_gyro_rw = (on_real)2.6e-20;
   cfg->baro_sigma = (on_real)10.0;
   cfg->baro_tau = (on_real)600.0;
   cfg->warmup_tau = (on_real)100.0; /* [paper] */
   cfg->baro_k1 = (on_real)0.02;
   cfg->baro_k2 = (on_real)1e-4;
-  cfg->r_pr = (on_real)7.5;         /* [paper] */
-  cfg->r_prr = (on_real)0.15;       /* [paper] */
-  cfg->gate_chi2 = (on_real)25.0;   /* 5-sigma scalar gate */
+  cfg->r_pr = (on_real)7.5;       /* [paper] */
+  cfg->r_prr = (on_real)0.15;     /* [paper] */
+  cfg->gate_chi2 = (on_real)25.0; /* 5-sigma scalar gate */
   cfg->max_ins_gap = (on_real)0.5;
   cfg->max_epoch_lag = (on_real)0.05;
   /* Ovenized crystal defaults (h0, h-2) and the host_sim flicker design for h-1 = 2e-21,
@@ -76,10 +76,12 @@ on_status on_config_validate(const on_config* cfg) {
     return ON_ERR_CONFIG;
   if (!positive(cfg->baro_sigma) || !positive(cfg->baro_tau) || !positive(cfg->warmup_tau))
     return ON_ERR_CONFIG;
-  if (!positive(cfg->flicker_b1) || !positive(cfg->flicker_b2) || cfg->flicker_b1 == cfg->flicker_b2)
+  if (!positive(cfg->flicker_b1) || !positive(cfg->flicker_b2) ||
+      cfg->flicker_b1 == cfg->flicker_b2)
     return ON_ERR_CONFIG;
   if (!positive(cfg->baro_k1) || !positive(cfg->baro_k2)) return ON_ERR_CONFIG;
-  if (!positive(cfg->r_pr) || !positive(cfg->r_prr) || !positive(cfg->gate_chi2)) return ON_ERR_CONFIG;
+  if (!positive(cfg->r_pr) || !positive(cfg->r_prr) || !positive(cfg->gate_chi2))
+    return ON_ERR_CONFIG;
   if (!positive(cfg->max_ins_gap) || !positive(cfg->max_epoch_lag)) return ON_ERR_CONFIG;
   return ON_OK;
 }

@@ -14,9 +14,9 @@ static int finite_all(const double* v, int n) {
 
 on_status on_ephemeris_check(const on_ephemeris* e) {
   if (!e) return ON_ERR_NULL;
-  const double v[] = {e->toe, e->toc, e->sqrt_a, e->e, e->i0, e->omega0, e->omega, e->m0,
-                      e->delta_n, e->idot, e->omega_dot, e->cuc, e->cus, e->cic, e->cis,
-                      e->crc, e->crs, e->af0, e->af1, e->af2, e->tgd};
+  const double v[] = {e->toe, e->toc,     e->sqrt_a, e->e,         e->i0,  e->omega0, e->omega,
+                      e->m0,  e->delta_n, e->idot,   e->omega_dot, e->cuc, e->cus,    e->cic,
+                      e->cis, e->crc,     e->crs,    e->af0,       e->af1, e->af2,    e->tgd};
   if (!finite_all(v, (int)(sizeof v / sizeof v[0]))) return ON_ERR_BAD_EPHEMERIS;
   if (e->prn < 1 || e->prn > ON_MAX_SV) return ON_ERR_BAD_EPHEMERIS;
   if (e->week < 0 || e->week > 9999) return ON_ERR_BAD_EPHEMERIS;

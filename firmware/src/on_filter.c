@@ -24,9 +24,15 @@ static int finite_n(const double* v, int n) {
 static void dcm_from_euler(const double rpy[3], double c[9]) {
   const double cr = cos(rpy[0]), sr = sin(rpy[0]), cp = cos(rpy[1]), sp = sin(rpy[1]);
   const double cy = cos(rpy[2]), sy = sin(rpy[2]);
-  c[0] = cp * cy; c[1] = sr * sp * cy - cr * sy; c[2] = cr * sp * cy + sr * sy;
-  c[3] = cp * sy; c[4] = sr * sp * sy + cr * cy; c[5] = cr * sp * sy - sr * cy;
-  c[6] = -sp;     c[7] = sr * cp;                c[8] = cr * cp;
+  c[0] = cp * cy;
+  c[1] = sr * sp * cy - cr * sy;
+  c[2] = cr * sp * cy + sr * sy;
+  c[3] = cp * sy;
+  c[4] = sr * sp * sy + cr * cy;
+  c[5] = cr * sp * sy - sr * cy;
+  c[6] = -sp;
+  c[7] = sr * cp;
+  c[8] = cr * cp;
 }
 
 static void euler_from_dcm(const double c[9], double rpy[3]) {
@@ -39,7 +45,8 @@ static void euler_from_dcm(const double c[9], double rpy[3]) {
 }
 
 /* Error-state derivative at an INS sample (same model as on_model, applied sparsely). */
-static void error_derivative(const on_filter* f, const on_ins_sample* s, const on_real* x, on_real* xd) {
+static void error_derivative(const on_filter* f, const on_ins_sample* s, const on_real* x,
+                             on_real* xd) {
   const on_config* cfg = &f->cfg;
   const double rm = on_meridian_radius(s->lat) + s->h;
   const double rn = on_transverse_radius(s->lat) + s->h;
@@ -122,8 +129,8 @@ static void update_solution(on_filter* f) {
       cbn[3 * i + j] = sk[3 * i] * cbp[j] + sk[3 * i + 1] * cbp[3 + j] + sk[3 * i + 2] * cbp[6 + j];
   euler_from_dcm(cbn, o->attitude);
   o->clock_bias = (double)x[ON_S_B];
-  o->clock_drift = (double)x[ON_S_D] + (double)x[ON_S_X1F] +
-                   (f->n > ON_S_WARMUP ? (double)x[ON_S_WARMUP] : 0.0);
+  o->clock_drift =
+      (double)x[ON_S_D] + (double)x[ON_S_X1F] + (f->n > ON_S_WARMUP ? (double)x[ON_S_WARMUP] : 0.0);
   o->num_states = f->n;
   for (int32_t i = 0; i < f->n; ++i) o->state[i] = x[i];
   if (!f->have_epoch)
@@ -159,9 +166,9 @@ on_status on_load_ephemeris(on_filter* f, const on_ephemeris* e) {
 }
 
 static on_status validate_ins(const on_filter* f, const on_ins_sample* s, on_reject_reason* why) {
-  const double v[] = {s->lat, s->lon, s->h, s->v_ned[0], s->v_ned[1], s->v_ned[2],
-                      s->attitude[0], s->attitude[1], s->attitude[2], s->f_ned[0], s->f_ned[1],
-                      s->f_ned[2], s->baro_alt};
+  const double v[] = {s->lat,      s->lon,         s->h,           s->v_ned[0],    s->v_ned[1],
+                      s->v_ned[2], s->attitude[0], s->attitude[1], s->attitude[2], s->f_ned[0],
+                      s->f_ned[1], s->f_ned[2],    s->baro_alt};
   if (!finite_n(v, (int)(sizeof v / sizeof v[0]))) {
     *why = ON_REJ_NONFINITE;
     return ON_ERR_NONFINITE;
@@ -169,7 +176,8 @@ static on_status validate_ins(const on_filter* f, const on_ins_sample* s, on_rej
   const double pi = 3.14159265358979323846;
   int ok = fabs(s->lat) <= 0.5 * pi && fabs(s->lon) <= 2.0 * pi && s->h > -1000.0 && s->h < 1e5;
   for (int i = 0; i < 3; ++i)
-    ok = ok && fabs(s->v_ned[i]) < 1000.0 && fabs(s->f_ned[i]) < 500.0 && fabs(s->attitude[i]) <= 2.0 * pi;
+    ok = ok && fabs(s->v_ned[i]) < 1000.0 && fabs(s->f_ned[i]) < 500.0 &&
+         fabs(s->attitude[i]) <= 2.0 * pi;
   if (!ok) {
     *why = ON_REJ_RANGE;
     return ON_ERR_RANGE;
@@ -248,7 +256,6 @@ static on_status validate_epoch(const on_filter* f, const on_gnss_epoch* e, on_r
   return ON_OK;
 }
 
-
 /* Predicted range/rate from the INS position, light time and Sagnac (IS-GPS-200 20.3.3.4.3). */
 static on_status channel_geometry(const on_filter* f, const on_gnss_epoch* e, const on_channel* c,
                                   on_geometry* out) {
@@ -258,7 +265,8 @@ static on_status channel_geometry(const on_filter* f, const on_gnss_epoch* e, co
   on_geodetic_to_ecef(s->lat, s->lon, s->h, ru);
   on_ecef_to_ned(s->lat, s->lon, cen);
   double vu[3];
-  for (int i = 0; i < 3; ++i) vu[i] = cen[i] * s->v_ned[0] + cen[3 + i] * s->v_ned[1] + cen[6 + i] * s->v_ned[2];
+  for (int i = 0; i < 3; ++i)
+    vu[i] = cen[i] * s->v_ned[0] + cen[3 + i] * s->v_ned[1] + cen[6 + i] * s->v_ned[2];
   on_sat_state sat;
   double t_tx = e->rx_tow - c->pr / ON_C;
   for (int it = 0; it < 2; ++it) { /* transmit time corrected by the SV clock */
@@ -287,7 +295,8 @@ static on_status channel_geometry(const on_filter* f, const on_gnss_epoch* e, co
     u[i] = (rs[i] - ru[i]) / rho;
     rate += u[i] * (vs[i] - vu[i]);
   }
-  for (int i = 0; i < 3; ++i) out->u_ned[i] = cen[3 * i] * u[0] + cen[3 * i + 1] * u[1] + cen[3 * i + 2] * u[2];
+  for (int i = 0; i < 3; ++i)
+    out->u_ned[i] = cen[3 * i] * u[0] + cen[3 * i + 1] * u[1] + cen[3 * i + 2] * u[2];
   out->prn = c->prn;
   out->flags = c->flags;
   out->z_pr = c->pr - (rho - ON_C * sat.clock);
@@ -310,7 +319,8 @@ on_status on_propagate(on_filter* f) {
   on_status st = on_model_discretize(&f->cfg, f->n, &ctx, dt, &f->clock, &f->model);
   if (st != ON_OK) return st;
   st = on_ud_time_update(&f->ud, f->n, (const on_real(*)[ON_MAX_STATES])f->model.phi,
-                         (const on_real(*)[ON_MAX_QCOLS])f->model.g, f->model.dq, f->model.nq, &f->ws);
+                         (const on_real(*)[ON_MAX_QCOLS])f->model.g, f->model.dq, f->model.nq,
+                         &f->ws);
   if (st != ON_OK) return st;
   on_real xn[ON_MAX_STATES];
   for (int32_t i = 0; i < f->n; ++i) {
@@ -330,7 +340,8 @@ void on_begin_epoch(on_filter* f) {
   f->diag.nis = ON_R(0.0);
 }
 
-on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double u_ned[3], double z) {
+on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double u_ned[3],
+                           double z) {
   if (!f || !u_ned) return ON_ERR_NULL;
   if (!f->initialized) return ON_ERR_NOT_INIT;
   if (f->diag.num_meas >= ON_MAX_MEAS) return ON_ERR_BUFFER;
@@ -363,7 +374,8 @@ on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double
     d->rejected[type == 0 ? ON_REJ_GATE_PR : ON_REJ_GATE_PRR]++;
     return ON_OK; /* rejected by the gate: counted, the estimate is untouched */
   }
-  if (on_ud_scalar_update(&f->ud, f->n, f->x, nu, r * r, f->scratch_f, f->scratch_v, f->scratch_k) != ON_OK) {
+  if (on_ud_scalar_update(&f->ud, f->n, f->x, nu, r * r, f->scratch_f, f->scratch_v,
+                          f->scratch_k) != ON_OK) {
     d->rejected[ON_REJ_NUMERIC]++;
     return ON_ERR_NUMERIC;
   }

@@ -32,7 +32,13 @@ void on_geodetic_to_ecef(double lat, double lon, double h, double ecef[3]) {
 
 void on_ecef_to_ned(double lat, double lon, double c[9]) {
   const double sl = sin(lat), cl = cos(lat), so = sin(lon), co = cos(lon);
-  c[0] = -sl * co; c[1] = -sl * so; c[2] = cl;
-  c[3] = -so;      c[4] = co;       c[5] = 0.0;
-  c[6] = -cl * co; c[7] = -cl * so; c[8] = -sl;
+  c[0] = -sl * co;
+  c[1] = -sl * so;
+  c[2] = cl;
+  c[3] = -so;
+  c[4] = co;
+  c[5] = 0.0;
+  c[6] = -cl * co;
+  c[7] = -cl * so;
+  c[8] = -sl;
 }

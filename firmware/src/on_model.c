@@ -88,7 +88,8 @@ static void clock_block(const on_config* cfg, int32_t n, double dt, on_clock_cac
   double(*a)[NC] = c->a;
   for (int i = 0; i < NC; ++i)
     for (int j = 0; j < NC; ++j) a[i][j] = 0.0;
-  const double qc[NC] = {(double)cfg->q_b, (double)cfg->q_d, (double)cfg->q_x1f, (double)cfg->q_x2f, 0.0};
+  const double qc[NC] = {(double)cfg->q_b, (double)cfg->q_d, (double)cfg->q_x1f, (double)cfg->q_x2f,
+                         0.0};
   a[0][1] = 1.0;
   a[0][2] = 1.0;
   a[2][2] = -(double)cfg->flicker_b1;
@@ -121,7 +122,8 @@ static void clock_block(const on_config* cfg, int32_t n, double dt, on_clock_cac
   c->dt = dt;
 }
 
-static void cross_into(on_real f[][ON_MAX_STATES], int row, int col, const double w[3], double sign) {
+static void cross_into(on_real f[][ON_MAX_STATES], int row, int col, const double w[3],
+                       double sign) {
   /* f[row.., col..] += sign * [w x] */
   f[row + 0][col + 1] += (on_real)(-sign * w[2]);
   f[row + 0][col + 2] += (on_real)(sign * w[1]);
@@ -131,7 +133,8 @@ static void cross_into(on_real f[][ON_MAX_STATES], int row, int col, const doubl
   f[row + 2][col + 1] += (on_real)(sign * w[0]);
 }
 
-static void ins_block_f(const on_config* cfg, const on_model_context* ctx, on_real f[][ON_MAX_STATES]) {
+static void ins_block_f(const on_config* cfg, const on_model_context* ctx,
+                        on_real f[][ON_MAX_STATES]) {
   for (int i = 0; i < ON_MAX_STATES; ++i)
     for (int j = 0; j < ON_MAX_STATES; ++j) f[i][j] = ON_R(0.0);
   const double rm = on_meridian_radius(ctx->lat) + ctx->h;
@@ -139,7 +142,8 @@ static void ins_block_f(const on_config* cfg, const on_model_context* ctx, on_re
   const double r = sqrt(rm * rn);
   const double g = on_normal_gravity(ctx->lat, ctx->h);
   const double w_ie[3] = {ON_OMEGA_E * cos(ctx->lat), 0.0, -ON_OMEGA_E * sin(ctx->lat)};
-  const double rho[3] = {ctx->v_ned[1] / rn, -ctx->v_ned[0] / rm, -ctx->v_ned[1] * tan(ctx->lat) / rn};
+  const double rho[3] = {ctx->v_ned[1] / rn, -ctx->v_ned[0] / rm,
+                         -ctx->v_ned[1] * tan(ctx->lat) / rn};
   const double k1 = (double)cfg->baro_k1, k2 = (double)cfg->baro_k2;
   double w2[3], w1[3];
   for (int i = 0; i < 3; ++i) {

@@ -57,7 +57,8 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, const on_real phi[][ON_MAX_STA
   }
   for (int32_t i = 0; i < n; ++i) {
     ud->d[i] = d_new[i];
-    for (int32_t j = 0; j < n; ++j) ud->u[i][j] = (j > i) ? u_new[i][j] : (i == j ? ON_R(1.0) : ON_R(0.0));
+    for (int32_t j = 0; j < n; ++j)
+      ud->u[i][j] = (j > i) ? u_new[i][j] : (i == j ? ON_R(1.0) : ON_R(0.0));
   }
   return ON_OK;
 }

@@ -40,7 +40,8 @@ int main(int argc, char** argv) {
       sim.start(sink);
       while (sim.step(sink)) {
       }
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       best_mem = std::max(best_mem, sc.duration_s / wall);
       n_mem = sink.n;
     }
@@ -51,13 +52,16 @@ int main(int argc, char** argv) {
       sim.start(sink);
       while (sim.step(sink)) {
       }
-      const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      const double wall =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       best_log = std::max(best_log, sc.duration_s / wall);
     }
-    std::printf("truth-sim %-12s in-process : %9.0f x real time (%.1f s simulated, %ld messages, best of %d)\n",
-                sc.name.c_str(), best_mem, sc.duration_s, n_mem, repeats);
-    std::printf("truth-sim %-12s lcm log    : %9.0f x real time (target >= 10000 x)\n", sc.name.c_str(),
-                best_log);
+    std::printf(
+        "truth-sim %-12s in-process : %9.0f x real time (%.1f s simulated, %ld messages, best of "
+        "%d)\n",
+        sc.name.c_str(), best_mem, sc.duration_s, n_mem, repeats);
+    std::printf("truth-sim %-12s lcm log    : %9.0f x real time (target >= 10000 x)\n",
+                sc.name.c_str(), best_log);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "oscnav_bench_sim: error: %s\n", e.what());

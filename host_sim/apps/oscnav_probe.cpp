@@ -2,8 +2,8 @@
 // model-validation tests (Allan deviation, PSD, satellite positions, measurement errors).
 //   oscnav_probe oscillator   SCENARIO DT STEPS OUT   rows: t, 10 states, df_total
 //   oscnav_probe osc-init     SCENARIO RUNS OUT       rows: 10 initial states, one per seed
-//   oscnav_probe satellites   SCENARIO T0 T1 DT OUT   rows: prn, week, tow, x, y, z, vx, vy, vz, clk_s, clk_rate
-//   oscnav_probe measurements SCENARIO DT DURATION OUT
+//   oscnav_probe satellites   SCENARIO T0 T1 DT OUT   rows: prn, week, tow, x, y, z, vx, vy, vz,
+//   clk_s, clk_rate oscnav_probe measurements SCENARIO DT DURATION OUT
 //        rows: t, prn, elev, pr, prr, range, range_rate, c*dphi, c*mean_df, sv_clock_m,
 //              iono, tropo, multipath_m, multipath_mps, noise_m, noise_mps, sv_clock_err_m,
 //              c*sv_clock_rate, broadcast_range
@@ -124,13 +124,15 @@ int measurements(const Scenario& sc, double dt, double duration, const char* out
 
 int main(int argc, char** argv) {
   if (argc < 3) {
-    std::fprintf(stderr, "usage: oscnav_probe oscillator|osc-init|satellites|measurements SCENARIO ...\n");
+    std::fprintf(stderr,
+                 "usage: oscnav_probe oscillator|osc-init|satellites|measurements SCENARIO ...\n");
     return 2;
   }
   const std::string cmd = argv[1];
   try {
     const Scenario sc = load_scenario(argv[2]);
-    if (cmd == "oscillator" && argc == 6) return oscillator(sc, num(argv[3]), std::atol(argv[4]), argv[5]);
+    if (cmd == "oscillator" && argc == 6)
+      return oscillator(sc, num(argv[3]), std::atol(argv[4]), argv[5]);
     if (cmd == "osc-init" && argc == 5) return osc_init(sc, std::atol(argv[3]), argv[4]);
     if (cmd == "satellites" && argc == 7)
       return satellites(sc, num(argv[3]), num(argv[4]), num(argv[5]), argv[6]);

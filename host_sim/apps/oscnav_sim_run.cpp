@@ -29,14 +29,16 @@ struct Options {
 };
 
 void usage() {
-  std::fprintf(stderr,
-               "usage: host_sim --scenario FILE [--mode fast|realtime|log] [--log FILE]\n"
-               "                [--url LCM_URL] [--rate X] [--seed N] [--quiet] [--lockstep [--lockstep-timeout S]]\n"
-               "  fast      publish on LCM as fast as possible\n"
-               "  realtime  publish paced at X times wall-clock rate (--rate, default 1)\n"
-               "  log       write an LCM event log (--log) stamped with simulated time\n"
-               "  --lockstep  (fast mode) flow control: wait for the SIL node's NAV_SOLUTION of the\n"
-               "              INS sample --lockstep-window (default 4, 1 = strict) samples back\n");
+  std::fprintf(
+      stderr,
+      "usage: host_sim --scenario FILE [--mode fast|realtime|log] [--log FILE]\n"
+      "                [--url LCM_URL] [--rate X] [--seed N] [--quiet] [--lockstep "
+      "[--lockstep-timeout S]]\n"
+      "  fast      publish on LCM as fast as possible\n"
+      "  realtime  publish paced at X times wall-clock rate (--rate, default 1)\n"
+      "  log       write an LCM event log (--log) stamped with simulated time\n"
+      "  --lockstep  (fast mode) flow control: wait for the SIL node's NAV_SOLUTION of the\n"
+      "              INS sample --lockstep-window (default 4, 1 = strict) samples back\n");
 }
 
 bool parse(int argc, char** argv, Options& o) {
@@ -137,7 +139,8 @@ int run(oscnav::sim::Simulator& sim, Sink& sink, const Options& o) {
   bool more = true;
   while (more) {
     if (!lockstep_wait(sink, o)) {
-      std::fprintf(stderr, "host_sim: error: lockstep: no NAV_SOLUTION for t = %.2f s within %.1f s\n",
+      std::fprintf(stderr,
+                   "host_sim: error: lockstep: no NAV_SOLUTION for t = %.2f s within %.1f s\n",
                    sim.time(), o.lockstep_timeout_s);
       return 4;
     }
@@ -187,7 +190,8 @@ int main(int argc, char** argv) {
     if (o.mode == "log") {
       oscnav::sim::LcmLogSink sink(o.log_path);
       if (!sink.good()) {
-        std::fprintf(stderr, "host_sim: error: cannot open log '%s' for writing\n", o.log_path.c_str());
+        std::fprintf(stderr, "host_sim: error: cannot open log '%s' for writing\n",
+                     o.log_path.c_str());
         return 3;
       }
       return run(sim, sink, o);

@@ -58,7 +58,8 @@ GpsEphemeris to_ephemeris(const std::map<std::string, double>& f, const std::str
 
 }  // namespace
 
-std::vector<GpsEphemeris> load_yuma(const std::string& path, int reference_week, int week_override) {
+std::vector<GpsEphemeris> load_yuma(const std::string& path, int reference_week,
+                                    int week_override) {
   std::ifstream in(path);
   if (!in) throw std::runtime_error(path + ": cannot open almanac");
   std::vector<GpsEphemeris> out;

@@ -8,7 +8,10 @@
 namespace oscnav::sim {
 
 GnssReceiver::GnssReceiver(const GpsParams& p, std::vector<GpsEphemeris> ephemerides, Rng rng)
-    : p_(p), eph_(std::move(ephemerides)), rng_(rng), orbit_(p, rng_.fork(1)),
+    : p_(p),
+      eph_(std::move(ephemerides)),
+      rng_(rng),
+      orbit_(p, rng_.fork(1)),
       signal_(p, rng_.fork(2)) {}
 
 void GnssReceiver::gps_time(double t, int& week, double& tow) const {
@@ -35,8 +38,8 @@ SatelliteState GnssReceiver::truth_state(const GpsEphemeris& e, int week, double
 }
 
 double GnssReceiver::range_at(const GpsEphemeris& e, int week, double tow,
-                              const Eigen::Vector3d& r_user, double& tau,
-                              SatelliteState* tx_state, bool truth_orbit) const {
+                              const Eigen::Vector3d& r_user, double& tau, SatelliteState* tx_state,
+                              bool truth_orbit) const {
   tau = 0.075;
   double rho = 0.0;
   SatelliteState s;
@@ -101,10 +104,9 @@ MeasurementEpoch GnssReceiver::measure(double t, const UserKinematics& user, dou
     ch.sv_clock_m = kSpeedOfLight * tx.clock_s;
     ch.sv_clock_rate_mps = kSpeedOfLight * tx.clock_rate;
     ch.err = signal_.sample(e.prn, elev);
-    ch.pr = signal_.quantize_pr(rho + kSpeedOfLight * (clock_phase_s - tx.clock_s) +
-                                ch.err.pr_total());
-    ch.prr = signal_.quantize_prr(ch.range_rate +
-                                  kSpeedOfLight * (clock_freq_avg - tx.clock_rate) +
+    ch.pr =
+        signal_.quantize_pr(rho + kSpeedOfLight * (clock_phase_s - tx.clock_s) + ch.err.pr_total());
+    ch.prr = signal_.quantize_prr(ch.range_rate + kSpeedOfLight * (clock_freq_avg - tx.clock_rate) +
                                   ch.err.prr_total());
     m.channels.push_back(ch);
   }

@@ -28,7 +28,9 @@ bool LcmPublishSink::wait_for_solution(double timeout_s, int window) {
   const int64_t need = ins_utimes_[ins_utimes_.size() - w];
   const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   while (last_solution_utime_ < need) {
-    const auto left = std::chrono::duration<double, std::milli>(deadline - std::chrono::steady_clock::now()).count();
+    const auto left =
+        std::chrono::duration<double, std::milli>(deadline - std::chrono::steady_clock::now())
+            .count();
     if (left <= 0.0) return false;
     if (lcm_.handleTimeout(static_cast<int>(std::min(left, 100.0)) + 1) < 0) return false;
   }

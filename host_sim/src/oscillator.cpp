@@ -32,7 +32,8 @@ Oscillator::Oscillator(const OscillatorParams& p, double dt, Rng rng)
     source_rng_.push_back(rng_.fork(100 + static_cast<uint64_t>(source_tags_[src])));
   }
   noise_factor_.resize(kOscStates, static_cast<Eigen::Index>(columns.size()));
-  for (size_t c = 0; c < columns.size(); ++c) noise_factor_.col(static_cast<Eigen::Index>(c)) = columns[c];
+  for (size_t c = 0; c < columns.size(); ++c)
+    noise_factor_.col(static_cast<Eigen::Index>(c)) = columns[c];
   noise_draw_.resize(noise_factor_.cols());
   draw_initial_state();
   df_s_ = shock_df(0.0);
@@ -136,7 +137,8 @@ double Oscillator::shock_df(double t) const {
 
 void Oscillator::step(double t, double df_a_now, double df_a_next) {
   for (Eigen::Index i = 0; i < noise_draw_.size(); ++i)
-    noise_draw_(i) = source_rng_[static_cast<size_t>(column_source_[static_cast<size_t>(i)])].normal();
+    noise_draw_(i) =
+        source_rng_[static_cast<size_t>(column_source_[static_cast<size_t>(i)])].normal();
   OscVector next = phi_ * x_ + noise_factor_ * noise_draw_;
   // Additive terms: acceleration (trapezoid of a known input) and shock (exact step integral).
   next(kPhase) += 0.5 * (df_a_now + df_a_next) * dt_;

@@ -28,7 +28,8 @@ PlatformIns::PlatformIns(const InsParams& p, const TrajectorySample& truth0, dou
     const double dn = p_.init_pos_sigma_m * rng_.normal();
     const double de = p_.init_pos_sigma_m * rng_.normal();
     nav_.pos.lat += dn / (meridian_radius(truth0.pos.lat) + truth0.pos.h);
-    nav_.pos.lon += de / ((transverse_radius(truth0.pos.lat) + truth0.pos.h) * std::cos(truth0.pos.lat));
+    nav_.pos.lon +=
+        de / ((transverse_radius(truth0.pos.lat) + truth0.pos.h) * std::cos(truth0.pos.lat));
     nav_.v.x() += p_.init_vel_sigma_mps * rng_.normal();
     nav_.v.y() += p_.init_vel_sigma_mps * rng_.normal();
     psi0 = {p_.level_misalign_sigma * rng_.normal(), p_.level_misalign_sigma * rng_.normal(),
@@ -78,12 +79,13 @@ void PlatformIns::step(const TrajectorySample& truth_next, double baro_next) {
   const Eigen::Vector3d w_cmd_mid = has_prev_cmd_ ? 1.5 * w_cmd - 0.5 * prev_cmd_ : w_cmd;
   prev_cmd_ = w_cmd;
   has_prev_cmd_ = true;
-  const Eigen::Vector3d w_in_now = earth_rate_ned(truth_now_.pos.lat) +
-                                   transport_rate_ned(truth_now_.pos, truth_now_.v_ned);
-  const Eigen::Vector3d w_in_next = earth_rate_ned(truth_next.pos.lat) +
-                                    transport_rate_ned(truth_next.pos, truth_next.v_ned);
+  const Eigen::Vector3d w_in_now =
+      earth_rate_ned(truth_now_.pos.lat) + transport_rate_ned(truth_now_.pos, truth_now_.v_ned);
+  const Eigen::Vector3d w_in_next =
+      earth_rate_ned(truth_next.pos.lat) + transport_rate_ned(truth_next.pos, truth_next.v_ned);
   const Eigen::Vector3d w_in = 0.5 * (w_in_now + w_in_next);
-  c_pn_ = rotation_from_vector(-w_in * dt_) * c_pn_ * rotation_from_vector((w_cmd_mid + eps_) * dt_);
+  c_pn_ =
+      rotation_from_vector(-w_in * dt_) * c_pn_ * rotation_from_vector((w_cmd_mid + eps_) * dt_);
   if (p_.errors_enabled && p_.gyro_rw_q > 0.0) {
     const double s = std::sqrt(p_.gyro_rw_q * dt_);
     for (int i = 0; i < 3; ++i) eps_(i) += s * rng_.normal();

@@ -1,11 +1,12 @@
 // Scenario loading: TOML -> Scenario, with strict validation (every key known, typed, in range).
 #include "oscnav_sim/scenario.hpp"
 
+#include <toml++/toml.h>
+
 #include <cmath>
 #include <filesystem>
 #include <set>
 #include <sstream>
-#include <toml++/toml.h>
 
 #include "oscnav_sim/constants.hpp"
 
@@ -105,7 +106,8 @@ class Reader {
     return os.str();
   }
   std::string qualified(const std::string& key) const { return prefix_ + key; }
-  [[noreturn]] void fail(const toml::node& n, const std::string& key, const std::string& msg) const {
+  [[noreturn]] void fail(const toml::node& n, const std::string& key,
+                         const std::string& msg) const {
     throw ScenarioError(where(n, file_) + ": key '" + qualified(key) + "': " + msg);
   }
 
@@ -128,13 +130,15 @@ void merge_into(toml::table& base, const toml::table& over) {
 }
 
 toml::table parse_with_base(const fs::path& path, int depth) {
-  if (depth > 4) throw ScenarioError(path.string() + ": base scenarios nested deeper than 4 levels");
+  if (depth > 4)
+    throw ScenarioError(path.string() + ": base scenarios nested deeper than 4 levels");
   toml::table t;
   try {
     t = toml::parse_file(path.string());
   } catch (const toml::parse_error& e) {
     std::ostringstream os;
-    os << path.string() << ":" << e.source().begin.line << ": TOML syntax error: " << e.description();
+    os << path.string() << ":" << e.source().begin.line
+       << ": TOML syntax error: " << e.description();
     throw ScenarioError(os.str());
   }
   const toml::node* base = t.at_path("scenario.base").node();
@@ -143,8 +147,8 @@ toml::table parse_with_base(const fs::path& path, int depth) {
     throw ScenarioError(where(*base, path.string()) + ": key 'scenario.base': expected a string");
   const fs::path base_path = path.parent_path() / base->value<std::string>().value();
   if (!fs::exists(base_path))
-    throw ScenarioError(where(*base, path.string()) + ": key 'scenario.base': file not found: " +
-                        base_path.string());
+    throw ScenarioError(where(*base, path.string()) +
+                        ": key 'scenario.base': file not found: " + base_path.string());
   toml::table merged = parse_with_base(base_path, depth + 1);
   merge_into(merged, t);
   return merged;
@@ -172,7 +176,8 @@ MissionPhase parse_phase(const Reader& r) {
   if (p == "maneuver") return MissionPhase::kManeuver;
   if (p == "turn") return MissionPhase::kTurn;
   if (p == "straight_level") return MissionPhase::kStraightLevel;
-  r.fail_key("phase", "expected one of calibration, maneuver, turn, straight_level; got '" + p + "'");
+  r.fail_key("phase",
+             "expected one of calibration, maneuver, turn, straight_level; got '" + p + "'");
 }
 
 void read_trajectory(const Reader& root, Scenario& s) {

@@ -87,8 +87,8 @@ void Trajectory::evaluate(double t, TrajectorySample& s) const {
              s.along_accel * sn + s.speed * s.turn_rate * c, -climb_.rate(t)};
   const double g = normal_gravity(s.pos.lat, s.pos.h);
   s.attitude = {std::atan2(s.speed * s.turn_rate, g), -std::atan2(s.along_accel, g), s.heading};
-  const size_t k = static_cast<size_t>(
-      std::upper_bound(seg_start_.begin(), seg_start_.end(), t) - seg_start_.begin());
+  const size_t k = static_cast<size_t>(std::upper_bound(seg_start_.begin(), seg_start_.end(), t) -
+                                       seg_start_.begin());
   s.phase = (k == 0) ? p_.segments.front().phase
                      : p_.segments[std::min(k - 1, p_.segments.size() - 1)].phase;
 }

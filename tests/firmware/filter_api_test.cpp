@@ -13,7 +13,9 @@ using namespace oscnav;
 namespace {
 const double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-sim::Scenario baseline() { return sim::load_scenario(OSCNAV_SOURCE_DIR "/scenarios/baseline.toml"); }
+sim::Scenario baseline() {
+  return sim::load_scenario(OSCNAV_SOURCE_DIR "/scenarios/baseline.toml");
+}
 
 const fwtest::Replay& world() {
   static const fwtest::Replay w = fwtest::simulate(baseline());

@@ -60,9 +60,10 @@ int main(int argc, char** argv) {
       full_ns += std::chrono::duration<double, std::nano>(clk::now() - t0).count();
       ++epochs;
     }
-    std::printf("host %-8s (%d states): filter epoch (propagation + 8 updates) %8.0f ns firmware UD, "
-                "%8.0f ns Eigen Joseph reference; full on_gnss_epoch_in %8.0f ns; INS sample %5.0f ns\n",
-                kind, f.n, fw_ns / measured, ref_ns / measured, full_ns / epochs, ins_ns / ins);
+    std::printf(
+        "host %-8s (%d states): filter epoch (propagation + 8 updates) %8.0f ns firmware UD, "
+        "%8.0f ns Eigen Joseph reference; full on_gnss_epoch_in %8.0f ns; INS sample %5.0f ns\n",
+        kind, f.n, fw_ns / measured, ref_ns / measured, full_ns / epochs, ins_ns / ins);
   }
   return 0;
 }

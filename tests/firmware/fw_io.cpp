@@ -23,8 +23,10 @@ void truth_state(const oscnav::truth_t& t, int32_t n, double* out) {
 
 namespace {
 template <typename T>
-void decode_into(const lcm::LogEvent* ev, CaptureSink& sink, void (CaptureSink::*on)(const T&), T msg) {
-  if (msg.decode(ev->data, 0, ev->datalen) < 0) throw std::runtime_error("undecodable " + ev->channel + " in log");
+void decode_into(const lcm::LogEvent* ev, CaptureSink& sink, void (CaptureSink::*on)(const T&),
+                 T msg) {
+  if (msg.decode(ev->data, 0, ev->datalen) < 0)
+    throw std::runtime_error("undecodable " + ev->channel + " in log");
   (sink.*on)(msg);
 }
 }  // namespace
@@ -35,13 +37,16 @@ Replay read_log(const std::string& path) {
   CaptureSink sink;  // the same conversions as an in-process simulation
   for (const lcm::LogEvent* ev = log.readNextEvent(); ev; ev = log.readNextEvent()) {
     const std::string ch = ev->channel;
-    if (ch == "INS") decode_into(ev, sink, &CaptureSink::on_ins, oscnav::ins_t{});
-    else if (ch == "GPS_MEAS") decode_into(ev, sink, &CaptureSink::on_measurement, oscnav::gps_measurement_t{});
-    else if (ch == "GPS_EPHEM") decode_into(ev, sink, &CaptureSink::on_ephemeris, oscnav::gps_ephemeris_t{});
-    else if (ch == "TRUTH") decode_into(ev, sink, &CaptureSink::on_truth, oscnav::truth_t{});
+    if (ch == "INS")
+      decode_into(ev, sink, &CaptureSink::on_ins, oscnav::ins_t{});
+    else if (ch == "GPS_MEAS")
+      decode_into(ev, sink, &CaptureSink::on_measurement, oscnav::gps_measurement_t{});
+    else if (ch == "GPS_EPHEM")
+      decode_into(ev, sink, &CaptureSink::on_ephemeris, oscnav::gps_ephemeris_t{});
+    else if (ch == "TRUTH")
+      decode_into(ev, sink, &CaptureSink::on_truth, oscnav::truth_t{});
   }
   return sink.out;
 }
-
 
 }  // namespace oscnav::fwtest

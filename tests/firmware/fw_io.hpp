@@ -9,11 +9,11 @@ extern "C" {
 #include "oscnav/on_filter.h"
 #include "oscnav/pil_tape.h"
 }
+#include "lcm_convert.hpp"
 #include "oscnav/gps_ephemeris_t.hpp"
 #include "oscnav/gps_measurement_t.hpp"
 #include "oscnav/ins_t.hpp"
 #include "oscnav/truth_t.hpp"
-#include "lcm_convert.hpp"
 #include "oscnav_sim/scenario.hpp"
 #include "oscnav_sim/simulator.hpp"
 #include "sil_config.hpp"
@@ -29,8 +29,8 @@ using sil::to_ins;
 void truth_state(const oscnav::truth_t& t, int32_t n, double* out);
 
 struct Replay {
-  std::vector<pil_record> tape;             // every input, in log order
-  std::vector<oscnav::truth_t> truth;       // TRUTH messages, in order
+  std::vector<pil_record> tape;        // every input, in log order
+  std::vector<oscnav::truth_t> truth;  // TRUTH messages, in order
 };
 // Collects the simulator's messages as firmware inputs (tape records) and truth.
 class CaptureSink : public sim::MessageSink {

@@ -2,9 +2,9 @@
 //   fw_replay SCENARIO LOG OUT_PREFIX
 // writes OUT_PREFIX.tape (PIL input), OUT_PREFIX.host.bin (pil_output per epoch) and
 // OUT_PREFIX.errors.bin (rows: utime, status, n, then n x [estimate, sigma, truth]).
+#include <algorithm>
 #include <cstdio>
 #include <cstring>
-#include <algorithm>
 #include <map>
 
 #include "fw_io.hpp"
@@ -70,8 +70,8 @@ int main(int argc, char** argv) {
         if (it != truth.end()) {
           double tr[ON_MAX_STATES];
           fwtest::truth_state(*it->second, f.n, tr);
-          double row[3 + 3 * ON_MAX_STATES] = {static_cast<double>(o.utime), static_cast<double>(st),
-                                               static_cast<double>(f.n)};
+          double row[3 + 3 * ON_MAX_STATES] = {static_cast<double>(o.utime),
+                                               static_cast<double>(st), static_cast<double>(f.n)};
           for (int i = 0; i < f.n; ++i) {
             row[3 + 3 * i] = o.state[i];
             row[4 + 3 * i] = o.sigma[i];
@@ -85,7 +85,8 @@ int main(int argc, char** argv) {
     std::fclose(host);
     std::fclose(errs);
     std::printf("fw_replay: %lld epochs, %lld INS samples, %ld rejected calls\n",
-                static_cast<long long>(f.diag.epochs), static_cast<long long>(f.diag.ins_samples), rejected);
+                static_cast<long long>(f.diag.epochs), static_cast<long long>(f.diag.ins_samples),
+                rejected);
     return 0;
   } catch (const std::exception& e) {
     std::fprintf(stderr, "fw_replay: error: %s\n", e.what());

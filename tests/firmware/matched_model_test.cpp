@@ -62,7 +62,8 @@ McResult run_monte_carlo(const char* kind, int runs) {
       const double el[4] = {1.2, 0.5, 0.35, 0.8}, az0[4] = {0.0, 1.6, 3.5, 5.2};
       for (int s = 0; s < 4; ++s) {
         const double az = az0[s] + 2.0 * kPi * t / 43082.0;  // slowly turning sky
-        const double u[3] = {std::cos(el[s]) * std::cos(az), std::cos(el[s]) * std::sin(az), -std::sin(el[s])};
+        const double u[3] = {std::cos(el[s]) * std::cos(az), std::cos(el[s]) * std::sin(az),
+                             -std::sin(el[s])};
         for (int type = 0; type < 2; ++type) {
           on_real h[ON_MAX_STATES];
           if (type == 0)
@@ -107,14 +108,17 @@ McResult run_monte_carlo(const char* kind, int runs) {
   m.nis_mean = nis_sum / nis_count;
   m.nis_lo = chi2_quantile(nis_count, -kZ975) / nis_count;
   m.nis_hi = chi2_quantile(nis_count, kZ975) / nis_count;
-  const double lo = chi2_quantile(n * runs, -kZ975) / runs, hi = chi2_quantile(n * runs, kZ975) / runs;
+  const double lo = chi2_quantile(n * runs, -kZ975) / runs,
+               hi = chi2_quantile(n * runs, kZ975) / runs;
   int inside = 0;
   for (double v : epoch_nees) inside += (v >= lo && v <= hi) ? 1 : 0;
   m.epoch_in_bounds = static_cast<double>(inside) / static_cast<double>(epoch_nees.size());
-  std::printf("%s (%s, n=%d, %d runs): NEES %.3f in [%.3f, %.3f] (per state %.3f), NIS %.3f in [%.3f, %.3f], "
-              "epochs with run-mean NEES in 95%% bounds: %.0f %%\n",
-              kind, sizeof(on_real) == 4 ? "float" : "double", n, runs, m.nees_mean, m.nees_lo, m.nees_hi,
-              m.nees_mean / n, m.nis_mean, m.nis_lo, m.nis_hi, 100.0 * m.epoch_in_bounds);
+  std::printf(
+      "%s (%s, n=%d, %d runs): NEES %.3f in [%.3f, %.3f] (per state %.3f), NIS %.3f in [%.3f, "
+      "%.3f], "
+      "epochs with run-mean NEES in 95%% bounds: %.0f %%\n",
+      kind, sizeof(on_real) == 4 ? "float" : "double", n, runs, m.nees_mean, m.nees_lo, m.nees_hi,
+      m.nees_mean / n, m.nis_mean, m.nis_lo, m.nis_hi, 100.0 * m.epoch_in_bounds);
   return m;
 }
 }  // namespace

@@ -47,8 +47,10 @@ TEST(Reference, FirmwareAgreesWithJosephFormEigenFilterEpochByEpoch) {
       }
       ++epochs;
     }
-    std::printf("%s: %d epochs, worst |x_fw - x_ref| / sigma = %.2e, worst |P_fw - P_ref| / "
-                "(sigma_i sigma_j) = %.2e\n", kind, epochs, worst_x, worst_p);
+    std::printf(
+        "%s: %d epochs, worst |x_fw - x_ref| / sigma = %.2e, worst |P_fw - P_ref| / "
+        "(sigma_i sigma_j) = %.2e\n",
+        kind, epochs, worst_x, worst_p);
     EXPECT_EQ(epochs, 49);
     EXPECT_LT(worst_x, 1e-6);
     EXPECT_LT(worst_p, 1e-6);

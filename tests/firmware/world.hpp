@@ -8,7 +8,6 @@
 
 namespace oscnav::fwtest {
 
-
 inline Replay simulate(const sim::Scenario& sc) {
   sim::Simulator s(sc);
   CaptureSink sink;

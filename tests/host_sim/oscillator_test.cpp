@@ -1,11 +1,12 @@
 // Oscillator model checks that need no spectral estimation (those are in tests/python).
+#include "oscnav_sim/oscillator.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
 #include "oscnav_sim/constants.hpp"
-#include "oscnav_sim/oscillator.hpp"
 #include "test_support.hpp"
 
 using namespace oscnav::sim;
@@ -70,7 +71,8 @@ TEST(Oscillator, WarmupVarianceAtMissionStartMonteCarlo) {
   s2_later /= runs;
   const double expect = p.warmup_sigma2 * std::exp(-2.0 * p.warmup_t_on_s / p.warmup_tau_s);
   EXPECT_NEAR(s2_start / expect, 1.0, 0.08);
-  const double expect_later = p.warmup_sigma2 * std::exp(-2.0 * (p.warmup_t_on_s + 100.0) / p.warmup_tau_s);
+  const double expect_later =
+      p.warmup_sigma2 * std::exp(-2.0 * (p.warmup_t_on_s + 100.0) / p.warmup_tau_s);
   EXPECT_NEAR(s2_later / expect_later, 1.0, 0.08);
 }
 
@@ -104,7 +106,8 @@ TEST(Oscillator, PhaseIntegratesAccelerationTerm) {
   double integral = 0.0;
   for (int k = 0; k < 1000; ++k) {
     const double t = k * dt;
-    const Eigen::Vector3d acc0(10.0 * std::sin(0.1 * t), 2.0, 0.0), acc1(10.0 * std::sin(0.1 * (t + dt)), 2.0, 0.0);
+    const Eigen::Vector3d acc0(10.0 * std::sin(0.1 * t), 2.0, 0.0),
+        acc1(10.0 * std::sin(0.1 * (t + dt)), 2.0, 0.0);
     const double d0 = b.acceleration_df(acc0, Eigen::Vector3d::Zero());
     const double d1 = b.acceleration_df(acc1, Eigen::Vector3d::Zero());
     EXPECT_NEAR(d0, pa.k_g_per_g * acc0.norm() / kStandardGravity, 1e-24);

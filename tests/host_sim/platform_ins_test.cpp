@@ -1,11 +1,12 @@
 // Platform INS mechanisation (DESIGN 3.3): exactness with errors off, and agreement with the
 // linear psi-angle error model (Benson 1975; Titterton & Weston 12.2) with errors on.
+#include "oscnav_sim/platform_ins.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "oscnav_sim/constants.hpp"
-#include "oscnav_sim/platform_ins.hpp"
 #include "oscnav_sim/trajectory.hpp"
 #include "test_support.hpp"
 
@@ -40,8 +41,8 @@ TEST(PlatformIns, ErrorFreeIndicationEqualsTruthOverTheMission) {
 namespace {
 // Linear psi-angle error model, states in filter order (16 INS states), Euler-propagated
 // with the true specific force and rates. Baro error held at zero (altimeter perfect here).
-InsErrorVector propagate_linear(const InsErrorVector& x, const TrajectorySample& t, const InsParams& p,
-                                double dt) {
+InsErrorVector propagate_linear(const InsErrorVector& x, const TrajectorySample& t,
+                                const InsParams& p, double dt) {
   const Eigen::Vector3d f = true_specific_force_ned(t);
   const Eigen::Vector3d w_ie = earth_rate_ned(t.pos.lat);
   const Eigen::Vector3d w_en = transport_rate_ned(t.pos, t.v_ned);
@@ -83,8 +84,8 @@ TEST(PlatformIns, ErrorsAgreeWithLinearPsiAngleModel) {
   }
   const char* names[9] = {"dRn", "dRe", "dh", "dVn", "dVe", "dVd", "psi_n", "psi_e", "psi_d"};
   for (int i = 0; i < 9; ++i) {
-    std::printf("%-6s max|err| %.3e  max|nl-lin| %.3e (%.2f %%)\n", names[i], max_nl(i), max_diff(i),
-                100.0 * max_diff(i) / max_nl(i));
+    std::printf("%-6s max|err| %.3e  max|nl-lin| %.3e (%.2f %%)\n", names[i], max_nl(i),
+                max_diff(i), 100.0 * max_diff(i) / max_nl(i));
     // 5 % of the error's peak, with floors for states that stay at numerical noise.
     const double floor = i < 3 ? 1e-3 : (i < 6 ? 1e-4 : 1e-9);
     EXPECT_LE(max_diff(i), 0.05 * max_nl(i) + floor) << names[i];

@@ -1,9 +1,8 @@
 // Scenario loading: the suite loads, and every kind of bad input names the key and the file.
 #include <gtest/gtest.h>
-
-#include <cstdio>
 #include <unistd.h>
 
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 
@@ -17,7 +16,8 @@ using oscnav::sim::test::source_path;
 namespace {
 // Writes an override scenario next to the real ones (so `base` resolves) and loads it.
 std::string load_error(const std::string& body) {
-  const fs::path p = fs::path(source_path("scenarios")) / ("_test_bad_" + std::to_string(::getpid()) + ".toml");
+  const fs::path p =
+      fs::path(source_path("scenarios")) / ("_test_bad_" + std::to_string(::getpid()) + ".toml");
   {
     std::ofstream f(p);
     f << "[scenario]\nbase = \"baseline.toml\"\n" << body;
@@ -86,6 +86,7 @@ TEST(Scenario, MissingFileIsAnError) {
 }
 
 TEST(Scenario, BadPhaseAndModelAreNamed) {
-  EXPECT_NE(load_error("[oscillator.acceleration]\nmodel = \"cubic\"\n").find("oscillator.acceleration.model"),
+  EXPECT_NE(load_error("[oscillator.acceleration]\nmodel = \"cubic\"\n")
+                .find("oscillator.acceleration.model"),
             std::string::npos);
 }

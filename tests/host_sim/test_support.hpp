@@ -6,7 +6,9 @@
 
 namespace oscnav::sim::test {
 
-inline std::string source_path(const std::string& rel) { return std::string(OSCNAV_SOURCE_DIR) + "/" + rel; }
+inline std::string source_path(const std::string& rel) {
+  return std::string(OSCNAV_SOURCE_DIR) + "/" + rel;
+}
 
 inline Scenario baseline() { return load_scenario(source_path("scenarios/baseline.toml")); }
 

@@ -1,10 +1,11 @@
 // Trajectory (paper Fig. 7 limits, DESIGN 3.1): limits, continuity, integration consistency.
+#include "oscnav_sim/trajectory.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "oscnav_sim/constants.hpp"
-#include "oscnav_sim/trajectory.hpp"
 #include "test_support.hpp"
 
 using namespace oscnav::sim;

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from conftest import BASELINE
 from netns import run_in_netns  # noqa: F401  (same namespace requirements; skips loudly if absent)
-from oscnav_tools import analysis, lcmlog, sil
+from oscnav_tools import analysis, lcmlog, paths, sil
 
 
 def _require_netns():
@@ -20,9 +20,11 @@ def _require_netns():
 
 
 def _no_leftovers():
-    for name in ("oscnav_sil", "oscnav_recorder", "host_sim --scenario"):
-        res = subprocess.run(["pgrep", "-f", name], capture_output=True, text=True)
-        assert res.stdout.strip() == "", f"process left behind: {name}"
+    """No process of *this* checkout's chain is still running (paths are absolute, so a
+    concurrent run from another clone does not count)."""
+    for exe in (paths.SIL_NODE, paths.RECORDER, paths.HOST_SIM):
+        res = subprocess.run(["pgrep", "-f", str(exe)], capture_output=True, text=True)
+        assert res.stdout.strip() == "", f"process left behind: {exe}"
 
 
 def test_baseline_lockstep_nothing_dropped_and_processes_exit(baseline_run):

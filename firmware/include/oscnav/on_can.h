@@ -8,18 +8,18 @@
 #include "oscnav/on_filter.h"
 #include "oscnav/on_types.h"
 
-#define ON_CAN_ID_POS_LAT 0x100u  /* latitude, altitude */
-#define ON_CAN_ID_POS_LON 0x101u  /* longitude, position sigmas */
-#define ON_CAN_ID_VEL 0x102u      /* NED velocity */
-#define ON_CAN_ID_ATT 0x103u      /* roll, pitch, yaw */
-#define ON_CAN_ID_CLOCK 0x104u    /* clock bias, drift */
-#define ON_CAN_ID_STATUS 0x105u   /* health, status, satellites, gate rejections, GDOP */
+#define ON_CAN_ID_POS_LAT 0x100u /* latitude, altitude */
+#define ON_CAN_ID_POS_LON 0x101u /* longitude, position sigmas */
+#define ON_CAN_ID_VEL 0x102u     /* NED velocity */
+#define ON_CAN_ID_ATT 0x103u     /* roll, pitch, yaw */
+#define ON_CAN_ID_CLOCK 0x104u   /* clock bias, drift */
+#define ON_CAN_ID_STATUS 0x105u  /* health, status, satellites, gate rejections, GDOP */
 #define ON_CAN_NUM_FRAMES 6
 
 typedef struct {
-  uint32_t id;      /* [-] 11-bit identifier */
-  uint8_t dlc;      /* [bytes] 8 */
-  uint8_t data[8];  /* [-] payload */
+  uint32_t id;     /* [-] 11-bit identifier */
+  uint8_t dlc;     /* [bytes] 8 */
+  uint8_t data[8]; /* [-] payload */
 } on_can_frame;
 
 typedef struct {

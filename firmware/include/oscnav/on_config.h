@@ -10,44 +10,56 @@ typedef enum { ON_FILTER_PAPER = 0, ON_FILTER_MODIFIED = 1 } on_filter_kind;
 
 /* State indices (DESIGN 4.1 / paper Table 2). */
 enum {
-  ON_S_RN = 0, ON_S_RE, ON_S_H,          /* position error N, E [m], altitude error [m] (up) */
-  ON_S_VN, ON_S_VE, ON_S_VD,             /* velocity error NED [m/s] */
-  ON_S_PSIN, ON_S_PSIE, ON_S_PSID,       /* platform misalignment psi NED [rad] */
-  ON_S_BARO,                             /* baro altimeter error [m] */
-  ON_S_EPSN, ON_S_EPSE, ON_S_EPSD,       /* gyro drift NED [rad/s] */
-  ON_S_MUN, ON_S_MUE, ON_S_MUD,          /* accelerometer bias NED [m/s^2] */
-  ON_S_B, ON_S_D,                        /* clock phase b [m], frequency d [m/s] */
-  ON_S_X1F, ON_S_X2F,                    /* flicker output / intermediate [m/s] */
-  ON_S_WARMUP                            /* warm-up frequency [m/s] (modified filter only) */
+  ON_S_RN = 0,
+  ON_S_RE,
+  ON_S_H, /* position error N, E [m], altitude error [m] (up) */
+  ON_S_VN,
+  ON_S_VE,
+  ON_S_VD, /* velocity error NED [m/s] */
+  ON_S_PSIN,
+  ON_S_PSIE,
+  ON_S_PSID, /* platform misalignment psi NED [rad] */
+  ON_S_BARO, /* baro altimeter error [m] */
+  ON_S_EPSN,
+  ON_S_EPSE,
+  ON_S_EPSD, /* gyro drift NED [rad/s] */
+  ON_S_MUN,
+  ON_S_MUE,
+  ON_S_MUD, /* accelerometer bias NED [m/s^2] */
+  ON_S_B,
+  ON_S_D, /* clock phase b [m], frequency d [m/s] */
+  ON_S_X1F,
+  ON_S_X2F,   /* flicker output / intermediate [m/s] */
+  ON_S_WARMUP /* warm-up frequency [m/s] (modified filter only) */
 };
 
 typedef struct {
-  on_filter_kind kind;       /* paper (20 states) or modified (21) */
-  int32_t num_select;        /* [-] satellites used per epoch (best GDOP), 4..ON_MAX_CHANNELS */
+  on_filter_kind kind; /* paper (20 states) or modified (21) */
+  int32_t num_select;  /* [-] satellites used per epoch (best GDOP), 4..ON_MAX_CHANNELS */
   /* Initial 1-sigma per state, filter order [state units]. */
   on_real p0_sigma[ON_MAX_STATES];
   /* Process noise (continuous white-noise PSDs). */
-  on_real q_accel;           /* [(m/s^2)^2/Hz] accelerometer white noise (velocity random walk) */
-  on_real q_gyro_rw;         /* [(rad/s)^2/s] gyro drift random walk */
-  on_real baro_sigma;        /* [m] baro error Markov sigma */
-  on_real baro_tau;          /* [s] baro error Markov time constant */
-  on_real q_b;               /* [m^2/s] white FM on the phase: c^2 h0 / 2 */
-  on_real q_d;               /* [(m/s)^2/s] random-walk FM: c^2 2 pi^2 h_-2 (+ modified extra) */
-  on_real flicker_b1;        /* [1/s] flicker fast pole (host_sim flicker design) */
-  on_real flicker_b2;        /* [1/s] flicker slow pole */
-  on_real q_x1f;             /* [(m/s)^2/s] flicker drive on x1f */
-  on_real q_x2f;             /* [(m/s)^2/s] flicker drive on x2f */
-  on_real warmup_tau;        /* [s] warm-up time constant (modified filter) */
+  on_real q_accel;    /* [(m/s^2)^2/Hz] accelerometer white noise (velocity random walk) */
+  on_real q_gyro_rw;  /* [(rad/s)^2/s] gyro drift random walk */
+  on_real baro_sigma; /* [m] baro error Markov sigma */
+  on_real baro_tau;   /* [s] baro error Markov time constant */
+  on_real q_b;        /* [m^2/s] white FM on the phase: c^2 h0 / 2 */
+  on_real q_d;        /* [(m/s)^2/s] random-walk FM: c^2 2 pi^2 h_-2 (+ modified extra) */
+  on_real flicker_b1; /* [1/s] flicker fast pole (host_sim flicker design) */
+  on_real flicker_b2; /* [1/s] flicker slow pole */
+  on_real q_x1f;      /* [(m/s)^2/s] flicker drive on x1f */
+  on_real q_x2f;      /* [(m/s)^2/s] flicker drive on x2f */
+  on_real warmup_tau; /* [s] warm-up time constant (modified filter) */
   /* INS vertical channel baro loop (the INS's own gains). */
-  on_real baro_k1;           /* [1/s] */
-  on_real baro_k2;           /* [1/s^2] */
+  on_real baro_k1; /* [1/s] */
+  on_real baro_k2; /* [1/s^2] */
   /* Measurement noise and gates. */
-  on_real r_pr;              /* [m] 1-sigma pseudo-range noise assumed */
-  on_real r_prr;             /* [m/s] 1-sigma pseudo-range-rate noise assumed */
-  on_real gate_chi2;         /* [-] scalar innovation gate on nu^2 / S (e.g. 3.5^2) */
+  on_real r_pr;      /* [m] 1-sigma pseudo-range noise assumed */
+  on_real r_prr;     /* [m/s] 1-sigma pseudo-range-rate noise assumed */
+  on_real gate_chi2; /* [-] scalar innovation gate on nu^2 / S (e.g. 3.5^2) */
   /* Input validation limits. */
-  on_real max_ins_gap;       /* [s] longest accepted gap between INS samples */
-  on_real max_epoch_lag;     /* [s] largest |INS time - GNSS epoch time| accepted */
+  on_real max_ins_gap;   /* [s] longest accepted gap between INS samples */
+  on_real max_epoch_lag; /* [s] largest |INS time - GNSS epoch time| accepted */
 } on_config;
 
 /* Fills the paper's configuration (Table 2 filter, 7.5 m / 0.15 m/s) or the modified one

@@ -7,26 +7,26 @@
 #include "oscnav/on_types.h"
 
 typedef struct {
-  int32_t prn;        /* [-] 1..32 */
-  int32_t health;     /* [-] 0 = healthy */
-  int32_t week;       /* [week] full GPS week of toe */
-  int32_t iode;       /* [-] */
-  double toe, toc;    /* [s of week] */
-  double sqrt_a;      /* [m^0.5] */
-  double e;           /* [-] */
-  double i0, omega0, omega, m0;  /* [rad] */
-  double delta_n, idot, omega_dot;  /* [rad/s] */
-  double cuc, cus, cic, cis;     /* [rad] harmonic corrections */
-  double crc, crs;               /* [m] */
-  double af0, af1, af2;          /* [s], [s/s], [s/s^2] */
-  double tgd;                    /* [s] */
+  int32_t prn;                     /* [-] 1..32 */
+  int32_t health;                  /* [-] 0 = healthy */
+  int32_t week;                    /* [week] full GPS week of toe */
+  int32_t iode;                    /* [-] */
+  double toe, toc;                 /* [s of week] */
+  double sqrt_a;                   /* [m^0.5] */
+  double e;                        /* [-] */
+  double i0, omega0, omega, m0;    /* [rad] */
+  double delta_n, idot, omega_dot; /* [rad/s] */
+  double cuc, cus, cic, cis;       /* [rad] harmonic corrections */
+  double crc, crs;                 /* [m] */
+  double af0, af1, af2;            /* [s], [s/s], [s/s^2] */
+  double tgd;                      /* [s] */
 } on_ephemeris;
 
 typedef struct {
-  double pos[3];      /* [m] ECEF at the evaluation time */
-  double vel[3];      /* [m/s] ECEF (Earth-fixed) velocity */
-  double clock;       /* [s] SV clock offset incl. relativistic term */
-  double clock_rate;  /* [s/s] SV clock drift incl. relativistic rate */
+  double pos[3];     /* [m] ECEF at the evaluation time */
+  double vel[3];     /* [m/s] ECEF (Earth-fixed) velocity */
+  double clock;      /* [s] SV clock offset incl. relativistic term */
+  double clock_rate; /* [s/s] SV clock drift incl. relativistic rate */
 } on_sat_state;
 
 typedef struct {

@@ -13,96 +13,96 @@
 #define ON_MAX_MEAS (2 * ON_MAX_CHANNELS)
 
 typedef struct {
-  int64_t utime;        /* [us] sample time (INS time base) */
-  double lat, lon, h;   /* [rad, rad, m] indicated position, WGS-84 */
-  double v_ned[3];      /* [m/s] indicated velocity, NED */
-  double attitude[3];   /* [rad] indicated roll, pitch, yaw */
-  double f_ned[3];      /* [m/s^2] specific force, platform (indicated NED) axes */
-  double baro_alt;      /* [m] baro altitude (informational; the INS loop uses it) */
+  int64_t utime;      /* [us] sample time (INS time base) */
+  double lat, lon, h; /* [rad, rad, m] indicated position, WGS-84 */
+  double v_ned[3];    /* [m/s] indicated velocity, NED */
+  double attitude[3]; /* [rad] indicated roll, pitch, yaw */
+  double f_ned[3];    /* [m/s^2] specific force, platform (indicated NED) axes */
+  double baro_alt;    /* [m] baro altitude (informational; the INS loop uses it) */
 } on_ins_sample;
 
 typedef struct {
-  int32_t prn;      /* [-] 1..32 */
-  double pr;        /* [m] pseudo-range */
-  double prr;       /* [m/s] pseudo-range-rate */
-  double cn0;       /* [dB-Hz] */
-  int32_t flags;    /* [-] bit 0 PR valid, bit 1 PRR valid */
+  int32_t prn;   /* [-] 1..32 */
+  double pr;     /* [m] pseudo-range */
+  double prr;    /* [m/s] pseudo-range-rate */
+  double cn0;    /* [dB-Hz] */
+  int32_t flags; /* [-] bit 0 PR valid, bit 1 PRR valid */
 } on_channel;
 
 typedef struct {
-  int64_t utime;          /* [us] INS-time-base time of the epoch */
-  int32_t rx_week;        /* [week] receiver time tag */
-  double rx_tow;          /* [s] receiver time tag, seconds of week */
-  int32_t num_channels;   /* [-] 0..ON_MAX_CHANNELS */
+  int64_t utime;        /* [us] INS-time-base time of the epoch */
+  int32_t rx_week;      /* [week] receiver time tag */
+  double rx_tow;        /* [s] receiver time tag, seconds of week */
+  int32_t num_channels; /* [-] 0..ON_MAX_CHANNELS */
   on_channel ch[ON_MAX_CHANNELS];
 } on_gnss_epoch;
 
 typedef struct {
-  int64_t utime;             /* [us] */
-  double lat, lon, h;        /* [rad, rad, m] corrected position */
-  double v_ned[3];           /* [m/s] corrected velocity NED */
-  double attitude[3];        /* [rad] corrected roll, pitch, yaw */
-  double clock_bias;         /* [m] c dphi estimate */
-  double clock_drift;        /* [m/s] c df estimate (d + x1f (+ w)) */
-  double sigma_pos[3];       /* [m] 1-sigma N, E, altitude */
-  double sigma_vel[3];       /* [m/s] 1-sigma N, E, D */
-  int32_t num_states;        /* [-] 20 or 21 */
-  on_real state[ON_MAX_STATES];  /* filter order, state units */
-  on_real sigma[ON_MAX_STATES];  /* 1-sigma, state units */
-  int32_t health;            /* [-] 0 good, 1 coasting (no update for > 30 s), 2 invalid */
-  int32_t status;            /* [-] last on_status of the filter */
+  int64_t utime;                /* [us] */
+  double lat, lon, h;           /* [rad, rad, m] corrected position */
+  double v_ned[3];              /* [m/s] corrected velocity NED */
+  double attitude[3];           /* [rad] corrected roll, pitch, yaw */
+  double clock_bias;            /* [m] c dphi estimate */
+  double clock_drift;           /* [m/s] c df estimate (d + x1f (+ w)) */
+  double sigma_pos[3];          /* [m] 1-sigma N, E, altitude */
+  double sigma_vel[3];          /* [m/s] 1-sigma N, E, D */
+  int32_t num_states;           /* [-] 20 or 21 */
+  on_real state[ON_MAX_STATES]; /* filter order, state units */
+  on_real sigma[ON_MAX_STATES]; /* 1-sigma, state units */
+  int32_t health;               /* [-] 0 good, 1 coasting (no update for > 30 s), 2 invalid */
+  int32_t status;               /* [-] last on_status of the filter */
 } on_solution;
 
 typedef struct {
-  int64_t epochs;                       /* [-] accepted GNSS epochs */
-  int64_t ins_samples;                  /* [-] accepted INS samples */
-  int64_t rejected[ON_REJ_COUNT];       /* [-] cumulative rejections per reason */
-  int64_t utime;                        /* [us] time of the last epoch */
-  int32_t num_meas;                     /* [-] scalar measurements of the last epoch */
+  int64_t epochs;                 /* [-] accepted GNSS epochs */
+  int64_t ins_samples;            /* [-] accepted INS samples */
+  int64_t rejected[ON_REJ_COUNT]; /* [-] cumulative rejections per reason */
+  int64_t utime;                  /* [us] time of the last epoch */
+  int32_t num_meas;               /* [-] scalar measurements of the last epoch */
   int32_t meas_prn[ON_MAX_MEAS];
-  int32_t meas_type[ON_MAX_MEAS];       /* 0 PR, 1 PRR */
-  on_real meas_z[ON_MAX_MEAS];          /* [m or m/s] measurement minus INS-predicted value */
-  on_real meas_los[ON_MAX_MEAS][3];     /* [-] unit line of sight user -> SV, NED */
-  on_real innovation[ON_MAX_MEAS];      /* [m or m/s] */
-  on_real innovation_sigma[ON_MAX_MEAS];/* [m or m/s] sqrt(h P h' + r) */
+  int32_t meas_type[ON_MAX_MEAS];        /* 0 PR, 1 PRR */
+  on_real meas_z[ON_MAX_MEAS];           /* [m or m/s] measurement minus INS-predicted value */
+  on_real meas_los[ON_MAX_MEAS][3];      /* [-] unit line of sight user -> SV, NED */
+  on_real innovation[ON_MAX_MEAS];       /* [m or m/s] */
+  on_real innovation_sigma[ON_MAX_MEAS]; /* [m or m/s] sqrt(h P h' + r) */
   int8_t accepted[ON_MAX_MEAS];
-  on_real nis;                          /* [-] sum nu^2/S over accepted measurements */
+  on_real nis; /* [-] sum nu^2/S over accepted measurements */
   int32_t num_used_prn;
   int32_t used_prn[ON_MAX_CHANNELS];
-  on_real gdop;                         /* [-] of the used set */
-  int32_t status;                       /* [-] status of the last epoch */
+  on_real gdop;   /* [-] of the used set */
+  int32_t status; /* [-] status of the last epoch */
 } on_diagnostics;
 
 /* Per-channel geometry of one epoch (scratch). */
 typedef struct {
   int32_t prn;
-  double u_ned[3];   /* unit line of sight user -> SV, NED */
-  double z_pr;       /* [m] PR minus predicted range (+ SV clock) */
-  double z_prr;      /* [m/s] */
+  double u_ned[3]; /* unit line of sight user -> SV, NED */
+  double z_pr;     /* [m] PR minus predicted range (+ SV clock) */
+  double z_prr;    /* [m/s] */
   int32_t flags;
 } on_geometry;
 
 typedef struct {
   on_config cfg;
-  int32_t n;                 /* [-] number of states */
+  int32_t n; /* [-] number of states */
   int32_t initialized;
   int32_t have_ins;
   int32_t have_epoch;
   on_ephemeris_store eph;
-  on_real x[ON_MAX_STATES];      /* error-state estimate at the last epoch (filter order) */
-  on_real x_out[ON_MAX_STATES];  /* estimate propagated to the last INS sample (output only) */
+  on_real x[ON_MAX_STATES];     /* error-state estimate at the last epoch (filter order) */
+  on_real x_out[ON_MAX_STATES]; /* estimate propagated to the last INS sample (output only) */
   on_ud ud;
   on_ud_workspace ws;
   on_model_discrete model;
   on_clock_cache clock;
-  on_ins_sample ins;             /* last accepted INS sample */
-  int64_t epoch_utime;           /* [us] time of the last epoch (covariance time) */
-  double f_sum[3];               /* [m/s^2 * samples] specific force accumulated since epoch */
+  on_ins_sample ins;   /* last accepted INS sample */
+  int64_t epoch_utime; /* [us] time of the last epoch (covariance time) */
+  double f_sum[3];     /* [m/s^2 * samples] specific force accumulated since epoch */
   int32_t f_count;
   on_real scratch_h[ON_MAX_STATES], scratch_f[ON_MAX_STATES], scratch_v[ON_MAX_STATES],
       scratch_k[ON_MAX_STATES];
-  on_geometry geo[ON_MAX_CHANNELS];   /* epoch scratch: usable channels' geometry */
-  double los[ON_MAX_CHANNELS][3];     /* epoch scratch: their lines of sight (selection input) */
+  on_geometry geo[ON_MAX_CHANNELS]; /* epoch scratch: usable channels' geometry */
+  double los[ON_MAX_CHANNELS][3];   /* epoch scratch: their lines of sight (selection input) */
   on_diagnostics diag;
   on_solution sol;
 } on_filter;
@@ -124,6 +124,7 @@ on_status on_get_covariance(const on_filter* f, on_real p[][ON_MAX_STATES]);
  * on_begin_epoch clears the per-epoch diagnostics. */
 on_status on_propagate(on_filter* f);
 void on_begin_epoch(on_filter* f);
-on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double u_ned[3], double z);
+on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double u_ned[3],
+                           double z);
 
 #endif

@@ -2,11 +2,11 @@
 #ifndef OSCNAV_ON_GEODESY_H
 #define OSCNAV_ON_GEODESY_H
 
-#define ON_C 299792458.0              /* [m/s] speed of light */
-#define ON_GM 3.986005e14             /* [m^3/s^2] IS-GPS-200 */
-#define ON_OMEGA_E 7.2921151467e-5    /* [rad/s] Earth rate */
-#define ON_WGS84_A 6378137.0          /* [m] */
-#define ON_WGS84_E2 6.69437999014e-3  /* [-] first eccentricity squared */
+#define ON_C 299792458.0             /* [m/s] speed of light */
+#define ON_GM 3.986005e14            /* [m^3/s^2] IS-GPS-200 */
+#define ON_OMEGA_E 7.2921151467e-5   /* [rad/s] Earth rate */
+#define ON_WGS84_A 6378137.0         /* [m] */
+#define ON_WGS84_E2 6.69437999014e-3 /* [-] first eccentricity squared */
 #define ON_SECONDS_PER_WEEK 604800.0
 
 /* Geodetic (lat, lon [rad], h [m]) to ECEF [m]. */

@@ -14,9 +14,9 @@
 #define ON_CLOCK_STATES 5 /* b, d, x1f, x2f, w */
 
 typedef struct {
-  double lat, h;        /* [rad, m] INS indicated position */
-  double v_ned[3];      /* [m/s] INS indicated velocity */
-  double f_ned[3];      /* [m/s^2] mean specific force over the interval (platform axes) */
+  double lat, h;   /* [rad, m] INS indicated position */
+  double v_ned[3]; /* [m/s] INS indicated velocity */
+  double f_ned[3]; /* [m/s^2] mean specific force over the interval (platform axes) */
 } on_model_context;
 
 typedef struct {
@@ -29,17 +29,17 @@ typedef struct {
   double m[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES];
   double t[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES];
   double e[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES];
-  double a[ON_CLOCK_STATES][ON_CLOCK_STATES];  /* continuous clock model (scratch) */
-  double p[ON_CLOCK_STATES][ON_CLOCK_STATES];  /* Qd being factorised (scratch) */
-  double u[ON_CLOCK_STATES][ON_CLOCK_STATES];  /* its UD factor (scratch) */
+  double a[ON_CLOCK_STATES][ON_CLOCK_STATES]; /* continuous clock model (scratch) */
+  double p[ON_CLOCK_STATES][ON_CLOCK_STATES]; /* Qd being factorised (scratch) */
+  double u[ON_CLOCK_STATES][ON_CLOCK_STATES]; /* its UD factor (scratch) */
 } on_clock_cache;
 
 typedef struct {
-  on_real phi[ON_MAX_STATES][ON_MAX_STATES];  /* transition over dt */
-  on_real g[ON_MAX_STATES][ON_MAX_QCOLS];     /* process noise factor: Qd = G diag(dq) G' */
+  on_real phi[ON_MAX_STATES][ON_MAX_STATES]; /* transition over dt */
+  on_real g[ON_MAX_STATES][ON_MAX_QCOLS];    /* process noise factor: Qd = G diag(dq) G' */
   on_real dq[ON_MAX_QCOLS];
   int32_t nq;
-  on_real f[ON_MAX_STATES][ON_MAX_STATES];    /* continuous F (scratch) */
+  on_real f[ON_MAX_STATES][ON_MAX_STATES]; /* continuous F (scratch) */
 } on_model_discrete;
 
 /* Builds Phi, G, dq for the interval dt [s] (> 0). */

@@ -13,10 +13,10 @@ typedef double on_real; /* filter arithmetic precision (default) */
 #define ON_R(x) ((on_real)(x))
 #endif
 
-#define ON_MAX_STATES 21    /* [-] paper filter 20, modified filter 21 */
-#define ON_MAX_CHANNELS 12  /* [-] receiver channels */
-#define ON_MAX_SV 32        /* [-] GPS PRNs 1..32 */
-#define ON_MAX_QCOLS 12     /* [-] columns of the process-noise factor G: 3 + 3 + 1 + 5 */
+#define ON_MAX_STATES 21   /* [-] paper filter 20, modified filter 21 */
+#define ON_MAX_CHANNELS 12 /* [-] receiver channels */
+#define ON_MAX_SV 32       /* [-] GPS PRNs 1..32 */
+#define ON_MAX_QCOLS 12    /* [-] columns of the process-noise factor G: 3 + 3 + 1 + 5 */
 
 /* Status codes: every API function returns one. Negative = input rejected, state untouched. */
 typedef enum {
@@ -47,8 +47,8 @@ typedef enum {
   ON_REJ_NO_EPHEMERIS,
   ON_REJ_UNHEALTHY,
   ON_REJ_BAD_EPHEMERIS,
-  ON_REJ_GATE_PR,   /* pseudo-range innovation failed the chi-square gate */
-  ON_REJ_GATE_PRR,  /* pseudo-range-rate innovation failed the gate */
+  ON_REJ_GATE_PR,  /* pseudo-range innovation failed the chi-square gate */
+  ON_REJ_GATE_PRR, /* pseudo-range-rate innovation failed the gate */
   ON_REJ_NUMERIC,
   ON_REJ_COUNT
 } on_reject_reason;

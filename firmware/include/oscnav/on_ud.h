@@ -10,12 +10,12 @@
 
 typedef struct {
   on_real u[ON_MAX_STATES][ON_MAX_STATES]; /* unit upper triangular factor */
-  on_real d[ON_MAX_STATES];                /* diagonal factor (variances of the decorrelated states) */
+  on_real d[ON_MAX_STATES]; /* diagonal factor (variances of the decorrelated states) */
 } on_ud;
 
 typedef struct {
-  on_real w[ON_MAX_STATES][ON_MAX_WCOLS]; /* [Phi U | G] */
-  on_real dw[ON_MAX_WCOLS];               /* [D | Dq] */
+  on_real w[ON_MAX_STATES][ON_MAX_WCOLS];      /* [Phi U | G] */
+  on_real dw[ON_MAX_WCOLS];                    /* [D | Dq] */
   on_real u_new[ON_MAX_STATES][ON_MAX_STATES]; /* MWGS output (committed only on success) */
   on_real d_new[ON_MAX_STATES];
   on_real c[ON_MAX_WCOLS];

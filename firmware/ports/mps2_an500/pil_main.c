@@ -13,9 +13,9 @@
 #define SYST_RVR (*(volatile uint32_t*)0xE000E014u)
 #define SYST_CVR (*(volatile uint32_t*)0xE000E018u)
 
-static on_filter filter;        /* the filter state: caller-owned, static here */
-static on_filter bench_copy;    /* copy for the filter-only cost measurement */
-#define BENCH_EPOCH 20            /* epoch at which the filter-only cost is measured */
+static on_filter filter;     /* the filter state: caller-owned, static here */
+static on_filter bench_copy; /* copy for the filter-only cost measurement */
+#define BENCH_EPOCH 20       /* epoch at which the filter-only cost is measured */
 static pil_record record;
 static pil_output output;
 static uint32_t instructions_per_tick = 40u;
@@ -73,8 +73,10 @@ static void bench_filter_only(void) {
   const uint32_t t1 = ticks();
   on_begin_epoch(&bench_copy);
   for (int32_t k = 0; k < prev.num_meas && k < 8; ++k) {
-    const double u[3] = {(double)prev.meas_los[k][0], (double)prev.meas_los[k][1], (double)prev.meas_los[k][2]};
-    (void)on_update_scalar(&bench_copy, prev.meas_prn[k], prev.meas_type[k], u, (double)prev.meas_z[k]);
+    const double u[3] = {(double)prev.meas_los[k][0], (double)prev.meas_los[k][1],
+                         (double)prev.meas_los[k][2]};
+    (void)on_update_scalar(&bench_copy, prev.meas_prn[k], prev.meas_type[k], u,
+                           (double)prev.meas_z[k]);
   }
   const uint32_t t2 = ticks();
   print_u32("PIL bench: states = ", (uint32_t)filter.n);

@@ -3,7 +3,7 @@
 #define OSCNAV_SEMIHOST_H
 #include <stdint.h>
 
-int32_t semihost_open(const char* path, int32_t mode); /* mode 1 = "rb", 5 = "wb" */
+int32_t semihost_open(const char* path, int32_t mode);            /* mode 1 = "rb", 5 = "wb" */
 int32_t semihost_read(int32_t fd, void* buf, int32_t len);        /* bytes NOT read */
 int32_t semihost_write(int32_t fd, const void* buf, int32_t len); /* bytes NOT written */
 int32_t semihost_close(int32_t fd);

@@ -10,9 +10,21 @@ void reset_handler(void);
 void fault_handler(void);
 
 __attribute__((section(".vectors"), used)) static const void* const vectors[16] = {
-    _stack_top, (const void*)reset_handler, (const void*)fault_handler, (const void*)fault_handler,
-    (const void*)fault_handler, (const void*)fault_handler, (const void*)fault_handler, 0, 0, 0, 0,
-    (const void*)fault_handler, (const void*)fault_handler, 0, (const void*)fault_handler,
+    _stack_top,
+    (const void*)reset_handler,
+    (const void*)fault_handler,
+    (const void*)fault_handler,
+    (const void*)fault_handler,
+    (const void*)fault_handler,
+    (const void*)fault_handler,
+    0,
+    0,
+    0,
+    0,
+    (const void*)fault_handler,
+    (const void*)fault_handler,
+    0,
+    (const void*)fault_handler,
     (const void*)fault_handler};
 
 void fault_handler(void) {

@@ -90,7 +90,8 @@ oscnav::nav_solution_t to_nav_solution(const on_solution& s, int64_t seq) {
   return m;
 }
 
-oscnav::filter_diag_t to_filter_diag(const on_diagnostics& d, int64_t seq, int64_t epoch, double compute_us) {
+oscnav::filter_diag_t to_filter_diag(const on_diagnostics& d, int64_t seq, int64_t epoch,
+                                     double compute_us) {
   oscnav::filter_diag_t m{};
   m.utime = d.utime;
   m.seq = seq;

@@ -16,6 +16,7 @@ on_ins_sample to_ins(const oscnav::ins_t& m);
 on_gnss_epoch to_epoch(const oscnav::gps_measurement_t& m);
 on_ephemeris to_ephemeris(const oscnav::gps_ephemeris_t& m);
 oscnav::nav_solution_t to_nav_solution(const on_solution& s, int64_t seq);
-oscnav::filter_diag_t to_filter_diag(const on_diagnostics& d, int64_t seq, int64_t epoch, double compute_us);
+oscnav::filter_diag_t to_filter_diag(const on_diagnostics& d, int64_t seq, int64_t epoch,
+                                     double compute_us);
 oscnav::can_frame_t to_can_frame(const on_can_frame& f, int64_t utime, int64_t seq);
 }  // namespace oscnav::sil

@@ -55,6 +55,7 @@ int main(int argc, char** argv) {
   }
   while (lc.handleTimeout(0) > 0) {
   }
-  std::fprintf(stderr, "[recorder] %lld messages, %lld write failures\n", (long long)rec.n, (long long)rec.failures);
+  std::fprintf(stderr, "[recorder] %lld messages, %lld write failures\n", (long long)rec.n,
+               (long long)rec.failures);
   return rec.failures ? 3 : 0;
 }

@@ -52,7 +52,8 @@ class SilNode {
  public:
   SilNode(lcm::LCM& lc, const on_config& cfg, double can_rate_hz, bool quiet)
       : lc_(lc), quiet_(quiet) {
-    if (on_init(&filter_, &cfg) != ON_OK) throw std::runtime_error("on_init rejected the configuration");
+    if (on_init(&filter_, &cfg) != ON_OK)
+      throw std::runtime_error("on_init rejected the configuration");
     on_can_init(&can_);
     can_every_us_ = can_rate_hz > 0.0 ? static_cast<int64_t>(1e6 / can_rate_hz) : 0;
     for (const char* ch : {"INS", "GPS_EPHEM", "GPS_MEAS", "SIM_STATUS"}) {
@@ -96,13 +97,14 @@ class SilNode {
       }
       if (seq < st.last_seq) {
         ++st.out_of_order;
-        log("%s: out-of-order seq %lld after %lld dropped", ch.c_str(), (long long)seq, (long long)st.last_seq);
+        log("%s: out-of-order seq %lld after %lld dropped", ch.c_str(), (long long)seq,
+            (long long)st.last_seq);
         return false;
       }
       if (seq > st.last_seq + 1) {
         st.missing += seq - st.last_seq - 1;
-        log("%s: %lld messages missing before seq %lld", ch.c_str(), (long long)(seq - st.last_seq - 1),
-            (long long)seq);
+        log("%s: %lld messages missing before seq %lld", ch.c_str(),
+            (long long)(seq - st.last_seq - 1), (long long)seq);
       }
     }
     st.last_seq = seq;
@@ -132,9 +134,12 @@ class SilNode {
       const on_gnss_epoch e = oscnav::sil::to_epoch(m);
       const auto t0 = std::chrono::steady_clock::now();
       const on_status status = on_gnss_epoch_in(&filter_, &e);
-      const double us = std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-      if (status != ON_OK) ++st.filter_rejected;
-      else ++st.accepted;
+      const double us =
+          std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
+      if (status != ON_OK)
+        ++st.filter_rejected;
+      else
+        ++st.accepted;
       on_diagnostics d;
       on_get_diagnostics(&filter_, &d);
       d.status = status;
@@ -145,8 +150,10 @@ class SilNode {
       oscnav::gps_ephemeris_t m;
       if (!decode(rb, ch, m) || !sequence_ok(ch, m.seq)) return;
       const on_ephemeris e = oscnav::sil::to_ephemeris(m);
-      if (on_load_ephemeris(&filter_, &e) != ON_OK) ++st.filter_rejected;
-      else ++st.accepted;
+      if (on_load_ephemeris(&filter_, &e) != ON_OK)
+        ++st.filter_rejected;
+      else
+        ++st.accepted;
     } else if (ch == "SIM_STATUS") {
       oscnav::sim_status_t m;
       if (!decode(rb, ch, m) || !sequence_ok(ch, m.seq)) return;
@@ -208,14 +215,22 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--scenario") scenario = next();
-    else if (a == "--url") url = next();
-    else if (a == "--can-rate-hz") can_rate = std::atof(next().c_str());
-    else if (a == "--idle-timeout-s") idle_timeout = std::atof(next().c_str());
-    else if (a == "--quiet") quiet = true;
+    if (a == "--scenario")
+      scenario = next();
+    else if (a == "--url")
+      url = next();
+    else if (a == "--can-rate-hz")
+      can_rate = std::atof(next().c_str());
+    else if (a == "--idle-timeout-s")
+      idle_timeout = std::atof(next().c_str());
+    else if (a == "--quiet")
+      quiet = true;
     else {
-      std::fprintf(stderr, "oscnav_sil: unknown argument '%s'\nusage: oscnav_sil --scenario FILE [--url URL] "
-                           "[--can-rate-hz HZ] [--idle-timeout-s S] [--quiet]\n", a.c_str());
+      std::fprintf(
+          stderr,
+          "oscnav_sil: unknown argument '%s'\nusage: oscnav_sil --scenario FILE [--url URL] "
+          "[--can-rate-hz HZ] [--idle-timeout-s S] [--quiet]\n",
+          a.c_str());
       return 2;
     }
   }
@@ -238,15 +253,17 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   SilNode node(lc, cfg, can_rate, quiet);
-  std::fprintf(stderr, "[sil] ready (%s filter, %d states)\n", cfg.kind == ON_FILTER_MODIFIED ? "modified" : "paper",
-               on_config_num_states(&cfg));
+  std::fprintf(stderr, "[sil] ready (%s filter, %d states)\n",
+               cfg.kind == ON_FILTER_MODIFIED ? "modified" : "paper", on_config_num_states(&cfg));
   int rc = 0;
   while (!g_stop && !node.done()) {
     if (lc.handleTimeout(100) < 0) {
       rc = 3;
       break;
     }
-    const double idle = std::chrono::duration<double>(std::chrono::steady_clock::now() - node.last_message()).count();
+    const double idle =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - node.last_message())
+            .count();
     if (idle > idle_timeout) {
       std::fprintf(stderr, "oscnav_sil: no input for %.0f s, exiting\n", idle);
       rc = 4;

@@ -19,9 +19,9 @@ struct FlickerDesign {
 
 inline FlickerDesign design_flicker(double h_1, double tau_min_s) {
   // Fit constants for a 2-decade band (design method, not a physical assumption).
-  constexpr double kFastTc = 1.00925;   // T1 / tau_min
-  constexpr double kSlowTc = 28.5772;   // T2 / tau_min
-  constexpr double kQRatio = 28.4727;   // q1 / q2
+  constexpr double kFastTc = 1.00925;     // T1 / tau_min
+  constexpr double kSlowTc = 28.5772;     // T2 / tau_min
+  constexpr double kQRatio = 28.4727;     // q1 / q2
   constexpr double kAvarPerQ2 = 5.48960;  // band geometric-mean Allan variance / (q2 tau_min)
   constexpr double kTwoLn2 = 1.38629436111989;
   FlickerDesign d;

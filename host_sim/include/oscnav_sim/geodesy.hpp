@@ -10,7 +10,8 @@ struct Geodetic {
   double h = 0.0;    // [m] height above the ellipsoid
 };
 
-// Meridian (north) and prime-vertical (east) radii of curvature [m] (Titterton & Weston 2.105/2.106).
+// Meridian (north) and prime-vertical (east) radii of curvature [m] (Titterton &
+// Weston 2.105/2.106).
 double meridian_radius(double lat);
 double transverse_radius(double lat);
 

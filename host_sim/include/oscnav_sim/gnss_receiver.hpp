@@ -25,7 +25,8 @@ struct ChannelMeasurement {
   double azimuth = 0.0;     // [rad]
   double range = 0.0;       // [m] geometric range incl. Sagnac (truth)
   double range_rate = 0.0;  // [m/s] geometric range rate (truth)
-  double broadcast_range = 0.0;  // [m] the same range from the broadcast orbit (what a user computes)
+  double broadcast_range =
+      0.0;                  // [m] the same range from the broadcast orbit (what a user computes)
   double sv_clock_m = 0.0;  // [m] broadcast SV clock correction c dt_sv at transmit time
   double sv_clock_rate_mps = 0.0;  // [m/s] c d(dt_sv)/dt
   SignalErrorSample err;

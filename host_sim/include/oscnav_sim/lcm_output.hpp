@@ -2,8 +2,8 @@
 // default) or direct write to an LCM event log with the simulated time as the timestamp
 // (deterministic: same seed, same bytes).
 #pragma once
-#include <lcm/lcm-cpp.hpp>
 #include <deque>
+#include <lcm/lcm-cpp.hpp>
 #include <map>
 #include <memory>
 #include <string>

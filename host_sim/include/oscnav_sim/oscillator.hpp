@@ -15,8 +15,17 @@
 namespace oscnav::sim {
 
 enum OscState : int {
-  kPhase = 0, kFreq, kAging, kX1f, kX2f, kThermalFreq, kTemperature, kWarmupFreq, kVibFreq,
-  kVibRate, kOscStates
+  kPhase = 0,
+  kFreq,
+  kAging,
+  kX1f,
+  kX2f,
+  kThermalFreq,
+  kTemperature,
+  kWarmupFreq,
+  kVibFreq,
+  kVibRate,
+  kOscStates
 };
 
 using OscVector = Eigen::Matrix<double, kOscStates, 1>;
@@ -59,8 +68,8 @@ class Oscillator {
   FlickerDesign flicker_;
   OscMatrix a_ = OscMatrix::Zero();
   OscMatrix phi_ = OscMatrix::Zero();
-  std::vector<OscMatrix> qc_sources_;     // one continuous noise PSD matrix per source
-  std::vector<int> source_tags_;          // driven state of each source (stream id)
+  std::vector<OscMatrix> qc_sources_;  // one continuous noise PSD matrix per source
+  std::vector<int> source_tags_;       // driven state of each source (stream id)
   // Columns: [L_1 L_2 ...], L_i L_i' = Qd_i, each truncated to its numerical rank (the
   // states source i reaches), so a step draws ~15 normals rather than 10 per source. Each
   // source has its own random stream (source_rng_), so switching one environmental source on

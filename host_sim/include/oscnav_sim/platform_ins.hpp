@@ -19,12 +19,14 @@
 namespace oscnav::sim {
 
 struct InsIndication {
-  Geodetic pos;               // indicated position
-  Eigen::Vector3d v_ned = Eigen::Vector3d::Zero();       // [m/s] indicated velocity (computer NED frame)
-  Eigen::Vector3d attitude = Eigen::Vector3d::Zero();    // [rad] indicated roll, pitch, yaw
-  Eigen::Vector3d f_platform = Eigen::Vector3d::Zero();  // [m/s^2] accelerometer output, platform axes
-  Eigen::Vector3d omega_cmd = Eigen::Vector3d::Zero();   // [rad/s] commanded platform rate (computer frame)
-  double baro_alt = 0.0;      // [m] baro reading used by the loop
+  Geodetic pos;                                     // indicated position
+  Eigen::Vector3d v_ned = Eigen::Vector3d::Zero();  // [m/s] indicated velocity (computer NED frame)
+  Eigen::Vector3d attitude = Eigen::Vector3d::Zero();  // [rad] indicated roll, pitch, yaw
+  Eigen::Vector3d f_platform =
+      Eigen::Vector3d::Zero();  // [m/s^2] accelerometer output, platform axes
+  Eigen::Vector3d omega_cmd =
+      Eigen::Vector3d::Zero();  // [rad/s] commanded platform rate (computer frame)
+  double baro_alt = 0.0;        // [m] baro reading used by the loop
 };
 
 // INS error state in filter order 1..16 (DESIGN 4.1), indicated minus true.
@@ -43,8 +45,8 @@ class PlatformIns {
   const InsIndication& indication() const { return ind_; }
   // True errors in filter order; baro_error is the baro reading minus true height [m].
   InsErrorVector errors(const TrajectorySample& truth, double baro_error) const;
-  const Eigen::Vector3d& gyro_drift() const { return eps_; }   // [rad/s] platform axes
-  const Eigen::Vector3d& accel_bias() const { return mu_; }    // [m/s^2] platform axes
+  const Eigen::Vector3d& gyro_drift() const { return eps_; }  // [rad/s] platform axes
+  const Eigen::Vector3d& accel_bias() const { return mu_; }   // [m/s^2] platform axes
   const Eigen::Matrix3d& c_platform_to_nav() const { return c_pn_; }
 
  private:

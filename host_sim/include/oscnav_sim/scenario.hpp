@@ -20,10 +20,11 @@ enum class MissionPhase : int { kCalibration = 0, kManeuver = 1, kTurn = 2, kStr
 struct TrajectorySegment {
   std::string name;
   MissionPhase phase = MissionPhase::kStraightLevel;
-  double duration_s = 0.0;        // [s]
-  double accel_mps2 = 0.0;        // [m/s^2] commanded along-track acceleration
-  double turn_rate_rad_s = 0.0;   // [rad/s] commanded heading rate, positive right (clockwise from above)
-  double climb_rate_mps = 0.0;    // [m/s] commanded climb rate, positive up
+  double duration_s = 0.0;  // [s]
+  double accel_mps2 = 0.0;  // [m/s^2] commanded along-track acceleration
+  double turn_rate_rad_s =
+      0.0;  // [rad/s] commanded heading rate, positive right (clockwise from above)
+  double climb_rate_mps = 0.0;  // [m/s] commanded climb rate, positive up
 };
 
 struct TrajectoryParams {
@@ -47,8 +48,8 @@ struct OscillatorParams {
   bool vibration_enabled = false;
   double vib_omega_n = 754.0, vib_zeta = 0.1, vib_k_v_per_g = 6e-10, vib_q_v_g2s = 0.02;
   bool acceleration_enabled = false;
-  bool accel_vector_model = false;          // false: K_g |a| (paper); true: Gamma . f_b
-  double k_g_per_g = 1e-9;                  // [1/g]
+  bool accel_vector_model = false;                     // false: K_g |a| (paper); true: Gamma . f_b
+  double k_g_per_g = 1e-9;                             // [1/g]
   std::array<double, 3> gamma_per_g{{0.0, 0.0, 0.0}};  // [1/g] body-axis sensitivity vector
   bool shock_enabled = false;
   double shock_t_s = 330.0, shock_df = 1e-9;
@@ -56,11 +57,11 @@ struct OscillatorParams {
 
 struct InsParams {
   bool errors_enabled = true;
-  double gyro_bias_sigma = 0.0;     // [rad/s] per axis, random constant
-  double gyro_rw_q = 0.0;           // [rad^2/s^3] PSD of the gyro bias random walk driving noise
-  double accel_bias_sigma = 0.0;    // [m/s^2] per axis, random constant
-  double accel_white_psd = 0.0;     // [(m/s^2)^2/Hz] accelerometer white noise PSD
-  double level_misalign_sigma = 0.0;    // [rad] initial psi_n, psi_e
+  double gyro_bias_sigma = 0.0;       // [rad/s] per axis, random constant
+  double gyro_rw_q = 0.0;             // [rad^2/s^3] PSD of the gyro bias random walk driving noise
+  double accel_bias_sigma = 0.0;      // [m/s^2] per axis, random constant
+  double accel_white_psd = 0.0;       // [(m/s^2)^2/Hz] accelerometer white noise PSD
+  double level_misalign_sigma = 0.0;  // [rad] initial psi_n, psi_e
   double heading_misalign_sigma = 0.0;  // [rad] initial psi_d
   double init_pos_sigma_m = 0.0;        // [m] initial horizontal position error per axis
   double init_vel_sigma_mps = 0.0;      // [m/s] initial horizontal velocity error per axis
@@ -105,8 +106,8 @@ struct Scenario {
   std::string source_path;
   double duration_s = 480.0;
   uint64_t seed = 1;
-  double step_s = 0.02;        // [s] truth / INS step (INS rate 1/step)
-  double truth_rate_hz = 1.0;  // TRUTH and SIM_STATUS rate
+  double step_s = 0.02;                 // [s] truth / INS step (INS rate 1/step)
+  double truth_rate_hz = 1.0;           // TRUTH and SIM_STATUS rate
   std::string filter_config = "paper";  // receiver filter for SIL runs: "paper" or "modified"
   TrajectoryParams trajectory;
   OscillatorParams oscillator;

@@ -16,8 +16,8 @@ struct SignalErrorSample {
   double tropo_m = 0.0;      // [m] slant tropospheric residual
   double multipath_m = 0.0;  // [m]
   double multipath_mps = 0.0;
-  double noise_m = 0.0;      // [m] receiver white noise on PR
-  double noise_mps = 0.0;    // [m/s] receiver white noise on PRR
+  double noise_m = 0.0;    // [m] receiver white noise on PR
+  double noise_mps = 0.0;  // [m/s] receiver white noise on PRR
   double pr_total() const { return sv_clock_m + iono_m + tropo_m + multipath_m + noise_m; }
   double prr_total() const { return multipath_mps + noise_mps; }
 };

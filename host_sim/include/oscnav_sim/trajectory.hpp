@@ -13,16 +13,18 @@
 namespace oscnav::sim {
 
 struct TrajectorySample {
-  double t = 0.0;             // [s] since mission start
-  Geodetic pos;               // true position
-  Eigen::Vector3d v_ned = Eigen::Vector3d::Zero();      // [m/s] true velocity, NED
-  Eigen::Vector3d a_ned = Eigen::Vector3d::Zero();      // [m/s^2] true kinematic acceleration dv_ned/dt (NED components)
-  Eigen::Vector3d attitude = Eigen::Vector3d::Zero();   // [rad] roll, pitch, yaw (coordinated turn, 3-2-1 Euler)
-  double speed = 0.0;         // [m/s] horizontal speed
-  double heading = 0.0;       // [rad]
-  double turn_rate = 0.0;     // [rad/s]
-  double along_accel = 0.0;   // [m/s^2]
-  double climb_rate = 0.0;    // [m/s]
+  double t = 0.0;                                   // [s] since mission start
+  Geodetic pos;                                     // true position
+  Eigen::Vector3d v_ned = Eigen::Vector3d::Zero();  // [m/s] true velocity, NED
+  Eigen::Vector3d a_ned =
+      Eigen::Vector3d::Zero();  // [m/s^2] true kinematic acceleration dv_ned/dt (NED components)
+  Eigen::Vector3d attitude =
+      Eigen::Vector3d::Zero();  // [rad] roll, pitch, yaw (coordinated turn, 3-2-1 Euler)
+  double speed = 0.0;           // [m/s] horizontal speed
+  double heading = 0.0;         // [rad]
+  double turn_rate = 0.0;       // [rad/s]
+  double along_accel = 0.0;     // [m/s^2]
+  double climb_rate = 0.0;      // [m/s]
   MissionPhase phase = MissionPhase::kCalibration;
 };
 
@@ -44,7 +46,7 @@ class Trajectory {
   };
   void build_profile(Profile& pr, double (*get)(const TrajectorySegment&));
   void evaluate(double t, TrajectorySample& s) const;  // fills everything but pos
-  Eigen::Vector3d velocity(double t) const;             // closed-form NED velocity
+  Eigen::Vector3d velocity(double t) const;            // closed-form NED velocity
 
   TrajectoryParams p_;
   Profile accel_, turn_, climb_;
