@@ -79,6 +79,22 @@ static void bench_filter_only(void) {
                            (double)prev.meas_z[k]);
   }
   const uint32_t t2 = ticks();
+  /* Split of the propagation: the model discretisation alone (same interval and context). */
+  bench_copy = filter;
+  on_model_context ctx;
+  ctx.lat = filter.ins.lat;
+  ctx.h = filter.ins.h;
+  for (int i = 0; i < 3; ++i) {
+    ctx.v_ned[i] = filter.ins.v_ned[i];
+    ctx.f_ned[i] = filter.ins.f_ned[i];
+  }
+  const double dt = (double)(filter.ins.utime - filter.epoch_utime) * 1e-6;
+  const uint32_t t3 = ticks();
+  (void)on_model_discretize(&bench_copy.cfg, bench_copy.n, &ctx, dt, &bench_copy.clock,
+                            &bench_copy.model);
+  const uint32_t t4 = ticks();
+  print_u32("PIL bench: of which model discretisation instructions = ",
+            elapsed(t3, t4) * instructions_per_tick);
   print_u32("PIL bench: states = ", (uint32_t)filter.n);
   print_u32("PIL bench: propagation instructions = ", elapsed(t0, t1) * instructions_per_tick);
   print_u32("PIL bench: 8 scalar updates instructions = ", elapsed(t1, t2) * instructions_per_tick);
