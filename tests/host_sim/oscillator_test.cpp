@@ -136,3 +136,18 @@ TEST(Oscillator, DisabledEnvironmentStaysZero) {
   EXPECT_EQ(osc.state()(kVibFreq), 0.0);
   EXPECT_TRUE(std::isfinite(osc.phase()));
 }
+
+// DESIGN 3.2, beyond the paper: the vector form Gamma . f_b / g0 (specific force in body axes).
+TEST(Oscillator, VectorAccelerationModelUsesBodySpecificForce) {
+  OscillatorParams p = test::quiet_oscillator();
+  p.acceleration_enabled = true;
+  p.accel_vector_model = true;
+  p.gamma_per_g = {1e-9, -2e-9, 0.5e-9};
+  Oscillator osc(p, 0.02, Rng(1));
+  const Eigen::Vector3d f_body(1.0, 2.0, -9.80665);  // level, gravity included
+  const double expect = (1e-9 * 1.0 - 2e-9 * 2.0 + 0.5e-9 * -9.80665) / kStandardGravity;
+  EXPECT_NEAR(osc.acceleration_df(Eigen::Vector3d(5.0, 0.0, 0.0), f_body), expect, 1e-24);
+  p.acceleration_enabled = false;
+  Oscillator off(p, 0.02, Rng(1));
+  EXPECT_EQ(off.acceleration_df(Eigen::Vector3d(5.0, 0.0, 0.0), f_body), 0.0);
+}
