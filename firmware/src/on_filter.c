@@ -6,6 +6,8 @@
 #include "oscnav/on_geodesy.h"
 #include "oscnav/on_select.h"
 
+_Static_assert(ON_MODEL_DYN_STATES <= ON_MAX_DYN, "dynamic block exceeds the UD workspace");
+
 #define ON_COAST_LIMIT_US 30000000LL /* [us] no update for longer = coasting */
 
 static on_status reject(on_filter* f, on_reject_reason why, on_status st) {
@@ -48,12 +50,13 @@ static void euler_from_dcm(const double c[9], double rpy[3]) {
 static void error_derivative(const on_filter* f, const on_ins_sample* s, const on_real* x,
                              on_real* xd) {
   const on_config* cfg = &f->cfg;
-  const double rm = on_meridian_radius(s->lat) + s->h;
-  const double rn = on_transverse_radius(s->lat) + s->h;
+  on_local_earth le;
+  on_local_earth_at(s->lat, s->h, &le);
+  const double rm = le.rm, rn = le.rn, g = le.g;
   const double r = sqrt(rm * rn);
-  const double g = on_normal_gravity(s->lat, s->h);
-  const double wie[3] = {ON_OMEGA_E * cos(s->lat), 0.0, -ON_OMEGA_E * sin(s->lat)};
-  const double rho[3] = {s->v_ned[1] / rn, -s->v_ned[0] / rm, -s->v_ned[1] * tan(s->lat) / rn};
+  const double wie[3] = {ON_OMEGA_E * le.cos_lat, 0.0, -ON_OMEGA_E * le.sin_lat};
+  const double rho[3] = {s->v_ned[1] / rn, -s->v_ned[0] / rm,
+                         -s->v_ned[1] * le.sin_lat / (le.cos_lat * rn)};
   double dv[3], psi[3], w2[3], w1[3];
   for (int i = 0; i < 3; ++i) {
     dv[i] = (double)x[ON_S_VN + i];
@@ -109,18 +112,18 @@ static void update_solution(on_filter* f) {
   const on_ins_sample* s = &f->ins;
   const on_real* x = f->x_out;
   on_solution* o = &f->sol;
-  const double rm = on_meridian_radius(s->lat) + s->h;
-  const double rn = on_transverse_radius(s->lat) + s->h;
-  const double dlat = (double)x[ON_S_RN] / rm;
-  const double dlon = (double)x[ON_S_RE] / (rn * cos(s->lat));
+  on_local_earth le;
+  on_local_earth_at(s->lat, s->h, &le);
+  const double dlat = (double)x[ON_S_RN] / le.rm;
+  const double dlon = (double)x[ON_S_RE] / (le.rn * le.cos_lat);
   o->utime = s->utime;
   o->lat = s->lat - dlat;
   o->lon = s->lon - dlon;
   o->h = s->h - (double)x[ON_S_H];
   for (int i = 0; i < 3; ++i) o->v_ned[i] = s->v_ned[i] - (double)x[ON_S_VN + i];
   /* Platform-to-true-NED angle phi = psi + dtheta; C_bn = (I + [phi x]) C_bp. */
-  const double phi[3] = {(double)x[ON_S_PSIN] + dlon * cos(s->lat), (double)x[ON_S_PSIE] - dlat,
-                         (double)x[ON_S_PSID] - dlon * sin(s->lat)};
+  const double phi[3] = {(double)x[ON_S_PSIN] + dlon * le.cos_lat, (double)x[ON_S_PSIE] - dlat,
+                         (double)x[ON_S_PSID] - dlon * le.sin_lat};
   double cbp[9], cbn[9];
   dcm_from_euler(s->attitude, cbp);
   const double sk[9] = {1.0, -phi[2], phi[1], phi[2], 1.0, -phi[0], -phi[1], phi[0], 1.0};
@@ -318,9 +321,9 @@ on_status on_propagate(on_filter* f) {
   }
   on_status st = on_model_discretize(&f->cfg, f->n, &ctx, dt, &f->clock, &f->model);
   if (st != ON_OK) return st;
-  st = on_ud_time_update(&f->ud, f->n, (const on_real(*)[ON_MAX_STATES])f->model.phi,
-                         (const on_real(*)[ON_MAX_QCOLS])f->model.g, f->model.dq, f->model.nq,
-                         &f->ws);
+  st = on_ud_time_update(
+      &f->ud, f->n, ON_MODEL_DYN_STATES, (const on_real(*)[ON_MAX_STATES])f->model.phi,
+      (const on_real(*)[ON_MAX_QCOLS])f->model.g, f->model.dq, f->model.nq, &f->ws);
   if (st != ON_OK) return st;
   on_real xn[ON_MAX_STATES];
   for (int32_t i = 0; i < f->n; ++i) {

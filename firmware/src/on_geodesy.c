@@ -13,13 +13,25 @@ double on_transverse_radius(double lat) {
   return ON_WGS84_A / sqrt(1.0 - ON_WGS84_E2 * s * s);
 }
 
-double on_normal_gravity(double lat, double h) {
+static double gravity_from_s2(double s2, double h) {
   /* Somigliana with free-air correction (Titterton & Weston 3.89/3.91). */
-  const double s2 = sin(lat) * sin(lat);
   const double g0 = 9.7803253359 * (1.0 + 0.00193185265241 * s2) / sqrt(1.0 - ON_WGS84_E2 * s2);
   const double f = 1.0 / 298.257223563;
   const double hr = h / ON_WGS84_A;
   return g0 * (1.0 - 2.0 * (1.0 + f + 0.00344978650684 - 2.0 * f * s2) * hr + 3.0 * hr * hr);
+}
+
+double on_normal_gravity(double lat, double h) { return gravity_from_s2(sin(lat) * sin(lat), h); }
+
+void on_local_earth_at(double lat, double h, on_local_earth* e) {
+  const double s = sin(lat);
+  const double d = 1.0 - ON_WGS84_E2 * s * s;
+  const double sd = sqrt(d);
+  e->sin_lat = s;
+  e->cos_lat = cos(lat);
+  e->rm = ON_WGS84_A * (1.0 - ON_WGS84_E2) / (d * sd) + h;
+  e->rn = ON_WGS84_A / sd + h;
+  e->g = gravity_from_s2(s * s, h);
 }
 
 void on_geodetic_to_ecef(double lat, double lon, double h, double ecef[3]) {

@@ -119,31 +119,54 @@ static void clock_block(const on_config* cfg, int32_t n, double dt, on_clock_cac
       c->t[i][j] = s;
     }
   factor_clock_q(c);
+  /* baro Markov error over dt: sigma^2 (1 - exp(-2 dt / tau)) */
+  const double sb = (double)cfg->baro_sigma;
+  c->baro_dq = (on_real)(sb * sb * (1.0 - exp(-2.0 * dt / (double)cfg->baro_tau)));
   c->dt = dt;
 }
 
-static void cross_into(on_real f[][ON_MAX_STATES], int row, int col, const double w[3],
-                       double sign) {
-  /* f[row.., col..] += sign * [w x] */
-  f[row + 0][col + 1] += (on_real)(-sign * w[2]);
-  f[row + 0][col + 2] += (on_real)(sign * w[1]);
-  f[row + 1][col + 0] += (on_real)(sign * w[2]);
-  f[row + 1][col + 2] += (on_real)(-sign * w[0]);
-  f[row + 2][col + 0] += (on_real)(-sign * w[1]);
-  f[row + 2][col + 1] += (on_real)(sign * w[0]);
+/* Sparse continuous F of the INS block, row by row (at most ON_F_ROW_MAX terms per row). */
+static void f_clear(on_model_discrete* o) {
+  for (int i = 0; i < ON_S_B; ++i) o->f_n[i] = 0;
+  o->f_overflow = 0;
 }
 
-static void ins_block_f(const on_config* cfg, const on_model_context* ctx,
-                        on_real f[][ON_MAX_STATES]) {
-  for (int i = 0; i < ON_MAX_STATES; ++i)
-    for (int j = 0; j < ON_MAX_STATES; ++j) f[i][j] = ON_R(0.0);
-  const double rm = on_meridian_radius(ctx->lat) + ctx->h;
-  const double rn = on_transverse_radius(ctx->lat) + ctx->h;
+static void f_add(on_model_discrete* o, int row, int col, double v) {
+  if (v == 0.0) return;
+  int32_t* cnt = &o->f_n[row];
+  for (int32_t q = 0; q < *cnt; ++q)
+    if (o->f_col[row][q] == col) {
+      o->f_val[row][q] += (on_real)v;
+      return;
+    }
+  if (*cnt >= ON_F_ROW_MAX) {
+    o->f_overflow = 1;
+    return;
+  }
+  o->f_col[row][*cnt] = col;
+  o->f_val[row][*cnt] = (on_real)v;
+  ++*cnt;
+}
+
+static void f_add_cross(on_model_discrete* o, int row, int col, const double w[3], double sign) {
+  /* F[row.., col..] += sign * [w x] */
+  f_add(o, row + 0, col + 1, -sign * w[2]);
+  f_add(o, row + 0, col + 2, sign * w[1]);
+  f_add(o, row + 1, col + 0, sign * w[2]);
+  f_add(o, row + 1, col + 2, -sign * w[0]);
+  f_add(o, row + 2, col + 0, -sign * w[1]);
+  f_add(o, row + 2, col + 1, sign * w[0]);
+}
+
+static void ins_block_f(const on_config* cfg, const on_model_context* ctx, on_model_discrete* o) {
+  f_clear(o);
+  on_local_earth le;
+  on_local_earth_at(ctx->lat, ctx->h, &le);
+  const double rm = le.rm, rn = le.rn, g = le.g;
   const double r = sqrt(rm * rn);
-  const double g = on_normal_gravity(ctx->lat, ctx->h);
-  const double w_ie[3] = {ON_OMEGA_E * cos(ctx->lat), 0.0, -ON_OMEGA_E * sin(ctx->lat)};
+  const double w_ie[3] = {ON_OMEGA_E * le.cos_lat, 0.0, -ON_OMEGA_E * le.sin_lat};
   const double rho[3] = {ctx->v_ned[1] / rn, -ctx->v_ned[0] / rm,
-                         -ctx->v_ned[1] * tan(ctx->lat) / rn};
+                         -ctx->v_ned[1] * le.sin_lat / (le.cos_lat * rn)};
   const double k1 = (double)cfg->baro_k1, k2 = (double)cfg->baro_k2;
   double w2[3], w1[3];
   for (int i = 0; i < 3; ++i) {
@@ -151,44 +174,46 @@ static void ins_block_f(const on_config* cfg, const on_model_context* ctx,
     w1[i] = w_ie[i] + rho[i];
   }
   /* position: dRn' = dVn, dRe' = dVe, dh' = -dVd - k1 (dh - ds_a) */
-  f[ON_S_RN][ON_S_VN] = ON_R(1.0);
-  f[ON_S_RE][ON_S_VE] = ON_R(1.0);
-  f[ON_S_H][ON_S_VD] = ON_R(-1.0);
-  f[ON_S_H][ON_S_H] = (on_real)(-k1);
-  f[ON_S_H][ON_S_BARO] = (on_real)k1;
-  /* velocity: dV' = -psi x f - (2 w_ie + rho) x dV + dg + mu (+ k2 (dh - ds_a) on down) */
-  const double* fs = ctx->f_ned;
-  /* -psi x f = f x psi = [f x] psi */
-  cross_into(f, ON_S_VN, ON_S_PSIN, fs, 1.0);
-  cross_into(f, ON_S_VN, ON_S_VN, w2, -1.0);
-  f[ON_S_VN][ON_S_RN] += (on_real)(-g / r);
-  f[ON_S_VE][ON_S_RE] += (on_real)(-g / r);
-  f[ON_S_VD][ON_S_H] += (on_real)(-2.0 * g / r + k2);
-  f[ON_S_VD][ON_S_BARO] += (on_real)(-k2);
-  for (int i = 0; i < 3; ++i) f[ON_S_VN + i][ON_S_MUN + i] = ON_R(1.0);
+  f_add(o, ON_S_RN, ON_S_VN, 1.0);
+  f_add(o, ON_S_RE, ON_S_VE, 1.0);
+  f_add(o, ON_S_H, ON_S_VD, -1.0);
+  f_add(o, ON_S_H, ON_S_H, -k1);
+  f_add(o, ON_S_H, ON_S_BARO, k1);
+  /* velocity: dV' = -psi x f - (2 w_ie + rho) x dV + dg + mu (+ k2 (dh - ds_a) on down);
+   * -psi x f = f x psi = [f x] psi */
+  f_add_cross(o, ON_S_VN, ON_S_PSIN, ctx->f_ned, 1.0);
+  f_add_cross(o, ON_S_VN, ON_S_VN, w2, -1.0);
+  f_add(o, ON_S_VN, ON_S_RN, -g / r);
+  f_add(o, ON_S_VE, ON_S_RE, -g / r);
+  f_add(o, ON_S_VD, ON_S_H, -2.0 * g / r + k2);
+  f_add(o, ON_S_VD, ON_S_BARO, -k2);
+  for (int i = 0; i < 3; ++i) f_add(o, ON_S_VN + i, ON_S_MUN + i, 1.0);
   /* psi' = -(w_ie + rho) x psi + eps */
-  cross_into(f, ON_S_PSIN, ON_S_PSIN, w1, -1.0);
-  for (int i = 0; i < 3; ++i) f[ON_S_PSIN + i][ON_S_EPSN + i] = ON_R(1.0);
+  f_add_cross(o, ON_S_PSIN, ON_S_PSIN, w1, -1.0);
+  for (int i = 0; i < 3; ++i) f_add(o, ON_S_PSIN + i, ON_S_EPSN + i, 1.0);
   /* baro error: first-order Markov */
-  f[ON_S_BARO][ON_S_BARO] = (on_real)(-1.0 / (double)cfg->baro_tau);
+  f_add(o, ON_S_BARO, ON_S_BARO, -1.0 / (double)cfg->baro_tau);
 }
 
 on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_context* ctx,
                               double dt, on_clock_cache* cache, on_model_discrete* out) {
   if (!cfg || !ctx || !cache || !out) return ON_ERR_NULL;
   if (!(dt > 0.0) || !isfinite(dt)) return ON_ERR_RANGE;
-  const int ni = ON_S_B; /* INS block size (16) */
-  ins_block_f(cfg, ctx, out->f);
-  /* Phi_ins = I + F dt + F^2 dt^2 / 2 (F sparse: zero entries skipped). */
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) out->phi[i][j] = (i == j) ? ON_R(1.0) : ON_R(0.0);
+  ins_block_f(cfg, ctx, out);
+  if (out->f_overflow) return ON_ERR_NUMERIC;
+  /* Phi_ins = I + F dt + F^2 dt^2 / 2, products over the sparse rows of F only. */
+  for (int i = 0; i < ON_MAX_STATES; ++i)
+    for (int j = 0; j < ON_MAX_STATES; ++j) out->phi[i][j] = ON_R(0.0);
+  for (int i = 0; i < n; ++i) out->phi[i][i] = ON_R(1.0);
   const on_real h = (on_real)dt, h2 = (on_real)(0.5 * dt * dt);
-  for (int i = 0; i < ni; ++i) {
-    for (int k = 0; k < ni; ++k) {
-      const on_real fik = out->f[i][k];
-      if (fik == ON_R(0.0)) continue;
-      out->phi[i][k] += fik * h;
-      for (int j = 0; j < ni; ++j) out->phi[i][j] += h2 * fik * out->f[k][j];
+  for (int i = 0; i < ON_S_B; ++i) {
+    on_real* pi = out->phi[i];
+    for (int32_t q = 0; q < out->f_n[i]; ++q) {
+      const int32_t k = out->f_col[i][q];
+      const on_real a = out->f_val[i][q];
+      pi[k] += a * h;
+      const on_real ah2 = a * h2;
+      for (int32_t r = 0; r < out->f_n[k]; ++r) pi[out->f_col[k][r]] += ah2 * out->f_val[k][r];
     }
   }
   if (cache->dt != dt) clock_block(cfg, n, dt, cache);
@@ -209,9 +234,8 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
     out->g[ON_S_EPSN + i][q] = ON_R(1.0);
     out->dq[q++] = (on_real)((double)cfg->q_gyro_rw * dt);
   }
-  const double eb = exp(-2.0 * dt / (double)cfg->baro_tau);
   out->g[ON_S_BARO][q] = ON_R(1.0);
-  out->dq[q++] = (on_real)((double)cfg->baro_sigma * (double)cfg->baro_sigma * (1.0 - eb));
+  out->dq[q++] = cache->baro_dq;
   for (int j = 0; j < cache->nq; ++j) {
     for (int i = 0; i < nc; ++i) out->g[ON_S_B + i][q] = cache->g[i][j];
     out->dq[q++] = cache->dq[j];

@@ -44,10 +44,23 @@ def test_baseline_errors_within_three_sigma(baseline_run):
     print("fraction within 3 sigma:", w)
     for comp in ("north", "east", "altitude", "v_north", "v_east", "v_down", "clock_frequency"):
         assert w[comp] >= 0.99, comp
-    # The clock phase estimate absorbs the common-mode ranging errors the paper's filter does
-    # not model (iono, tropo, SV clock residuals: several metres): checked at 90 %.
+    # The clock phase estimate absorbs the common part of the slowly correlated ranging errors
+    # the paper's filter models as white (ephemeris, SV clock, iono, tropo residuals): 95.8 %
+    # measured here, checked at 90 %. The next test shows that this is the model's doing.
     assert w["clock_phase"] >= 0.90
     assert np.max(e.horiz_pos) < 10.0
+
+
+def test_without_correlated_range_errors_every_component_is_consistent(tmp_path):
+    """The same chain and filter with only the slowly correlated range errors switched off:
+    then the clock phase is inside 3 sigma in >= 99 % of epochs as well (100 % measured)."""
+    _require_netns()
+    run = sil.run_scenario(paths.SCENARIOS / "baseline_uncorrelated.toml", tmp_path)
+    assert run["host_sim_rc"] == 0 and run["sil_rc"] == 0
+    w = analysis.within_sigma(analysis.errors(lcmlog.read(tmp_path / "run.lcmlog")))
+    print("fraction within 3 sigma without correlated range errors:", w)
+    for comp, frac in w.items():
+        assert frac >= 0.99, comp
 
 
 def test_corrupted_input_on_every_channel_is_counted_and_survived(tmp_path):

@@ -17,4 +17,13 @@ double on_meridian_radius(double lat);
 double on_transverse_radius(double lat);
 double on_normal_gravity(double lat, double h); /* [m/s^2] */
 
+/* Local Earth quantities at (lat [rad], h [m]) from one sin/cos pair (the three functions
+ * above each take their own sin(lat)). */
+typedef struct {
+  double sin_lat, cos_lat; /* [-] */
+  double rm, rn;           /* [m] meridian and transverse radii of curvature plus h */
+  double g;                /* [m/s^2] normal gravity at h */
+} on_local_earth;
+void on_local_earth_at(double lat, double h, on_local_earth* e);
+
 #endif

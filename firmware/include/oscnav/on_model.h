@@ -13,6 +13,13 @@
 
 #define ON_CLOCK_STATES 5 /* b, d, x1f, x2f, w */
 
+/* States 0..8 (position, velocity, psi) form the dense "dynamic" block of the transition; all
+ * later states (baro, gyro drift, accelerometer bias, clock) only feed the dynamic block and
+ * have an upper-triangular transition among themselves: the structure on_ud_time_update
+ * exploits. */
+#define ON_MODEL_DYN_STATES ON_S_BARO
+#define ON_F_ROW_MAX 8 /* [-] non-zero terms per row of the INS-block F (at most 7 used) */
+
 typedef struct {
   double lat, h;   /* [rad, m] INS indicated position */
   double v_ned[3]; /* [m/s] INS indicated velocity */
@@ -25,6 +32,7 @@ typedef struct {
   on_real g[ON_CLOCK_STATES][ON_CLOCK_STATES];   /* Qd = G diag(dq) G' (UD factor of Qd) */
   on_real dq[ON_CLOCK_STATES];
   int32_t nq;
+  on_real baro_dq; /* [m^2] baro Markov process noise over dt */
   /* scratch for the Van Loan exponential (10 x 10), kept here to stay off the stack */
   double m[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES];
   double t[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES];
@@ -39,7 +47,11 @@ typedef struct {
   on_real g[ON_MAX_STATES][ON_MAX_QCOLS];    /* process noise factor: Qd = G diag(dq) G' */
   on_real dq[ON_MAX_QCOLS];
   int32_t nq;
-  on_real f[ON_MAX_STATES][ON_MAX_STATES]; /* continuous F (scratch) */
+  /* continuous F of the INS block as sparse rows (scratch) */
+  int32_t f_n[ON_S_B];
+  int32_t f_col[ON_S_B][ON_F_ROW_MAX];
+  on_real f_val[ON_S_B][ON_F_ROW_MAX];
+  int32_t f_overflow;
 } on_model_discrete;
 
 /* Builds Phi, G, dq for the interval dt [s] (> 0). */

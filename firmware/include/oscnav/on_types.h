@@ -17,6 +17,7 @@ typedef double on_real; /* filter arithmetic precision (default) */
 #define ON_MAX_CHANNELS 12 /* [-] receiver channels */
 #define ON_MAX_SV 32       /* [-] GPS PRNs 1..32 */
 #define ON_MAX_QCOLS 12    /* [-] columns of the process-noise factor G: 3 + 3 + 1 + 5 */
+#define ON_MAX_DYN 9       /* [-] dynamic block of the UD time update: position, velocity, psi */
 
 /* Status codes: every API function returns one. Negative = input rejected, state untouched. */
 typedef enum {

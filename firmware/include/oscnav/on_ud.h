@@ -1,12 +1,21 @@
-/* UD-factorised covariance P = U D U' (U unit upper triangular, D diagonal), Bierman 1977:
- * Thornton's MWGS time update and Bierman's scalar measurement update. Matrices are dense
- * row-major [ON_MAX_STATES][...], only the leading n x n block is used. */
+/* UD-factorised covariance P = U D U' (U unit upper triangular, D diagonal), Bierman 1977.
+ *
+ * Time update: structured Thornton/Bierman form for a state split into a "dynamic" block
+ * (states 0..nd-1, dense transition) and a "bias" block (states nd..n-1) whose transition is
+ * upper triangular and does not depend on the dynamic states (Phi[bias][dyn] = 0): biases,
+ * random walks, first-order Markov and the clock chain. Then (Bierman 1977, ch. VI)
+ *   Phi U = [[A11, A12], [0, Phi_p U_p]],  Phi_p U_p = U_p' S  (S = diag(Phi_p)),
+ *   P'    = [[V, A12 S^-1], [0, U_p']] diag(E, S^2 D_p) [...]'
+ * where V E V' = A11 D_x A11' comes from a modified weighted Gram-Schmidt (MWGS) of the small
+ * nd x nd block only. Process noise G diag(dq) G' is then added one column at a time with the
+ * Agee-Turner rank-one update (Bierman 1977, eq. V.3.3; numerically stable for dq >= 0).
+ * Measurement update: Bierman's scalar update.
+ *
+ * Matrices are dense row-major [ON_MAX_STATES][...]; only the leading n x n block is used. */
 #ifndef OSCNAV_ON_UD_H
 #define OSCNAV_ON_UD_H
 
 #include "oscnav/on_types.h"
-
-#define ON_MAX_WCOLS (ON_MAX_STATES + ON_MAX_QCOLS)
 
 typedef struct {
   on_real u[ON_MAX_STATES][ON_MAX_STATES]; /* unit upper triangular factor */
@@ -14,20 +23,26 @@ typedef struct {
 } on_ud;
 
 typedef struct {
-  on_real w[ON_MAX_STATES][ON_MAX_WCOLS];      /* [Phi U | G] */
-  on_real dw[ON_MAX_WCOLS];                    /* [D | Dq] */
-  on_real u_new[ON_MAX_STATES][ON_MAX_STATES]; /* MWGS output (committed only on success) */
-  on_real d_new[ON_MAX_STATES];
-  on_real c[ON_MAX_WCOLS];
-  int32_t nz[ON_MAX_WCOLS];
+  on_real a[ON_MAX_DYN][ON_MAX_STATES]; /* rows 0..nd-1 of Phi U */
+  on_real v[ON_MAX_DYN][ON_MAX_DYN];    /* MWGS output V (unit upper) of the dynamic block */
+  on_real e[ON_MAX_DYN];                /* MWGS output E */
+  on_real c[ON_MAX_DYN];                /* MWGS weighted row */
+  on_real inv_s[ON_MAX_STATES];         /* 1 / Phi_jj of the bias block */
+  int32_t scaled[ON_MAX_STATES];        /* bias columns with Phi_jj != 1 */
+  int32_t num_scaled;
+  on_real col[ON_MAX_STATES]; /* rank-one update vector */
+  on_real b[ON_MAX_STATES];   /* rank-one update gains */
 } on_ud_workspace;
 
 /* U = I, D = diag(sigma^2). */
 void on_ud_init_diag(on_ud* ud, int32_t n, const on_real* sigma);
 
-/* P <- Phi P Phi' + G Dq G' (Thornton MWGS). g is n x nq row-major with row stride ON_MAX_QCOLS.
- * Returns ON_ERR_NUMERIC (and leaves ud unchanged) if a new D would be non-positive. */
-on_status on_ud_time_update(on_ud* ud, int32_t n, const on_real phi[][ON_MAX_STATES],
+/* P <- Phi P Phi' + G diag(dq) G' with the block structure above (nd = dynamic block size,
+ * 1..ON_MAX_DYN). g is n x nq row-major with row stride ON_MAX_QCOLS. The caller guarantees
+ * the structure (on_model_discretize does; a unit test checks it). Returns ON_ERR_CONFIG for a
+ * bad nd/nq and ON_ERR_NUMERIC for a non-positive Phi_jj of the bias block, a negative or
+ * non-finite dq, or a non-positive MWGS weight; in all these cases ud is left unchanged. */
+on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_real phi[][ON_MAX_STATES],
                             const on_real g[][ON_MAX_QCOLS], const on_real* dq, int32_t nq,
                             on_ud_workspace* ws);
 

@@ -93,8 +93,42 @@ static void bench_filter_only(void) {
   (void)on_model_discretize(&bench_copy.cfg, bench_copy.n, &ctx, dt, &bench_copy.clock,
                             &bench_copy.model);
   const uint32_t t4 = ticks();
+  (void)on_ud_time_update(&bench_copy.ud, bench_copy.n, ON_MODEL_DYN_STATES,
+                          (const on_real(*)[ON_MAX_STATES])bench_copy.model.phi,
+                          (const on_real(*)[ON_MAX_QCOLS])bench_copy.model.g, bench_copy.model.dq,
+                          bench_copy.model.nq, &bench_copy.ws);
+  const uint32_t t5 = ticks();
+  /* The same time update without process noise: the deterministic (Phi U, MWGS) share. */
+  bench_copy.ud = filter.ud;
+  const uint32_t t5a = ticks();
+  (void)on_ud_time_update(&bench_copy.ud, bench_copy.n, ON_MODEL_DYN_STATES,
+                          (const on_real(*)[ON_MAX_STATES])bench_copy.model.phi,
+                          (const on_real(*)[ON_MAX_QCOLS])bench_copy.model.g, bench_copy.model.dq,
+                          0, &bench_copy.ws);
+  const uint32_t t5b = ticks();
+  /* Split of one PR update: h P h' (f = U' h, v = D f) and the Bierman update itself. */
+  on_real* h = bench_copy.scratch_h;
+  const double u0[3] = {(double)prev.meas_los[0][0], (double)prev.meas_los[0][1],
+                        (double)prev.meas_los[0][2]};
+  on_model_h_pr(&bench_copy.cfg, bench_copy.n, u0, h);
+  const uint32_t t6 = ticks();
+  const on_real r2 = bench_copy.cfg.r_pr * bench_copy.cfg.r_pr;
+  (void)on_ud_innovation_variance(&bench_copy.ud, bench_copy.n, h, r2, bench_copy.scratch_f,
+                                  bench_copy.scratch_v);
+  const uint32_t t7 = ticks();
+  (void)on_ud_scalar_update(&bench_copy.ud, bench_copy.n, bench_copy.x, ON_R(1.0), r2,
+                            bench_copy.scratch_f, bench_copy.scratch_v, bench_copy.scratch_k);
+  const uint32_t t8 = ticks();
   print_u32("PIL bench: of which model discretisation instructions = ",
             elapsed(t3, t4) * instructions_per_tick);
+  print_u32("PIL bench: of which UD time update instructions = ",
+            elapsed(t4, t5) * instructions_per_tick);
+  print_u32("PIL bench: of which Phi U + MWGS instructions = ",
+            elapsed(t5a, t5b) * instructions_per_tick);
+  print_u32("PIL bench: one PR update: h P h' instructions = ",
+            elapsed(t6, t7) * instructions_per_tick);
+  print_u32("PIL bench: one PR update: Bierman instructions = ",
+            elapsed(t7, t8) * instructions_per_tick);
   print_u32("PIL bench: states = ", (uint32_t)filter.n);
   print_u32("PIL bench: propagation instructions = ", elapsed(t0, t1) * instructions_per_tick);
   print_u32("PIL bench: 8 scalar updates instructions = ", elapsed(t1, t2) * instructions_per_tick);

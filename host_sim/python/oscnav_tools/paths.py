@@ -29,4 +29,5 @@ SUITE = [
     "shock",
     "modified_all",
     "modified_benign",
+    "baseline_uncorrelated",  # diagnostic, not a paper figure: where clock-phase inconsistency comes from
 ]

@@ -239,6 +239,32 @@ def statements(errs: dict, sweep: list, accel_phase_budget=None, turn_sweep=()) 
     return out
 
 
+def _consistency_html(summ: dict) -> str:
+    """Baseline filter consistency: the clock phase against the diagnostic run without the
+    slowly correlated range errors."""
+    if "baseline" not in summ or "baseline_uncorrelated" not in summ:
+        return ""
+    b = summ["baseline"]["within_3_sigma"]
+    u = summ["baseline_uncorrelated"]["within_3_sigma"]
+    rows = "".join(
+        f"<tr><td>{html.escape(k)}</td><td>{100 * b[k]:.1f} %</td><td>{100 * u[k]:.1f} %</td></tr>"
+        for k in b
+    )
+    return (
+        "<h2>Filter consistency (fraction of epochs within 3 sigma)</h2><table><tr><th>component"
+        "</th><th>baseline</th><th>baseline_uncorrelated</th></tr>"
+        + rows
+        + "</table><p>The paper's"
+        " filter treats every pseudo-range error as white (7.5 m). The baseline world also has"
+        " slowly correlated range errors (ephemeris, satellite clock, iono and tropo residuals,"
+        " tau 0.5-1 h); their common part over the four satellites is indistinguishable from"
+        " receiver clock phase, so the clock-phase estimate carries it while its sigma does not."
+        " With those four sources off (baseline_uncorrelated, everything else identical) the"
+        " clock phase is consistent again: the shortfall is the paper filter's model, not the"
+        " implementation.</p>"
+    )
+
+
 def _table_rows(summ: dict) -> list:
     rows = []
     for name, s in summ.items():
@@ -356,6 +382,7 @@ def _html(names, summ, stmts, sweep, turn_sweep) -> str:
                 f"<td>{r['horizontal_position_peak_m']:.1f}</td></tr>"
             )
         parts.append("</table>")
+    parts.append(_consistency_html(summ))
     parts.append(
         "<h2>RMS / peak |error| by flight phase</h2><table><tr><th>scenario</th><th>quantity</th>"
         + "".join(f"<th>{p}</th>" for p in ["all", *PHASE_ORDER])
