@@ -11,5 +11,7 @@ echo "== firmware on Cortex-M7 (qemu mps2-an500; targets: <= 30000 instructions 
 bash tools/pil_bench.sh
 echo "== firmware memory (targets: state <= 16 KiB RAM, core <= 64 KiB flash, stack <= 2 KiB)"
 cat build/firmware/m7/size.txt build/firmware/m7/stack.txt
+build/tests/firmware/fw_bench --memory
+build/tests/firmware/fw_bench_float --memory
 echo "== software in the loop (lockstep wall time, messages/s, real-time latency)"
 PYTHONPATH=host_sim/python .venv/bin/python -m oscnav_tools.sil_bench

@@ -319,11 +319,11 @@ on_status on_propagate(on_filter* f) {
     ctx.v_ned[i] = f->ins.v_ned[i];
     ctx.f_ned[i] = f->f_count > 0 ? f->f_sum[i] / (double)f->f_count : f->ins.f_ned[i];
   }
-  on_status st = on_model_discretize(&f->cfg, f->n, &ctx, dt, &f->clock, &f->model);
+  on_status st = on_model_discretize(&f->cfg, f->n, &ctx, dt, &f->clock, &f->work.model, &f->model);
   if (st != ON_OK) return st;
   st = on_ud_time_update(
       &f->ud, f->n, ON_MODEL_DYN_STATES, (const on_real(*)[ON_MAX_STATES])f->model.phi,
-      (const on_real(*)[ON_MAX_QCOLS])f->model.g, f->model.dq, f->model.nq, &f->ws);
+      (const on_real(*)[ON_MAX_QCOLS])f->model.g, f->model.dq, f->model.nq, &f->work.ud);
   if (st != ON_OK) return st;
   on_real xn[ON_MAX_STATES];
   for (int32_t i = 0; i < f->n; ++i) {

@@ -9,7 +9,7 @@
 
 /* expm of the 10 x 10 Van Loan matrix: Taylor series to order 16 after scaling by 2^-s so
  * that the norm is <= 0.5 (truncation < 1e-18), then s squarings. */
-static void expm10(on_clock_cache* c) {
+static void expm10(on_clock_scratch* c) {
   double norm = 0.0;
   for (int i = 0; i < NV; ++i) {
     double row = 0.0;
@@ -55,8 +55,8 @@ static void expm10(on_clock_cache* c) {
 }
 
 /* UD factorisation of a symmetric PSD 5 x 5 matrix q (in c->t[0..4][0..4]); writes G (unit
- * upper) and dq; drops columns with dq <= tiny (noise-free directions). */
-static void factor_clock_q(on_clock_cache* c) {
+ * upper) and dq to the cache; drops columns with dq <= 0 (noise-free directions). */
+static void factor_clock_q(on_clock_scratch* c, on_clock_cache* out) {
   double(*p)[NC] = c->p;
   double(*u)[NC] = c->u;
   for (int i = 0; i < NC; ++i)
@@ -74,16 +74,17 @@ static void factor_clock_q(on_clock_cache* c) {
       for (int k = 0; k <= i; ++k) p[k][i] -= u[k][j] * d[j] * u[i][j];
     }
   }
-  c->nq = 0;
+  out->nq = 0;
   for (int j = 0; j < NC; ++j) {
     if (!(d[j] > 0.0)) continue;
-    for (int i = 0; i < NC; ++i) c->g[i][c->nq] = (on_real)u[i][j];
-    c->dq[c->nq] = (on_real)d[j];
-    c->nq++;
+    for (int i = 0; i < NC; ++i) out->g[i][out->nq] = (on_real)u[i][j];
+    out->dq[out->nq] = (on_real)d[j];
+    out->nq++;
   }
 }
 
-static void clock_block(const on_config* cfg, int32_t n, double dt, on_clock_cache* c) {
+static void clock_block(const on_config* cfg, int32_t n, double dt, on_clock_cache* out,
+                        on_clock_scratch* c) {
   /* Continuous A and Qc of (b, d, x1f, x2f, w). */
   double(*a)[NC] = c->a;
   for (int i = 0; i < NC; ++i)
@@ -111,44 +112,44 @@ static void clock_block(const on_config* cfg, int32_t n, double dt, on_clock_cac
   }
   expm10(c);
   for (int i = 0; i < NC; ++i)
-    for (int j = 0; j < NC; ++j) c->phi[i][j] = (on_real)c->e[NC + j][NC + i];
+    for (int j = 0; j < NC; ++j) out->phi[i][j] = (on_real)c->e[NC + j][NC + i];
   for (int i = 0; i < NC; ++i)
     for (int j = 0; j < NC; ++j) {
       double s = 0.0;
       for (int k = 0; k < NC; ++k) s += c->e[NC + k][NC + i] * c->e[k][NC + j];
       c->t[i][j] = s;
     }
-  factor_clock_q(c);
+  factor_clock_q(c, out);
   /* baro Markov error over dt: sigma^2 (1 - exp(-2 dt / tau)) */
   const double sb = (double)cfg->baro_sigma;
-  c->baro_dq = (on_real)(sb * sb * (1.0 - exp(-2.0 * dt / (double)cfg->baro_tau)));
-  c->dt = dt;
+  out->baro_dq = (on_real)(sb * sb * (1.0 - exp(-2.0 * dt / (double)cfg->baro_tau)));
+  out->dt = dt;
 }
 
 /* Sparse continuous F of the INS block, row by row (at most ON_F_ROW_MAX terms per row). */
-static void f_clear(on_model_discrete* o) {
-  for (int i = 0; i < ON_S_B; ++i) o->f_n[i] = 0;
-  o->f_overflow = 0;
+static void f_clear(on_f_rows* o) {
+  for (int i = 0; i < ON_S_B; ++i) o->n[i] = 0;
+  o->overflow = 0;
 }
 
-static void f_add(on_model_discrete* o, int row, int col, double v) {
+static void f_add(on_f_rows* o, int row, int col, double v) {
   if (v == 0.0) return;
-  int32_t* cnt = &o->f_n[row];
+  int32_t* cnt = &o->n[row];
   for (int32_t q = 0; q < *cnt; ++q)
-    if (o->f_col[row][q] == col) {
-      o->f_val[row][q] += (on_real)v;
+    if (o->col[row][q] == col) {
+      o->val[row][q] += (on_real)v;
       return;
     }
   if (*cnt >= ON_F_ROW_MAX) {
-    o->f_overflow = 1;
+    o->overflow = 1;
     return;
   }
-  o->f_col[row][*cnt] = col;
-  o->f_val[row][*cnt] = (on_real)v;
+  o->col[row][*cnt] = col;
+  o->val[row][*cnt] = (on_real)v;
   ++*cnt;
 }
 
-static void f_add_cross(on_model_discrete* o, int row, int col, const double w[3], double sign) {
+static void f_add_cross(on_f_rows* o, int row, int col, const double w[3], double sign) {
   /* F[row.., col..] += sign * [w x] */
   f_add(o, row + 0, col + 1, -sign * w[2]);
   f_add(o, row + 0, col + 2, sign * w[1]);
@@ -158,7 +159,7 @@ static void f_add_cross(on_model_discrete* o, int row, int col, const double w[3
   f_add(o, row + 2, col + 1, sign * w[0]);
 }
 
-static void ins_block_f(const on_config* cfg, const on_model_context* ctx, on_model_discrete* o) {
+static void ins_block_f(const on_config* cfg, const on_model_context* ctx, on_f_rows* o) {
   f_clear(o);
   on_local_earth le;
   on_local_earth_at(ctx->lat, ctx->h, &le);
@@ -196,11 +197,15 @@ static void ins_block_f(const on_config* cfg, const on_model_context* ctx, on_mo
 }
 
 on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_context* ctx,
-                              double dt, on_clock_cache* cache, on_model_discrete* out) {
-  if (!cfg || !ctx || !cache || !out) return ON_ERR_NULL;
+                              double dt, on_clock_cache* cache, on_model_scratch* scratch,
+                              on_model_discrete* out) {
+  if (!cfg || !ctx || !cache || !scratch || !out) return ON_ERR_NULL;
   if (!(dt > 0.0) || !isfinite(dt)) return ON_ERR_RANGE;
-  ins_block_f(cfg, ctx, out);
-  if (out->f_overflow) return ON_ERR_NUMERIC;
+  /* The clock block first: its Van Loan scratch shares memory with the sparse F below. */
+  if (cache->dt != dt) clock_block(cfg, n, dt, cache, &scratch->clock);
+  on_f_rows* fr = &scratch->f;
+  ins_block_f(cfg, ctx, fr);
+  if (fr->overflow) return ON_ERR_NUMERIC;
   /* Phi_ins = I + F dt + F^2 dt^2 / 2, products over the sparse rows of F only. */
   for (int i = 0; i < ON_MAX_STATES; ++i)
     for (int j = 0; j < ON_MAX_STATES; ++j) out->phi[i][j] = ON_R(0.0);
@@ -208,15 +213,14 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
   const on_real h = (on_real)dt, h2 = (on_real)(0.5 * dt * dt);
   for (int i = 0; i < ON_S_B; ++i) {
     on_real* pi = out->phi[i];
-    for (int32_t q = 0; q < out->f_n[i]; ++q) {
-      const int32_t k = out->f_col[i][q];
-      const on_real a = out->f_val[i][q];
+    for (int32_t q = 0; q < fr->n[i]; ++q) {
+      const int32_t k = fr->col[i][q];
+      const on_real a = fr->val[i][q];
       pi[k] += a * h;
       const on_real ah2 = a * h2;
-      for (int32_t r = 0; r < out->f_n[k]; ++r) pi[out->f_col[k][r]] += ah2 * out->f_val[k][r];
+      for (int32_t r = 0; r < fr->n[k]; ++r) pi[fr->col[k][r]] += ah2 * fr->val[k][r];
     }
   }
-  if (cache->dt != dt) clock_block(cfg, n, dt, cache);
   const int nc = n - ON_S_B; /* 4 or 5 clock states */
   for (int i = 0; i < nc; ++i)
     for (int j = 0; j < nc; ++j) out->phi[ON_S_B + i][ON_S_B + j] = cache->phi[i][j];

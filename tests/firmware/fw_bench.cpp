@@ -3,6 +3,7 @@
 // plus the full on_gnss_epoch_in (geometry, selection, filter) and one INS sample.
 #include <chrono>
 #include <cstdio>
+#include <string>
 
 #include "reference_filter.hpp"
 #include "world.hpp"
@@ -10,7 +11,27 @@
 using namespace oscnav;
 using clk = std::chrono::steady_clock;
 
+// RAM of the caller-owned on_filter by part (host layout; the M7 total is checked against
+// this in the `make firmware` size report, same types and alignment).
+static void print_memory() {
+  const on_filter* f = nullptr;
+  const size_t eph = sizeof f->eph, diag = sizeof f->diag, sol = sizeof f->sol;
+  const size_t estimator = sizeof f->x + sizeof f->x_out + sizeof f->ud + sizeof f->model +
+                           sizeof f->clock + sizeof f->work;
+  std::printf(
+      "on_filter RAM (%s): total %zu B = estimator %zu (U,D %zu; Phi, G, dq %zu; clock cache %zu; "
+      "shared scratch %zu; x %zu) + ephemeris store %zu + diagnostics %zu + solution %zu + "
+      "epoch/INS/config %zu\n",
+      sizeof(on_real) == 8 ? "double" : "float", sizeof(on_filter), estimator, sizeof f->ud,
+      sizeof f->model, sizeof f->clock, sizeof f->work, sizeof f->x + sizeof f->x_out, eph, diag,
+      sol, sizeof(on_filter) - estimator - eph - diag - sol);
+}
+
 int main(int argc, char** argv) {
+  if (argc > 1 && std::string(argv[1]) == "--memory") {  // memory report only
+    print_memory();
+    return 0;
+  }
   const char* scenario = argc > 1 ? argv[1] : OSCNAV_SOURCE_DIR "/scenarios/baseline.toml";
   for (const char* kind : {"paper", "modified"}) {
     sim::Scenario sc = sim::load_scenario(scenario);
@@ -65,5 +86,6 @@ int main(int argc, char** argv) {
         "%8.0f ns Eigen Joseph reference; full on_gnss_epoch_in %8.0f ns; INS sample %5.0f ns\n",
         kind, f.n, fw_ns / measured, ref_ns / measured, full_ns / epochs, ins_ns / ins);
   }
+  print_memory();
   return 0;
 }

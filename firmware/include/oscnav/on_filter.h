@@ -92,9 +92,12 @@ typedef struct {
   on_real x[ON_MAX_STATES];     /* error-state estimate at the last epoch (filter order) */
   on_real x_out[ON_MAX_STATES]; /* estimate propagated to the last INS sample (output only) */
   on_ud ud;
-  on_ud_workspace ws;
   on_model_discrete model;
   on_clock_cache clock;
+  union { /* scratch of one propagation: discretisation first, then the UD time update */
+    on_model_scratch model;
+    on_ud_workspace ud;
+  } work;
   on_ins_sample ins;   /* last accepted INS sample */
   int64_t epoch_utime; /* [us] time of the last epoch (covariance time) */
   double f_sum[3];     /* [m/s^2 * samples] specific force accumulated since epoch */

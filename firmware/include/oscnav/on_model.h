@@ -33,30 +33,43 @@ typedef struct {
   on_real dq[ON_CLOCK_STATES];
   int32_t nq;
   on_real baro_dq; /* [m^2] baro Markov process noise over dt */
-  /* scratch for the Van Loan exponential (10 x 10), kept here to stay off the stack */
-  double m[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES];
-  double t[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES];
-  double e[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES];
-  double a[ON_CLOCK_STATES][ON_CLOCK_STATES]; /* continuous clock model (scratch) */
-  double p[ON_CLOCK_STATES][ON_CLOCK_STATES]; /* Qd being factorised (scratch) */
-  double u[ON_CLOCK_STATES][ON_CLOCK_STATES]; /* its UD factor (scratch) */
 } on_clock_cache;
+
+/* Scratch of on_model_discretize, not kept between calls. The Van Loan exponential of the
+ * clock block and the sparse rows of the INS-block F are never live at the same time, so they
+ * share memory; the filter also overlays this with the UD workspace (on_filter.work). */
+typedef struct {
+  double m[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES]; /* Van Loan matrix (10 x 10) */
+  double t[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES]; /* series term / squaring scratch */
+  double e[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES]; /* its exponential */
+  double a[ON_CLOCK_STATES][ON_CLOCK_STATES];         /* continuous clock model */
+  double p[ON_CLOCK_STATES][ON_CLOCK_STATES];         /* Qd being factorised */
+  double u[ON_CLOCK_STATES][ON_CLOCK_STATES];         /* its UD factor */
+} on_clock_scratch;
+
+typedef struct {
+  int32_t n[ON_S_B];                 /* [-] terms per row */
+  int32_t col[ON_S_B][ON_F_ROW_MAX]; /* [-] column of each term */
+  on_real val[ON_S_B][ON_F_ROW_MAX]; /* [1/s, m/s^2 per rad, ...] F entry */
+  int32_t overflow;                  /* [-] a row needed more than ON_F_ROW_MAX terms */
+} on_f_rows;
+
+typedef union {
+  on_clock_scratch clock;
+  on_f_rows f;
+} on_model_scratch;
 
 typedef struct {
   on_real phi[ON_MAX_STATES][ON_MAX_STATES]; /* transition over dt */
   on_real g[ON_MAX_STATES][ON_MAX_QCOLS];    /* process noise factor: Qd = G diag(dq) G' */
   on_real dq[ON_MAX_QCOLS];
   int32_t nq;
-  /* continuous F of the INS block as sparse rows (scratch) */
-  int32_t f_n[ON_S_B];
-  int32_t f_col[ON_S_B][ON_F_ROW_MAX];
-  on_real f_val[ON_S_B][ON_F_ROW_MAX];
-  int32_t f_overflow;
 } on_model_discrete;
 
-/* Builds Phi, G, dq for the interval dt [s] (> 0). */
+/* Builds Phi, G, dq for the interval dt [s] (> 0); scratch is clobbered. */
 on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_context* ctx,
-                              double dt, on_clock_cache* cache, on_model_discrete* out);
+                              double dt, on_clock_cache* cache, on_model_scratch* scratch,
+                              on_model_discrete* out);
 
 /* Measurement rows in filter order for a unit line of sight u_ned (user to satellite). */
 void on_model_h_pr(const on_config* cfg, int32_t n, const double u_ned[3], on_real* h);

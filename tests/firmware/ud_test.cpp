@@ -1,0 +1,207 @@
+// The UD factor routines against dense products: the structured time update (dynamic-block
+// MWGS, bias-block rescaling, Agee-Turner noise columns) and Bierman's scalar update, on
+// random systems with the block structure; bad input is refused with ud untouched; the
+// model's transition has the structure the time update relies on.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <cstring>
+#include <random>
+
+extern "C" {
+#include "oscnav/on_model.h"
+#include "oscnav/on_ud.h"
+}
+
+namespace {
+
+using Mat = Eigen::MatrixXd;
+
+struct System {
+  int n = 0, nd = 0, nq = 0;
+  on_ud ud{};
+  on_real phi[ON_MAX_STATES][ON_MAX_STATES]{};
+  on_real g[ON_MAX_STATES][ON_MAX_QCOLS]{};
+  on_real dq[ON_MAX_QCOLS]{};
+};
+
+Mat covariance(const on_ud& ud, int n) {
+  Mat u = Mat::Zero(n, n), d = Mat::Zero(n, n);
+  for (int i = 0; i < n; ++i) {
+    d(i, i) = ud.d[i];
+    for (int j = i; j < n; ++j) u(i, j) = (i == j) ? 1.0 : ud.u[i][j];
+  }
+  return u * d * u.transpose();
+}
+
+// Random system with the structure: dense dynamic rows, bias rows upper triangular with a
+// positive diagonal (some exactly 1, some couplings), noise columns that are unit vectors or
+// short dense segments (like the clock's Q factor), one column with dq = 0.
+System random_system(std::mt19937_64& rng, int n, int nd) {
+  std::uniform_real_distribution<double> uni(-1.0, 1.0), pos(0.1, 2.0);
+  System s;
+  s.n = n;
+  s.nd = nd;
+  for (int i = 0; i < n; ++i) {
+    s.ud.d[i] = std::pow(10.0, 3.0 * uni(rng));
+    for (int j = 0; j < n; ++j) s.ud.u[i][j] = (j > i) ? uni(rng) : (i == j ? 1.0 : 0.0);
+  }
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      if (i < nd) {
+        s.phi[i][j] = (rng() % 4 == 0) ? 0.0 : uni(rng);
+        if (i == j) s.phi[i][j] = 1.0 + 0.1 * uni(rng);
+      } else if (j == i) {
+        s.phi[i][j] = (rng() % 2 == 0) ? 1.0 : pos(rng);
+      } else if (j > i && rng() % 5 == 0) {
+        s.phi[i][j] = uni(rng);
+      }
+    }
+  s.nq = std::min(ON_MAX_QCOLS, n);
+  for (int q = 0; q < s.nq; ++q) {
+    const int row = static_cast<int>(rng() % static_cast<unsigned>(n));
+    if (q % 3 == 0) {
+      for (int i = std::max(0, row - 3); i <= row; ++i) s.g[i][q] = uni(rng);
+      s.g[row][q] = 1.0;
+    } else {
+      s.g[row][q] = 1.0;
+    }
+    s.dq[q] = (q == 1) ? 0.0 : std::pow(10.0, 2.0 * uni(rng));
+  }
+  return s;
+}
+
+on_status time_update(System& s, on_ud_workspace& ws) {
+  return on_ud_time_update(&s.ud, s.n, s.nd, s.phi, s.g, s.dq, s.nq, &ws);
+}
+
+TEST(UdTimeUpdate, MatchesDenseProductOnRandomStructuredSystems) {
+  std::mt19937_64 rng(20261213);
+  double worst = 0.0;
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 10 + static_cast<int>(rng() % 12);  // 10..21
+    const int nd = 1 + static_cast<int>(rng() % ON_MAX_DYN);
+    System s = random_system(rng, n, nd);
+    Mat phi(n, n), g = Mat::Zero(n, s.nq), dq = Mat::Zero(s.nq, s.nq);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) phi(i, j) = s.phi[i][j];
+    for (int q = 0; q < s.nq; ++q) {
+      dq(q, q) = s.dq[q];
+      for (int i = 0; i < n; ++i) g(i, q) = s.g[i][q];
+    }
+    const Mat expect = phi * covariance(s.ud, n) * phi.transpose() + g * dq * g.transpose();
+    on_ud_workspace ws{};
+    ASSERT_EQ(time_update(s, ws), ON_OK) << "trial " << trial;
+    const Mat got = covariance(s.ud, n);
+    for (int i = 0; i < n; ++i) {
+      ASSERT_GT(s.ud.d[i], 0.0);
+      for (int j = 0; j < n; ++j) {
+        const double scale = std::sqrt(expect(i, i) * expect(j, j));
+        worst = std::max(worst, std::abs(got(i, j) - expect(i, j)) / scale);
+      }
+    }
+  }
+  std::printf(
+      "structured UD time update vs dense Phi P Phi' + G Q G' (300 systems): worst "
+      "|dP_ij| / sqrt(P_ii P_jj) = %.2e\n",
+      worst);
+  // Double rounding over ~n^2 operations on condition numbers up to ~1e6: 1e-9 is far above
+  // that floor and far below any structural mistake (those give O(1)).
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(UdTimeUpdate, RefusesBadInputAndLeavesTheFactorUntouched) {
+  std::mt19937_64 rng(7);
+  const System good = random_system(rng, 21, 9);
+  on_ud_workspace ws{};
+  auto refused = [&](System s, on_status expect_status) {
+    const on_ud before = s.ud;
+    EXPECT_EQ(time_update(s, ws), expect_status);
+    EXPECT_EQ(std::memcmp(&before, &s.ud, sizeof before), 0);
+  };
+  System s = good;
+  s.nd = 0;
+  refused(s, ON_ERR_CONFIG);
+  s = good;
+  s.nd = ON_MAX_DYN + 1;
+  refused(s, ON_ERR_CONFIG);
+  s = good;
+  s.nq = ON_MAX_QCOLS + 1;
+  refused(s, ON_ERR_CONFIG);
+  s = good;
+  s.dq[3] = -1e-3;
+  refused(s, ON_ERR_NUMERIC);
+  s = good;
+  s.dq[4] = std::nan("");
+  refused(s, ON_ERR_NUMERIC);
+  s = good;
+  s.phi[15][15] = 0.0;  // a bias state with a zero transition: S^-1 does not exist
+  refused(s, ON_ERR_NUMERIC);
+  s = good;
+  for (int j = 0; j < s.n; ++j) s.phi[4][j] = 0.0;  // singular dynamic block: MWGS weight 0
+  refused(s, ON_ERR_NUMERIC);
+}
+
+TEST(UdScalarUpdate, MatchesTheDenseKalmanUpdate) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  double worst_p = 0.0, worst_x = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int n = 21;
+    System s = random_system(rng, n, 9);
+    on_real h[ON_MAX_STATES] = {}, f[ON_MAX_STATES], v[ON_MAX_STATES], k[ON_MAX_STATES];
+    on_real x[ON_MAX_STATES] = {};
+    for (int q = 0; q < 5; ++q) h[rng() % n] = uni(rng);
+    const Mat p = covariance(s.ud, n);
+    Eigen::VectorXd hv(n), xv = Eigen::VectorXd::Zero(n);
+    for (int i = 0; i < n; ++i) hv(i) = h[i];
+    const double r = 0.5 + uni(rng) * 0.4, nu = uni(rng);
+    const double sd = hv.dot(p * hv) + r;
+    const double s_fw = on_ud_innovation_variance(&s.ud, n, h, r, f, v);
+    ASSERT_NEAR(s_fw, sd, 1e-12 * sd);
+    ASSERT_EQ(on_ud_scalar_update(&s.ud, n, x, nu, r, f, v, k), ON_OK);
+    const Eigen::VectorXd gain = p * hv / sd;
+    const Mat expect = p - gain * hv.transpose() * p;
+    const Mat got = covariance(s.ud, n);
+    for (int i = 0; i < n; ++i) {
+      worst_x = std::max(worst_x, std::abs(x[i] - gain(i) * nu) / std::sqrt(p(i, i)));
+      for (int j = 0; j < n; ++j)
+        worst_p =
+            std::max(worst_p, std::abs(got(i, j) - expect(i, j)) / std::sqrt(p(i, i) * p(j, j)));
+    }
+  }
+  std::printf(
+      "Bierman update vs dense Kalman (200 updates): worst |dP|/sigma^2 %.2e, |dx|/sigma "
+      "%.2e\n",
+      worst_p, worst_x);
+  EXPECT_LT(worst_p, 1e-9);
+  EXPECT_LT(worst_x, 1e-9);
+  System s = random_system(rng, 21, 9);
+  on_real f[ON_MAX_STATES] = {}, v[ON_MAX_STATES] = {}, k[ON_MAX_STATES], x[ON_MAX_STATES] = {};
+  const on_ud before = s.ud;
+  EXPECT_EQ(on_ud_scalar_update(&s.ud, 21, x, 1.0, 0.0, f, v, k), ON_ERR_NUMERIC);  // r = 0
+  EXPECT_EQ(std::memcmp(&before, &s.ud, sizeof before), 0);
+}
+
+TEST(Model, TransitionHasTheBlockStructureTheTimeUpdateNeeds) {
+  for (const auto kind : {ON_FILTER_PAPER, ON_FILTER_MODIFIED}) {
+    on_config cfg;
+    ASSERT_EQ(on_config_default(&cfg, kind), ON_OK);
+    const int n = kind == ON_FILTER_PAPER ? 20 : 21;
+    for (const double lat : {-1.2, 0.1, 0.7, 1.3}) {
+      on_model_context ctx{lat, 500.0, {60.0, -20.0, 3.0}, {2.0, -1.5, -9.9}};
+      on_clock_cache cache{};
+      cache.dt = -1.0;
+      on_model_scratch scratch{};
+      on_model_discrete m{};
+      ASSERT_EQ(on_model_discretize(&cfg, n, &ctx, 10.0, &cache, &scratch, &m), ON_OK);
+      for (int i = ON_MODEL_DYN_STATES; i < n; ++i) {
+        EXPECT_GT(m.phi[i][i], 0.0);
+        for (int j = 0; j < i; ++j) EXPECT_EQ(m.phi[i][j], 0.0) << "row " << i << " col " << j;
+      }
+    }
+  }
+}
+
+}  // namespace
