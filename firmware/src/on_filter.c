@@ -327,8 +327,10 @@ on_status on_propagate(on_filter* f) {
   if (st != ON_OK) return st;
   on_real xn[ON_MAX_STATES];
   for (int32_t i = 0; i < f->n; ++i) {
+    /* bias-block rows of Phi are upper triangular (ON_MODEL_DYN_STATES) */
     on_real s = ON_R(0.0);
-    for (int32_t j = 0; j < f->n; ++j) s += f->model.phi[i][j] * f->x[j];
+    for (int32_t j = i < ON_MODEL_DYN_STATES ? 0 : i; j < f->n; ++j)
+      s += f->model.phi[i][j] * f->x[j];
     xn[i] = s;
   }
   for (int32_t i = 0; i < f->n; ++i) f->x[i] = xn[i];
