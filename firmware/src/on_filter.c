@@ -52,11 +52,9 @@ static void error_derivative(const on_filter* f, const on_ins_sample* s, const o
   const on_config* cfg = &f->cfg;
   on_local_earth le;
   on_local_earth_at(s->lat, s->h, &le);
-  const double rm = le.rm, rn = le.rn, g = le.g;
-  const double r = sqrt(rm * rn);
-  const double wie[3] = {ON_OMEGA_E * le.cos_lat, 0.0, -ON_OMEGA_E * le.sin_lat};
-  const double rho[3] = {s->v_ned[1] / rn, -s->v_ned[0] / rm,
-                         -s->v_ned[1] * le.sin_lat / (le.cos_lat * rn)};
+  const double g = le.g, r = sqrt(le.rm * le.rn);
+  double wie[3], rho[3];
+  on_navigation_rates(&le, s->v_ned, wie, rho);
   double dv[3], psi[3], w2[3], w1[3];
   for (int i = 0; i < 3; ++i) {
     dv[i] = (double)x[ON_S_VN + i];

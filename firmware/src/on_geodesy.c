@@ -2,13 +2,7 @@
 
 #include <math.h>
 
-double on_meridian_radius(double lat) {
-  const double s = sin(lat);
-  const double d = 1.0 - ON_WGS84_E2 * s * s;
-  return ON_WGS84_A * (1.0 - ON_WGS84_E2) / (d * sqrt(d));
-}
-
-double on_transverse_radius(double lat) {
+static double transverse_radius(double lat) {
   const double s = sin(lat);
   return ON_WGS84_A / sqrt(1.0 - ON_WGS84_E2 * s * s);
 }
@@ -21,8 +15,6 @@ static double gravity_from_s2(double s2, double h) {
   return g0 * (1.0 - 2.0 * (1.0 + f + 0.00344978650684 - 2.0 * f * s2) * hr + 3.0 * hr * hr);
 }
 
-double on_normal_gravity(double lat, double h) { return gravity_from_s2(sin(lat) * sin(lat), h); }
-
 void on_local_earth_at(double lat, double h, on_local_earth* e) {
   const double s = sin(lat);
   const double d = 1.0 - ON_WGS84_E2 * s * s;
@@ -34,8 +26,18 @@ void on_local_earth_at(double lat, double h, on_local_earth* e) {
   e->g = gravity_from_s2(s * s, h);
 }
 
+void on_navigation_rates(const on_local_earth* e, const double v_ned[3], double w_ie[3],
+                         double rho[3]) {
+  w_ie[0] = ON_OMEGA_E * e->cos_lat;
+  w_ie[1] = 0.0;
+  w_ie[2] = -ON_OMEGA_E * e->sin_lat;
+  rho[0] = v_ned[1] / e->rn;
+  rho[1] = -v_ned[0] / e->rm;
+  rho[2] = -v_ned[1] * e->sin_lat / (e->cos_lat * e->rn);
+}
+
 void on_geodetic_to_ecef(double lat, double lon, double h, double ecef[3]) {
-  const double n = on_transverse_radius(lat);
+  const double n = transverse_radius(lat);
   const double cl = cos(lat);
   ecef[0] = (n + h) * cl * cos(lon);
   ecef[1] = (n + h) * cl * sin(lon);

@@ -163,11 +163,9 @@ static void ins_block_f(const on_config* cfg, const on_model_context* ctx, on_f_
   f_clear(o);
   on_local_earth le;
   on_local_earth_at(ctx->lat, ctx->h, &le);
-  const double rm = le.rm, rn = le.rn, g = le.g;
-  const double r = sqrt(rm * rn);
-  const double w_ie[3] = {ON_OMEGA_E * le.cos_lat, 0.0, -ON_OMEGA_E * le.sin_lat};
-  const double rho[3] = {ctx->v_ned[1] / rn, -ctx->v_ned[0] / rm,
-                         -ctx->v_ned[1] * le.sin_lat / (le.cos_lat * rn)};
+  const double g = le.g, r = sqrt(le.rm * le.rn);
+  double w_ie[3], rho[3];
+  on_navigation_rates(&le, ctx->v_ned, w_ie, rho);
   const double k1 = (double)cfg->baro_k1, k2 = (double)cfg->baro_k2;
   double w2[3], w1[3];
   for (int i = 0; i < 3; ++i) {

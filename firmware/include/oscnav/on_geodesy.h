@@ -13,17 +13,18 @@
 void on_geodetic_to_ecef(double lat, double lon, double h, double ecef[3]);
 /* Rotation ECEF -> NED at (lat, lon), row-major 3x3. */
 void on_ecef_to_ned(double lat, double lon, double c[9]);
-double on_meridian_radius(double lat);
-double on_transverse_radius(double lat);
-double on_normal_gravity(double lat, double h); /* [m/s^2] */
 
-/* Local Earth quantities at (lat [rad], h [m]) from one sin/cos pair (the three functions
- * above each take their own sin(lat)). */
+/* Local Earth quantities at (lat [rad], h [m]) from one sin/cos pair. */
 typedef struct {
   double sin_lat, cos_lat; /* [-] */
   double rm, rn;           /* [m] meridian and transverse radii of curvature plus h */
   double g;                /* [m/s^2] normal gravity at h */
 } on_local_earth;
 void on_local_earth_at(double lat, double h, on_local_earth* e);
+
+/* Earth rate w_ie and transport rate rho [rad/s], NED, for the NED velocity v_ned [m/s]
+ * (Titterton & Weston 3.72, 3.87). */
+void on_navigation_rates(const on_local_earth* e, const double v_ned[3], double w_ie[3],
+                         double rho[3]);
 
 #endif

@@ -127,7 +127,7 @@ class SilNode {
     } else if (ch == "GPS_MEAS") {
       oscnav::gps_measurement_t m;
       if (!decode(rb, ch, m) || !sequence_ok(ch, m.seq)) return;
-      if (m.num_channels < 0 || m.num_channels > 12) {
+      if (m.num_channels < 0 || m.num_channels > ON_MAX_CHANNELS) {
         ++st.undecodable;
         return;
       }
