@@ -319,9 +319,9 @@ on_status on_propagate(on_filter* f) {
   }
   on_status st = on_model_discretize(&f->cfg, f->n, &ctx, dt, &f->clock, &f->work.model, &f->model);
   if (st != ON_OK) return st;
-  st = on_ud_time_update(
-      &f->ud, f->n, ON_MODEL_DYN_STATES, (const on_real(*)[ON_MAX_STATES])f->model.phi,
-      (const on_real(*)[ON_MAX_QCOLS])f->model.g, f->model.dq, f->model.nq, &f->work.ud);
+  st = on_ud_time_update(&f->ud, f->n, ON_MODEL_DYN_STATES,
+                         (const on_real(*)[ON_MAX_STATES])f->model.phi, f->model.noise, f->model.nq,
+                         &f->work.ud);
   if (st != ON_OK) return st;
   on_real xn[ON_MAX_STATES];
   for (int32_t i = 0; i < f->n; ++i) {

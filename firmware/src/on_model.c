@@ -5,6 +5,7 @@
 #include "oscnav/on_geodesy.h"
 
 #define NC ON_CLOCK_STATES
+_Static_assert(ON_NOISE_LEN >= ON_CLOCK_STATES, "a clock noise column must fit an on_noise_col");
 #define NV (2 * ON_CLOCK_STATES)
 
 /* expm of the 10 x 10 Van Loan matrix: Taylor series to order 16 after scaling by 2^-s so
@@ -194,6 +195,14 @@ static void ins_block_f(const on_config* cfg, const on_model_context* ctx, on_f_
   f_add(o, ON_S_BARO, ON_S_BARO, -1.0 / (double)cfg->baro_tau);
 }
 
+static void set_unit_noise(on_noise_col* col, int32_t state, double dq) {
+  col->row = state;
+  col->len = 1;
+  col->g[0] = ON_R(1.0);
+  for (int i = 1; i < ON_NOISE_LEN; ++i) col->g[i] = ON_R(0.0);
+  col->dq = (on_real)dq;
+}
+
 on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_context* ctx,
                               double dt, on_clock_cache* cache, on_model_scratch* scratch,
                               on_model_discrete* out) {
@@ -225,22 +234,23 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
 
   /* Process noise: INS block diagonal (velocity random walk, gyro random walk, baro Markov),
    * clock block exact (UD factor from the cache). */
-  for (int i = 0; i < ON_MAX_STATES; ++i)
-    for (int j = 0; j < ON_MAX_QCOLS; ++j) out->g[i][j] = ON_R(0.0);
   int q = 0;
-  for (int i = 0; i < 3; ++i) {
-    out->g[ON_S_VN + i][q] = ON_R(1.0);
-    out->dq[q++] = (on_real)((double)cfg->q_accel * dt);
-  }
-  for (int i = 0; i < 3; ++i) {
-    out->g[ON_S_EPSN + i][q] = ON_R(1.0);
-    out->dq[q++] = (on_real)((double)cfg->q_gyro_rw * dt);
-  }
-  out->g[ON_S_BARO][q] = ON_R(1.0);
-  out->dq[q++] = cache->baro_dq;
-  for (int j = 0; j < cache->nq; ++j) {
-    for (int i = 0; i < nc; ++i) out->g[ON_S_B + i][q] = cache->g[i][j];
-    out->dq[q++] = cache->dq[j];
+  for (int i = 0; i < 3; ++i)
+    set_unit_noise(&out->noise[q++], ON_S_VN + i, (double)cfg->q_accel * dt);
+  for (int i = 0; i < 3; ++i)
+    set_unit_noise(&out->noise[q++], ON_S_EPSN + i, (double)cfg->q_gyro_rw * dt);
+  set_unit_noise(&out->noise[q++], ON_S_BARO, (double)cache->baro_dq);
+  for (int j = 0; j < cache->nq; ++j) { /* a column of the clock's unit upper UD factor */
+    on_noise_col* col = &out->noise[q++];
+    int last = 0;
+    for (int i = 0; i < nc; ++i) {
+      col->g[i] = cache->g[i][j];
+      if (cache->g[i][j] != ON_R(0.0)) last = i;
+    }
+    for (int i = nc; i < ON_NOISE_LEN; ++i) col->g[i] = ON_R(0.0);
+    col->row = ON_S_B;
+    col->len = last + 1;
+    col->dq = cache->dq[j];
   }
   out->nq = q;
   return ON_OK;

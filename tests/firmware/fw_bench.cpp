@@ -19,7 +19,8 @@ static void print_memory() {
   const size_t estimator = sizeof f->x + sizeof f->x_out + sizeof f->ud + sizeof f->model +
                            sizeof f->clock + sizeof f->work;
   std::printf(
-      "on_filter RAM (%s): total %zu B = estimator %zu (U,D %zu; Phi, G, dq %zu; clock cache %zu; "
+      "on_filter RAM (%s): total %zu B = estimator %zu (U,D %zu; Phi and noise columns %zu; clock "
+      "cache %zu; "
       "shared scratch %zu; x %zu) + ephemeris store %zu + diagnostics %zu + solution %zu + "
       "epoch/INS/config %zu\n",
       sizeof(on_real) == 8 ? "double" : "float", sizeof(on_filter), estimator, sizeof f->ud,

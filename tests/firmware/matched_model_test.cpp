@@ -7,6 +7,7 @@
 #include <cmath>
 
 #include "oscnav_sim/rng.hpp"
+#include "reference_filter.hpp"
 #include "world.hpp"
 
 using namespace oscnav;
@@ -50,11 +51,10 @@ McResult run_monte_carlo(const char* kind, int runs) {
         Eigen::MatrixXd phi(n, n);
         for (int i = 0; i < n; ++i)
           for (int j = 0; j < n; ++j) phi(i, j) = f.model.phi[i][j];
+        const Eigen::MatrixXd g = fwtest::dense_noise_factor(f.model.noise, f.model.nq, n);
         Eigen::VectorXd wq = Eigen::VectorXd::Zero(n);
-        for (int j = 0; j < f.model.nq; ++j) {
-          const double a = std::sqrt(static_cast<double>(f.model.dq[j])) * rng.normal();
-          for (int i = 0; i < n; ++i) wq(i) += static_cast<double>(f.model.g[i][j]) * a;
-        }
+        for (int j = 0; j < f.model.nq; ++j)
+          wq += g.col(j) * (std::sqrt(static_cast<double>(f.model.noise[j].dq)) * rng.normal());
         x = phi * x + wq;
       }
       on_begin_epoch(&f);

@@ -10,6 +10,14 @@ extern "C" {
 
 namespace oscnav::fwtest {
 
+// The compact process-noise columns as a dense n x nq G.
+inline Eigen::MatrixXd dense_noise_factor(const on_noise_col* noise, int nq, int n) {
+  Eigen::MatrixXd g = Eigen::MatrixXd::Zero(n, nq);
+  for (int q = 0; q < nq; ++q)
+    for (int k = 0; k < noise[q].len; ++k) g(noise[q].row + k, q) = noise[q].g[k];
+  return g;
+}
+
 class ReferenceFilter {
  public:
   ReferenceFilter(const on_config& cfg, int n) : cfg_(cfg), n_(n) {
@@ -19,14 +27,12 @@ class ReferenceFilter {
   }
   // x <- Phi x, P <- Phi P Phi' + G diag(dq) G'
   void propagate(const on_model_discrete& m) {
-    Eigen::MatrixXd phi(n_, n_), g = Eigen::MatrixXd::Zero(n_, m.nq);
+    Eigen::MatrixXd phi(n_, n_);
     for (int i = 0; i < n_; ++i)
       for (int j = 0; j < n_; ++j) phi(i, j) = m.phi[i][j];
+    const Eigen::MatrixXd g = dense_noise_factor(m.noise, m.nq, n_);
     Eigen::VectorXd dq(m.nq);
-    for (int j = 0; j < m.nq; ++j) {
-      dq(j) = m.dq[j];
-      for (int i = 0; i < n_; ++i) g(i, j) = m.g[i][j];
-    }
+    for (int j = 0; j < m.nq; ++j) dq(j) = m.noise[j].dq;
     x_ = phi * x_;
     p_ = phi * p_ * phi.transpose() + g * dq.asDiagonal() * g.transpose();
   }

@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <random>
 
 extern "C" {
@@ -22,8 +23,7 @@ struct System {
   int n = 0, nd = 0, nq = 0;
   on_ud ud{};
   on_real phi[ON_MAX_STATES][ON_MAX_STATES]{};
-  on_real g[ON_MAX_STATES][ON_MAX_QCOLS]{};
-  on_real dq[ON_MAX_QCOLS]{};
+  on_noise_col noise[ON_MAX_QCOLS]{};
 };
 
 Mat covariance(const on_ud& ud, int n) {
@@ -37,7 +37,8 @@ Mat covariance(const on_ud& ud, int n) {
 
 // Random system with the structure: dense dynamic rows, bias rows upper triangular with a
 // positive diagonal (some exactly 1, some couplings), noise columns that are unit vectors or
-// short dense segments (like the clock's Q factor), one column with dq = 0.
+// short dense segments (like the clock's Q factor), one column with dq = 0; their last rows are
+// random, so the fused noise groups see columns in any order and at any distance.
 System random_system(std::mt19937_64& rng, int n, int nd) {
   std::uniform_real_distribution<double> uni(-1.0, 1.0), pos(0.1, 2.0);
   System s;
@@ -60,20 +61,19 @@ System random_system(std::mt19937_64& rng, int n, int nd) {
     }
   s.nq = std::min(ON_MAX_QCOLS, n);
   for (int q = 0; q < s.nq; ++q) {
-    const int row = static_cast<int>(rng() % static_cast<unsigned>(n));
-    if (q % 3 == 0) {
-      for (int i = std::max(0, row - 3); i <= row; ++i) s.g[i][q] = uni(rng);
-      s.g[row][q] = 1.0;
-    } else {
-      s.g[row][q] = 1.0;
-    }
-    s.dq[q] = (q == 1) ? 0.0 : std::pow(10.0, 2.0 * uni(rng));
+    const int last = static_cast<int>(rng() % static_cast<unsigned>(n));
+    on_noise_col& col = s.noise[q];
+    col.row = (q % 3 == 0) ? std::max(0, last - 3) : last;
+    col.len = last - col.row + 1;
+    for (int k = 0; k < col.len; ++k) col.g[k] = uni(rng);
+    col.g[col.len - 1] = 1.0;
+    col.dq = (q == 1) ? 0.0 : std::pow(10.0, 2.0 * uni(rng));
   }
   return s;
 }
 
 on_status time_update(System& s, on_ud_workspace& ws) {
-  return on_ud_time_update(&s.ud, s.n, s.nd, s.phi, s.g, s.dq, s.nq, &ws);
+  return on_ud_time_update(&s.ud, s.n, s.nd, s.phi, s.noise, s.nq, &ws);
 }
 
 TEST(UdTimeUpdate, MatchesDenseProductOnRandomStructuredSystems) {
@@ -87,8 +87,8 @@ TEST(UdTimeUpdate, MatchesDenseProductOnRandomStructuredSystems) {
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) phi(i, j) = s.phi[i][j];
     for (int q = 0; q < s.nq; ++q) {
-      dq(q, q) = s.dq[q];
-      for (int i = 0; i < n; ++i) g(i, q) = s.g[i][q];
+      dq(q, q) = s.noise[q].dq;
+      for (int k = 0; k < s.noise[q].len; ++k) g(s.noise[q].row + k, q) = s.noise[q].g[k];
     }
     const Mat expect = phi * covariance(s.ud, n) * phi.transpose() + g * dq * g.transpose();
     on_ud_workspace ws{};
@@ -130,11 +130,26 @@ TEST(UdTimeUpdate, RefusesBadInputAndLeavesTheFactorUntouched) {
   s.nq = ON_MAX_QCOLS + 1;
   refused(s, ON_ERR_CONFIG);
   s = good;
-  s.dq[3] = -1e-3;
+  s.noise[3].dq = -1e-3;
   refused(s, ON_ERR_NUMERIC);
   s = good;
-  s.dq[4] = std::nan("");
+  s.noise[4].dq = std::nan("");
   refused(s, ON_ERR_NUMERIC);
+  s = good;
+  s.noise[5].g[0] = std::numeric_limits<double>::infinity();
+  refused(s, ON_ERR_NUMERIC);
+  s = good;
+  s.noise[6].row = s.n - s.noise[6].len + 1;  // runs past the last state
+  refused(s, ON_ERR_CONFIG);
+  s = good;
+  s.noise[7].row = -1;
+  refused(s, ON_ERR_CONFIG);
+  s = good;
+  s.noise[8].len = 0;
+  refused(s, ON_ERR_CONFIG);
+  s = good;
+  s.noise[9].len = ON_NOISE_LEN + 1;
+  refused(s, ON_ERR_CONFIG);
   s = good;
   s.phi[15][15] = 0.0;  // a bias state with a zero transition: S^-1 does not exist
   refused(s, ON_ERR_NUMERIC);

@@ -10,6 +10,7 @@
 
 #include "oscnav/on_config.h"
 #include "oscnav/on_types.h"
+#include "oscnav/on_ud.h"
 
 #define ON_CLOCK_STATES 5 /* b, d, x1f, x2f, w */
 
@@ -61,9 +62,8 @@ typedef union {
 
 typedef struct {
   on_real phi[ON_MAX_STATES][ON_MAX_STATES]; /* transition over dt */
-  on_real g[ON_MAX_STATES][ON_MAX_QCOLS];    /* process noise factor: Qd = G diag(dq) G' */
-  on_real dq[ON_MAX_QCOLS];
-  int32_t nq;
+  on_noise_col noise[ON_MAX_QCOLS];          /* process noise factor: Qd = G diag(dq) G' */
+  int32_t nq;                                /* [-] columns of G in use */
 } on_model_discrete;
 
 /* Builds Phi, G, dq for the interval dt [s] (> 0); scratch is clobbered. */

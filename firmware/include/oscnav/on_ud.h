@@ -22,29 +22,45 @@ typedef struct {
   on_real d[ON_MAX_STATES]; /* diagonal factor (variances of the decorrelated states) */
 } on_ud;
 
+#define ON_UD_NOISE_GROUP 4 /* [-] process-noise columns fused per Agee-Turner sweep */
+#define ON_NOISE_LEN 5      /* [-] longest process-noise column: the clock block's UD factor */
+
+/* One column of the process-noise factor G (Qd = G diag(dq) G'), stored compactly: it drives
+ * the len consecutive states row .. row + len - 1 (all other entries of the column are 0). */
 typedef struct {
-  on_real a[ON_MAX_DYN][ON_MAX_STATES]; /* rows 0..nd-1 of Phi U */
-  on_real v[ON_MAX_DYN][ON_MAX_DYN];    /* MWGS output V (unit upper) of the dynamic block */
-  on_real e[ON_MAX_DYN];                /* MWGS output E */
-  on_real c[ON_MAX_DYN];                /* MWGS weighted row */
-  on_real inv_s[ON_MAX_STATES];         /* 1 / Phi_jj of the bias block */
-  int32_t scaled[ON_MAX_STATES];        /* bias columns with Phi_jj != 1 */
+  int32_t row;             /* [-] first state of the column's support */
+  int32_t len;             /* [-] 1 .. ON_NOISE_LEN */
+  on_real g[ON_NOISE_LEN]; /* [-] G[row + k][q], k < len (dimensionless: dq carries the units) */
+  on_real dq;              /* [state unit^2] variance of the column's white sequence over dt */
+} on_noise_col;
+
+typedef struct {
+  union { /* rows of Phi U are dead once copied into ud; the noise sweep comes after */
+    on_real a[ON_MAX_DYN][ON_MAX_STATES]; /* rows 0..nd-1 of Phi U */
+    struct {
+      on_real s[ON_UD_NOISE_GROUP][ON_MAX_STATES]; /* fused rank-one update vectors */
+      on_real b[ON_UD_NOISE_GROUP][ON_MAX_STATES]; /* fused rank-one update gains */
+    } noise;
+  } rows;
+  on_real v[ON_MAX_DYN][ON_MAX_DYN]; /* MWGS output V (unit upper) of the dynamic block */
+  on_real e[ON_MAX_DYN];             /* MWGS output E */
+  on_real c[ON_MAX_DYN];             /* MWGS weighted row */
+  on_real inv_s[ON_MAX_STATES];      /* 1 / Phi_jj of the bias block */
+  int32_t scaled[ON_MAX_STATES];     /* bias columns with Phi_jj != 1 */
   int32_t num_scaled;
-  on_real col[ON_MAX_STATES]; /* rank-one update vector */
-  on_real b[ON_MAX_STATES];   /* rank-one update gains */
 } on_ud_workspace;
 
 /* U = I, D = diag(sigma^2). */
 void on_ud_init_diag(on_ud* ud, int32_t n, const on_real* sigma);
 
 /* P <- Phi P Phi' + G diag(dq) G' with the block structure above (nd = dynamic block size,
- * 1..ON_MAX_DYN). g is n x nq row-major with row stride ON_MAX_QCOLS. The caller guarantees
- * the structure (on_model_discretize does; a unit test checks it). Returns ON_ERR_CONFIG for a
- * bad nd/nq and ON_ERR_NUMERIC for a non-positive Phi_jj of the bias block, a negative or
- * non-finite dq, or a non-positive MWGS weight; in all these cases ud is left unchanged. */
+ * 1..ON_MAX_DYN); G is given as nq compact columns. The caller guarantees the structure
+ * (on_model_discretize does; a unit test checks it). Returns ON_ERR_CONFIG for a bad nd/nq or
+ * a noise column outside 0..n-1 or longer than ON_NOISE_LEN, and ON_ERR_NUMERIC for a
+ * non-positive Phi_jj of the bias block, a negative or non-finite dq or g, or a non-positive
+ * MWGS weight; in all these cases ud is left unchanged. */
 on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_real phi[][ON_MAX_STATES],
-                            const on_real g[][ON_MAX_QCOLS], const on_real* dq, int32_t nq,
-                            on_ud_workspace* ws);
+                            const on_noise_col* noise, int32_t nq, on_ud_workspace* ws);
 
 /* Innovation variance S = h P h' + r without changing anything. f_out, v_out: n-vectors used
  * by on_ud_scalar_update (f = U' h, v = D f). */

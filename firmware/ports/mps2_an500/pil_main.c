@@ -95,16 +95,14 @@ static void bench_filter_only(void) {
   const uint32_t t4 = ticks();
   (void)on_ud_time_update(&bench_copy.ud, bench_copy.n, ON_MODEL_DYN_STATES,
                           (const on_real(*)[ON_MAX_STATES])bench_copy.model.phi,
-                          (const on_real(*)[ON_MAX_QCOLS])bench_copy.model.g, bench_copy.model.dq,
-                          bench_copy.model.nq, &bench_copy.work.ud);
+                          bench_copy.model.noise, bench_copy.model.nq, &bench_copy.work.ud);
   const uint32_t t5 = ticks();
   /* The same time update without process noise: the deterministic (Phi U, MWGS) share. */
   bench_copy.ud = filter.ud;
   const uint32_t t5a = ticks();
   (void)on_ud_time_update(&bench_copy.ud, bench_copy.n, ON_MODEL_DYN_STATES,
                           (const on_real(*)[ON_MAX_STATES])bench_copy.model.phi,
-                          (const on_real(*)[ON_MAX_QCOLS])bench_copy.model.g, bench_copy.model.dq,
-                          0, &bench_copy.work.ud);
+                          bench_copy.model.noise, 0, &bench_copy.work.ud);
   const uint32_t t5b = ticks();
   /* Split of one PR update: h P h' (f = U' h, v = D f) and the Bierman update itself. */
   on_real* h = bench_copy.scratch_h;
