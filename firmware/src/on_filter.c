@@ -319,18 +319,11 @@ on_status on_propagate(on_filter* f) {
   }
   on_status st = on_model_discretize(&f->cfg, f->n, &ctx, dt, &f->clock, &f->work.model, &f->model);
   if (st != ON_OK) return st;
-  st = on_ud_time_update(&f->ud, f->n, ON_MODEL_DYN_STATES,
-                         (const on_real(*)[ON_MAX_STATES])f->model.phi, f->model.noise, f->model.nq,
-                         &f->work.ud);
+  st = on_ud_time_update(&f->ud, f->n, ON_MODEL_DYN_STATES, f->model.phi, f->model.noise,
+                         f->model.nq, &f->work.ud);
   if (st != ON_OK) return st;
   on_real xn[ON_MAX_STATES];
-  for (int32_t i = 0; i < f->n; ++i) {
-    /* bias-block rows of Phi are upper triangular (ON_MODEL_DYN_STATES) */
-    on_real s = ON_R(0.0);
-    for (int32_t j = i < ON_MODEL_DYN_STATES ? 0 : i; j < f->n; ++j)
-      s += f->model.phi[i][j] * f->x[j];
-    xn[i] = s;
-  }
+  for (int32_t i = 0; i < f->n; ++i) xn[i] = on_sparse_dot(&f->model.phi[i], f->x);
   for (int32_t i = 0; i < f->n; ++i) f->x[i] = xn[i];
   f->epoch_utime = f->ins.utime;
   for (int i = 0; i < 3; ++i) f->f_sum[i] = 0.0;
@@ -350,15 +343,13 @@ on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double
   if (f->diag.num_meas >= ON_MAX_MEAS) return ON_ERR_BUFFER;
   if (!isfinite(z) || !finite_n(u_ned, 3)) return reject(f, ON_REJ_NONFINITE, ON_ERR_NONFINITE);
   if (type == 0) {
-    on_model_h_pr(&f->cfg, f->n, u_ned, f->scratch_h);
+    on_model_h_pr(&f->cfg, f->n, u_ned, &f->scratch_h);
   } else {
-    on_model_h_prr(&f->cfg, f->n, u_ned, f->scratch_h);
+    on_model_h_prr(&f->cfg, f->n, u_ned, &f->scratch_h);
   }
   const on_real r = type == 0 ? f->cfg.r_pr : f->cfg.r_prr;
-  on_real* h = f->scratch_h;
-  on_real hx = ON_R(0.0);
-  for (int32_t i = 0; i < f->n; ++i) hx += h[i] * f->x[i];
-  const on_real nu = (on_real)z - hx;
+  const on_sparse_row* h = &f->scratch_h;
+  const on_real nu = (on_real)z - on_sparse_dot(h, f->x);
   const on_real s = on_ud_innovation_variance(&f->ud, f->n, h, r * r, f->scratch_f, f->scratch_v);
   on_diagnostics* d = &f->diag;
   const int32_t k = d->num_meas++;

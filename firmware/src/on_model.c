@@ -195,6 +195,48 @@ static void ins_block_f(const on_config* cfg, const on_model_context* ctx, on_f_
   f_add(o, ON_S_BARO, ON_S_BARO, -1.0 / (double)cfg->baro_tau);
 }
 
+/* Rows 0..ON_MODEL_DYN_STATES-1 of Phi_ins = I + F h + F^2 h2, accumulated densely over the
+ * INS columns (the sparse rows of F only), then stored as sparse rows. */
+static on_status ins_dynamic_phi_rows(on_f_rows* fr, on_real h, on_real h2, on_sparse_row* out) {
+  on_real(*acc)[ON_S_B] = fr->phi_dyn;
+  for (int i = 0; i < ON_MODEL_DYN_STATES; ++i) {
+    on_real* pi = acc[i];
+    for (int j = 0; j < ON_S_B; ++j) pi[j] = ON_R(0.0);
+    pi[i] = ON_R(1.0);
+    for (int32_t q = 0; q < fr->n[i]; ++q) {
+      const int32_t k = fr->col[i][q];
+      const on_real a = fr->val[i][q];
+      pi[k] += a * h;
+      const on_real ah2 = a * h2;
+      for (int32_t r = 0; r < fr->n[k]; ++r) pi[fr->col[k][r]] += ah2 * fr->val[k][r];
+    }
+    on_sparse_row* row = &out[i];
+    int32_t nnz = 0;
+    for (int j = 0; j < ON_S_B; ++j) {
+      if (pi[j] == ON_R(0.0)) continue;
+      if (nnz >= ON_SPARSE_MAX) return ON_ERR_NUMERIC;
+      row->col[nnz] = (uint8_t)j;
+      row->val[nnz++] = pi[j];
+    }
+    row->nnz = nnz;
+  }
+  return ON_OK;
+}
+
+/* Rows ON_MODEL_DYN_STATES..ON_S_B-1 (baro, gyro drift, accelerometer bias): F has at most the
+ * diagonal term a there, so Phi_ii = 1 + a h + a^2 h2 and the row is otherwise empty. */
+static on_status ins_bias_phi_rows(const on_f_rows* fr, on_real h, on_real h2, on_sparse_row* out) {
+  for (int i = ON_MODEL_DYN_STATES; i < ON_S_B; ++i) {
+    on_real a = ON_R(0.0);
+    if (fr->n[i] > 1 || (fr->n[i] == 1 && fr->col[i][0] != i)) return ON_ERR_NUMERIC;
+    if (fr->n[i] == 1) a = fr->val[i][0];
+    out[i].nnz = 1;
+    out[i].col[0] = (uint8_t)i;
+    out[i].val[0] = ON_R(1.0) + a * h + a * a * h2;
+  }
+  return ON_OK;
+}
+
 static void set_unit_noise(on_noise_col* col, int32_t state, double dq) {
   col->row = state;
   col->len = 1;
@@ -213,24 +255,20 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
   on_f_rows* fr = &scratch->f;
   ins_block_f(cfg, ctx, fr);
   if (fr->overflow) return ON_ERR_NUMERIC;
-  /* Phi_ins = I + F dt + F^2 dt^2 / 2, products over the sparse rows of F only. */
-  for (int i = 0; i < ON_MAX_STATES; ++i)
-    for (int j = 0; j < ON_MAX_STATES; ++j) out->phi[i][j] = ON_R(0.0);
-  for (int i = 0; i < n; ++i) out->phi[i][i] = ON_R(1.0);
+  /* Phi_ins = I + F dt + F^2 dt^2 / 2 over the sparse rows of F, straight into sparse rows. */
   const on_real h = (on_real)dt, h2 = (on_real)(0.5 * dt * dt);
-  for (int i = 0; i < ON_S_B; ++i) {
-    on_real* pi = out->phi[i];
-    for (int32_t q = 0; q < fr->n[i]; ++q) {
-      const int32_t k = fr->col[i][q];
-      const on_real a = fr->val[i][q];
-      pi[k] += a * h;
-      const on_real ah2 = a * h2;
-      for (int32_t r = 0; r < fr->n[k]; ++r) pi[fr->col[k][r]] += ah2 * fr->val[k][r];
+  if (ins_dynamic_phi_rows(fr, h, h2, out->phi) != ON_OK) return ON_ERR_NUMERIC;
+  if (ins_bias_phi_rows(fr, h, h2, out->phi) != ON_OK) return ON_ERR_NUMERIC;
+  const int nc = n - ON_S_B; /* 4 or 5 clock states; their block is upper triangular */
+  for (int i = 0; i < nc; ++i) {
+    on_sparse_row* row = &out->phi[ON_S_B + i];
+    row->nnz = 0;
+    for (int j = i; j < nc; ++j) {
+      if (j > i && cache->phi[i][j] == ON_R(0.0)) continue;
+      row->col[row->nnz] = (uint8_t)(ON_S_B + j);
+      row->val[row->nnz++] = cache->phi[i][j];
     }
   }
-  const int nc = n - ON_S_B; /* 4 or 5 clock states */
-  for (int i = 0; i < nc; ++i)
-    for (int j = 0; j < nc; ++j) out->phi[ON_S_B + i][ON_S_B + j] = cache->phi[i][j];
 
   /* Process noise: INS block diagonal (velocity random walk, gyro random walk, baro Markov),
    * clock block exact (UD factor from the cache). */
@@ -256,22 +294,37 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
   return ON_OK;
 }
 
-void on_model_h_pr(const on_config* cfg, int32_t n, const double u[3], on_real* h) {
-  (void)cfg;
-  for (int32_t i = 0; i < n; ++i) h[i] = ON_R(0.0);
-  h[ON_S_RN] = (on_real)u[0];
-  h[ON_S_RE] = (on_real)u[1];
-  h[ON_S_H] = (on_real)(-u[2]);
-  h[ON_S_B] = ON_R(1.0);
+void on_model_phi_dense(const on_model_discrete* m, int32_t n, on_real phi[][ON_MAX_STATES]) {
+  for (int32_t i = 0; i < n; ++i) {
+    for (int32_t j = 0; j < n; ++j) phi[i][j] = ON_R(0.0);
+    for (int32_t q = 0; q < m->phi[i].nnz; ++q) phi[i][m->phi[i].col[q]] = m->phi[i].val[q];
+  }
 }
 
-void on_model_h_prr(const on_config* cfg, int32_t n, const double u[3], on_real* h) {
+void on_model_h_pr(const on_config* cfg, int32_t n, const double u[3], on_sparse_row* h) {
   (void)cfg;
-  for (int32_t i = 0; i < n; ++i) h[i] = ON_R(0.0);
-  h[ON_S_VN] = (on_real)u[0];
-  h[ON_S_VE] = (on_real)u[1];
-  h[ON_S_VD] = (on_real)u[2];
-  h[ON_S_D] = ON_R(1.0);
-  h[ON_S_X1F] = ON_R(1.0);
-  if (n > ON_S_WARMUP) h[ON_S_WARMUP] = ON_R(1.0);
+  (void)n;
+  h->nnz = 4;
+  h->col[0] = ON_S_RN;
+  h->col[1] = ON_S_RE;
+  h->col[2] = ON_S_H;
+  h->col[3] = ON_S_B;
+  h->val[0] = (on_real)u[0];
+  h->val[1] = (on_real)u[1];
+  h->val[2] = (on_real)(-u[2]);
+  h->val[3] = ON_R(1.0);
+}
+
+void on_model_h_prr(const on_config* cfg, int32_t n, const double u[3], on_sparse_row* h) {
+  (void)cfg;
+  h->nnz = 0;
+  const uint8_t cols[6] = {ON_S_VN, ON_S_VE, ON_S_VD, ON_S_D, ON_S_X1F, ON_S_WARMUP};
+  const on_real vals[6] = {(on_real)u[0], (on_real)u[1], (on_real)u[2],
+                           ON_R(1.0),     ON_R(1.0),     ON_R(1.0)};
+  const int32_t m = n > ON_S_WARMUP ? 6 : 5;
+  for (int32_t q = 0; q < m; ++q) {
+    h->col[q] = cols[q];
+    h->val[q] = vals[q];
+  }
+  h->nnz = m;
 }

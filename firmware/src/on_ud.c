@@ -9,14 +9,13 @@ void on_ud_init_diag(on_ud* ud, int32_t n, const on_real* sigma) {
   }
 }
 
-/* f[j] += sum over the rows r of U[r][j] h[r], for j after each row's own index: three rows
- * per sweep, so each f[j] is loaded and stored once per group. */
-static void add_rows3(const on_ud* ud, int32_t n, const on_real* h, int32_t ra, int32_t rb,
-                      int32_t rc, on_real* f) {
+/* f[j] += U[ra][j] ha + U[rb][j] hb + U[rc][j] hc for j after each row's own index
+ * (ra <= rb <= rc): three rows per sweep, so each f[j] is loaded and stored once per group. */
+static void add_rows3(const on_ud* ud, int32_t n, int32_t ra, on_real ha, int32_t rb, on_real hb,
+                      int32_t rc, on_real hc, on_real* f) {
   const on_real* ua = ud->u[ra];
   const on_real* ub = ud->u[rb];
   const on_real* uc = ud->u[rc];
-  const on_real ha = h[ra], hb = h[rb], hc = h[rc];
   int32_t j = ra + 1;
   for (; j <= rb; ++j) f[j] += ua[j] * ha;
   for (; j <= rc; ++j) {
@@ -34,38 +33,44 @@ static void add_rows3(const on_ud* ud, int32_t n, const on_real* h, int32_t ra, 
   }
 }
 
-/* f = U' h for a sparse h, i.e. f_j = h_j + sum_{i<j} U_ij h_i, from the rows of U whose
- * h_i != 0 only. Used for the innovation variance (PR and PRR rows have 4 to 6 non-zeros) and
- * for the rows of Phi U (row i of Phi U is U' times row i of Phi; 7 to 13 non-zeros). */
-static void ut_times(const on_ud* ud, int32_t n, const on_real* h, on_real* f) {
-  int32_t nz[ON_MAX_STATES] = {0};
-  int32_t m = 0;
-  for (int32_t j = 0; j < n; ++j) {
-    f[j] = h[j];
-    if (h[j] != ON_R(0.0)) nz[m++] = j;
-  }
+/* f = U' h for a sparse row h, i.e. f_j = h_j + sum_{i<j} U_ij h_i: one sweep per three
+ * entries of h. Used for the innovation variance (PR and PRR rows have 4 to 6 entries) and for
+ * the rows of Phi U (row i of Phi U is U' times row i of Phi; 6 to 16 entries). */
+static void ut_times(const on_ud* ud, int32_t n, const on_sparse_row* h, on_real* f) {
+  for (int32_t j = 0; j < n; ++j) f[j] = ON_R(0.0);
+  const int32_t m = h->nnz;
+  for (int32_t q = 0; q < m; ++q) f[h->col[q]] = h->val[q];
   int32_t q = 0;
-  for (; q + 3 <= m; q += 3) add_rows3(ud, n, h, nz[q], nz[q + 1], nz[q + 2], f);
-  for (; q < m; ++q) {
-    const on_real* ui = ud->u[nz[q]];
-    const on_real hi = h[nz[q]];
-    for (int32_t j = nz[q] + 1; j < n; ++j) f[j] += ui[j] * hi;
-  }
+  for (; q + 3 <= m; q += 3)
+    add_rows3(ud, n, h->col[q], h->val[q], h->col[q + 1], h->val[q + 1], h->col[q + 2],
+              h->val[q + 2], f);
+  if (q + 2 == m) /* two left: the third row repeats the second with a zero weight */
+    add_rows3(ud, n, h->col[q], h->val[q], h->col[q + 1], h->val[q + 1], h->col[q + 1], ON_R(0.0),
+              f);
+  else if (q + 1 == m)
+    add_rows3(ud, n, h->col[q], h->val[q], h->col[q], ON_R(0.0), h->col[q], ON_R(0.0), f);
 }
 
-/* Rows 0..nd-1 of A = Phi U (U unit upper triangular; zero Phi entries skipped). */
-static void dynamic_rows(const on_ud* ud, int32_t n, int32_t nd, const on_real phi[][ON_MAX_STATES],
+on_real on_sparse_dot(const on_sparse_row* row, const on_real* x) {
+  on_real s = ON_R(0.0);
+  for (int32_t q = 0; q < row->nnz; ++q) s += row->val[q] * x[row->col[q]];
+  return s;
+}
+
+/* Rows 0..nd-1 of A = Phi U. */
+static void dynamic_rows(const on_ud* ud, int32_t n, int32_t nd, const on_sparse_row* phi,
                          on_ud_workspace* ws) {
-  for (int32_t i = 0; i < nd; ++i) ut_times(ud, n, phi[i], ws->rows.a[i]);
+  for (int32_t i = 0; i < nd; ++i) ut_times(ud, n, &phi[i], ws->rows.a[i]);
 }
 
 /* MWGS of A[0..nd-1][0..nd-1] with weights D[0..nd-1], last row first (Bierman 1977, VI.4):
  * A11 D A11' = V E V'. Only the first nd columns of A are modified. */
-static on_status mwgs_dynamic(const on_ud* ud, int32_t nd, on_ud_workspace* ws) {
-  on_real* c = ws->c;
+static inline on_status mwgs_kernel(const on_ud* ud, int32_t nd, on_ud_workspace* ws) {
+  on_real c[ON_MAX_DYN] = {0}; /* weighted row D a_j (local: cannot alias the rows updated) */
   for (int32_t j = nd - 1; j >= 0; --j) {
     const on_real* aj = ws->rows.a[j];
     on_real ej = ON_R(0.0);
+#pragma GCC unroll 9
     for (int32_t k = 0; k < nd; ++k) {
       c[k] = aj[k] * ud->d[k];
       ej += aj[k] * c[k];
@@ -77,31 +82,39 @@ static on_status mwgs_dynamic(const on_ud* ud, int32_t nd, on_ud_workspace* ws) 
     for (int32_t i = 0; i < j; ++i) {
       on_real* ai = ws->rows.a[i];
       on_real s = ON_R(0.0);
+#pragma GCC unroll 9
       for (int32_t k = 0; k < nd; ++k) s += ai[k] * c[k];
       s *= inv;
       ws->v[i][j] = s;
+#pragma GCC unroll 9
       for (int32_t k = 0; k < nd; ++k) ai[k] -= s * aj[k];
     }
   }
   return ON_OK;
 }
 
+/* The filter's dynamic block always has ON_MAX_DYN states: that call gets the kernel with a
+ * compile-time size (loops unrolled by the compiler), other sizes the general one. */
+static on_status mwgs_dynamic(const on_ud* ud, int32_t nd, on_ud_workspace* ws) {
+  if (nd == ON_MAX_DYN) return mwgs_kernel(ud, ON_MAX_DYN, ws);
+  return mwgs_kernel(ud, nd, ws);
+}
+
 /* Bias block in place: U_p' = Phi_p U_p S^-1, D_p' = S^2 D_p. Row i reads rows k > i, so rows
  * go top-down and each reads only rows not yet rewritten. Most bias rows are pure random
  * walks or constants (Phi_ii = 1, no coupling): those rows are only rescaled in the columns
  * whose S_j != 1 (the list in ws->scaled). */
-static void bias_block(on_ud* ud, int32_t n, int32_t nd, const on_real phi[][ON_MAX_STATES],
+static void bias_block(on_ud* ud, int32_t n, int32_t nd, const on_sparse_row* phi,
                        const on_ud_workspace* ws) {
   for (int32_t i = nd; i < n; ++i) {
     on_real* ui = ud->u[i];
-    const on_real pii = phi[i][i];
-    int32_t coupled = 0;
-    for (int32_t k = i + 1; k < n; ++k) coupled |= (phi[i][k] != ON_R(0.0));
-    if (coupled || pii != ON_R(1.0)) {
+    const on_sparse_row* row = &phi[i];
+    const on_real pii = row->val[0]; /* col[0] == i, checked by on_ud_time_update */
+    if (row->nnz > 1 || pii != ON_R(1.0)) {
       for (int32_t j = i + 1; j < n; ++j) ui[j] *= pii;
-      for (int32_t k = i + 1; coupled && k < n; ++k) {
-        const on_real p = phi[i][k];
-        if (p == ON_R(0.0)) continue;
+      for (int32_t q = 1; q < row->nnz; ++q) {
+        const int32_t k = row->col[q];
+        const on_real p = row->val[q];
         const on_real* uk = ud->u[k];
         ui[k] += p;
         for (int32_t j = k + 1; j < n; ++j) ui[j] += p * uk[j];
@@ -121,8 +134,26 @@ static void bias_block(on_ud* ud, int32_t n, int32_t nd, const on_real phi[][ON_
  * rows j > i only, so each inner loop walks one contiguous row of U and applies the columns in
  * order q = 0, 1, ... to each element; the result equals the column-by-column updates. Unused
  * columns are zero (c = 0, a = 0: no-ops). s is overwritten; d stays > 0 as d + c s^2 >= d. */
-static void rank_one_group(on_ud* ud, int32_t m, on_real* c, on_real s[][ON_MAX_STATES],
+/* The diagonal step of one Agee-Turner column at row i: d_i <- d_i + c s_i^2, gain
+ * b_i = c s_i / d_i', c <- c d_i / d_i' (Bierman 1977, V.3.3). */
+static inline void agee_turner_diag(on_real si, on_real* c, on_real* di, on_real* s_out,
+                                    on_real* b_out) {
+  *s_out = si;
+  if (si == ON_R(0.0)) {
+    *b_out = ON_R(0.0);
+    return;
+  }
+  const on_real cs = *c * si;
+  const on_real dn = *di + cs * si;
+  const on_real inv = ON_R(1.0) / dn;
+  *b_out = cs * inv;
+  *c = *c * *di * inv;
+  *di = dn;
+}
+
+static void rank_one_group(on_ud* ud, int32_t m, const on_real* c_in, on_real s[][ON_MAX_STATES],
                            on_real b[][ON_MAX_STATES]) {
+  on_real c0 = c_in[0], c1 = c_in[1], c2 = c_in[2], c3 = c_in[3];
   for (int32_t i = m; i >= 0; --i) {
     on_real* ui = ud->u[i];
     on_real s0 = s[0][i], s1 = s[1][i], s2 = s[2][i], s3 = s[3][i];
@@ -138,19 +169,11 @@ static void rank_one_group(on_ud* ud, int32_t m, on_real* c, on_real s[][ON_MAX_
       u += b[3][j] * s3;
       ui[j] = u;
     }
-    const on_real si[ON_UD_NOISE_GROUP] = {s0, s1, s2, s3};
     on_real di = ud->d[i];
-    for (int32_t q = 0; q < ON_UD_NOISE_GROUP; ++q) {
-      const on_real a = si[q];
-      s[q][i] = a;
-      b[q][i] = ON_R(0.0);
-      if (a == ON_R(0.0)) continue;
-      const on_real dn = di + c[q] * a * a;
-      const on_real inv = ON_R(1.0) / dn;
-      b[q][i] = c[q] * a * inv;
-      c[q] = c[q] * di * inv;
-      di = dn;
-    }
+    agee_turner_diag(s0, &c0, &di, &s[0][i], &b[0][i]);
+    agee_turner_diag(s1, &c1, &di, &s[1][i], &b[1][i]);
+    agee_turner_diag(s2, &c2, &di, &s[2][i], &b[2][i]);
+    agee_turner_diag(s3, &c3, &di, &s[3][i], &b[3][i]);
     ud->d[i] = di;
   }
 }
@@ -185,13 +208,33 @@ static void add_process_noise(on_ud* ud, const on_noise_col* noise, int32_t nq,
   }
 }
 
-on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_real phi[][ON_MAX_STATES],
+/* Phi rows ascending within 0..n-1 with finite entries (a dynamic row may be empty); bias rows
+ * start at their diagonal. */
+static on_status check_phi(int32_t n, int32_t nd, const on_sparse_row* phi) {
+  for (int32_t i = 0; i < n; ++i) {
+    const on_sparse_row* row = &phi[i];
+    if (row->nnz < 0 || row->nnz > ON_SPARSE_MAX) return ON_ERR_CONFIG;
+    if (i >= nd && (row->nnz < 1 || row->col[0] != i)) return ON_ERR_CONFIG;
+    int32_t prev = -1;
+    for (int32_t q = 0; q < row->nnz; ++q) {
+      const int32_t c = row->col[q];
+      if (c <= prev || c >= n) return ON_ERR_CONFIG;
+      if (!isfinite((double)row->val[q])) return ON_ERR_NUMERIC;
+      prev = c;
+    }
+  }
+  return ON_OK;
+}
+
+on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_sparse_row* phi,
                             const on_noise_col* noise, int32_t nq, on_ud_workspace* ws) {
   if (nd < 1 || nd > ON_MAX_DYN || nd > n || n > ON_MAX_STATES || nq < 0 || nq > ON_MAX_QCOLS)
     return ON_ERR_CONFIG;
+  const on_status phi_ok = check_phi(n, nd, phi);
+  if (phi_ok != ON_OK) return phi_ok;
   ws->num_scaled = 0;
   for (int32_t j = nd; j < n; ++j) {
-    const on_real s = phi[j][j];
+    const on_real s = phi[j].val[0];
     if (!(s > ON_R(0.0)) || !isfinite((double)s)) return ON_ERR_NUMERIC;
     ws->inv_s[j] = ON_R(1.0) / s;
     if (s != ON_R(1.0)) ws->scaled[ws->num_scaled++] = j;
@@ -223,7 +266,7 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_real phi[
   return ON_OK;
 }
 
-on_real on_ud_innovation_variance(const on_ud* ud, int32_t n, const on_real* h, on_real r,
+on_real on_ud_innovation_variance(const on_ud* ud, int32_t n, const on_sparse_row* h, on_real r,
                                   on_real* f, on_real* v) {
   ut_times(ud, n, h, f);
   on_real s = r;
@@ -241,35 +284,37 @@ static inline void bierman_element(on_real* uij, on_real* b, on_real lambda_j, o
   *b += u_old * v_j;
 }
 
-/* Rows i..i+3 of the Bierman pass 2: the triangle i < j < i+4 first, then the shared columns. */
-static void bierman_rows4(on_ud* ud, int32_t n, int32_t i, const on_real* v, on_real* gain,
-                          on_real* x, on_real k) {
-  on_real* r0 = ud->u[i];
-  on_real* r1 = ud->u[i + 1];
-  on_real* r2 = ud->u[i + 2];
-  on_real* r3 = ud->u[i + 3];
-  on_real b0 = v[i], b1 = v[i + 1], b2 = v[i + 2], b3 = v[i + 3];
-  bierman_element(&r0[i + 1], &b0, gain[i + 1], v[i + 1]);
-  bierman_element(&r0[i + 2], &b0, gain[i + 2], v[i + 2]);
-  bierman_element(&r1[i + 2], &b1, gain[i + 2], v[i + 2]);
-  bierman_element(&r0[i + 3], &b0, gain[i + 3], v[i + 3]);
-  bierman_element(&r1[i + 3], &b1, gain[i + 3], v[i + 3]);
-  bierman_element(&r2[i + 3], &b2, gain[i + 3], v[i + 3]);
-  for (int32_t j = i + 4; j < n; ++j) {
-    const on_real lj = gain[j], vj = v[j];
-    bierman_element(&r0[j], &b0, lj, vj);
-    bierman_element(&r1[j], &b1, lj, vj);
-    bierman_element(&r2[j], &b2, lj, vj);
-    bierman_element(&r3[j], &b3, lj, vj);
+#define BIERMAN_BLOCK                                                         \
+  8 /* [-] rows of U per pass-2 sweep (they share the loads of lambda_j, v_j) \
+     */
+
+/* Rows i..i+nb-1 (nb <= BIERMAN_BLOCK, a constant at each call so that the row loops unroll)
+ * of the Bierman pass 2: the triangle i < j < i+nb first, then the columns all rows share. */
+static inline void bierman_block(on_ud* ud, int32_t n, int32_t i, int32_t nb, const on_real* v,
+                                 on_real* gain, on_real* x, on_real k) {
+  on_real* r[BIERMAN_BLOCK];
+  on_real b[BIERMAN_BLOCK];
+#pragma GCC unroll 8
+  for (int32_t t = 0; t < nb; ++t) {
+    r[t] = ud->u[i + t];
+    b[t] = v[i + t];
   }
-  gain[i] = b0;
-  gain[i + 1] = b1;
-  gain[i + 2] = b2;
-  gain[i + 3] = b3;
-  x[i] += b0 * k;
-  x[i + 1] += b1 * k;
-  x[i + 2] += b2 * k;
-  x[i + 3] += b3 * k;
+#pragma GCC unroll 8
+  for (int32_t c = 1; c < nb; ++c) {
+    const on_real lc = gain[i + c], vc = v[i + c];
+#pragma GCC unroll 8
+    for (int32_t t = 0; t < c; ++t) bierman_element(&r[t][i + c], &b[t], lc, vc);
+  }
+  for (int32_t j = i + nb; j < n; ++j) {
+    const on_real lj = gain[j], vj = v[j];
+#pragma GCC unroll 8
+    for (int32_t t = 0; t < nb; ++t) bierman_element(&r[t][j], &b[t], lj, vj);
+  }
+#pragma GCC unroll 8
+  for (int32_t t = 0; t < nb; ++t) {
+    gain[i + t] = b[t];
+    x[i + t] += b[t] * k;
+  }
 }
 
 on_status on_ud_scalar_update(on_ud* ud, int32_t n, on_real* x, on_real nu, on_real r,
@@ -289,11 +334,13 @@ on_status on_ud_scalar_update(on_ud* ud, int32_t n, on_real* x, on_real nu, on_r
   }
   /* Pass 2, row by row: b = v_i + sum_{i<k<j} U_ik v_k (old U) is the gain accumulated up to
    * column j; U_ij <- U_ij + b lambda_j. Row i reads lambda_j (j > i) before gain[i] is
-   * overwritten with the final b_i = (U v)_i. Rows go in blocks of 4 that share the loads of
-   * lambda_j and v_j (the cost of this loop is the whole update). */
+   * overwritten with the final b_i = (U v)_i. Rows go in blocks of BIERMAN_BLOCK, then of 4,
+   * that share the loads of lambda_j and v_j (this loop is most of the update's cost). */
   const on_real k = nu * inv_prev;
   int32_t i = 0;
-  for (; i + 4 <= n; i += 4) bierman_rows4(ud, n, i, v, gain, x, k);
+  for (; i + BIERMAN_BLOCK <= n; i += BIERMAN_BLOCK)
+    bierman_block(ud, n, i, BIERMAN_BLOCK, v, gain, x, k);
+  for (; i + 4 <= n; i += 4) bierman_block(ud, n, i, 4, v, gain, x, k);
   for (; i < n; ++i) {
     on_real* ui = ud->u[i];
     on_real b = v[i];

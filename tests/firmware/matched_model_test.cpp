@@ -48,9 +48,7 @@ McResult run_monte_carlo(const char* kind, int runs) {
       const int64_t t_cov = f.epoch_utime;
       EXPECT_EQ(on_propagate(&f), ON_OK);
       if (f.epoch_utime != t_cov) {  // truth through the same discrete model
-        Eigen::MatrixXd phi(n, n);
-        for (int i = 0; i < n; ++i)
-          for (int j = 0; j < n; ++j) phi(i, j) = f.model.phi[i][j];
+        const Eigen::MatrixXd phi = fwtest::dense_phi(f.model, n);
         const Eigen::MatrixXd g = fwtest::dense_noise_factor(f.model.noise, f.model.nq, n);
         Eigen::VectorXd wq = Eigen::VectorXd::Zero(n);
         for (int j = 0; j < f.model.nq; ++j)
@@ -65,13 +63,13 @@ McResult run_monte_carlo(const char* kind, int runs) {
         const double u[3] = {std::cos(el[s]) * std::cos(az), std::cos(el[s]) * std::sin(az),
                              -std::sin(el[s])};
         for (int type = 0; type < 2; ++type) {
-          on_real h[ON_MAX_STATES];
+          on_sparse_row h{};
           if (type == 0)
-            on_model_h_pr(&cfg, n, u, h);
+            on_model_h_pr(&cfg, n, u, &h);
           else
-            on_model_h_prr(&cfg, n, u, h);
-          double z = (type == 0 ? cfg.r_pr : cfg.r_prr) * rng.normal();
-          for (int i = 0; i < n; ++i) z += static_cast<double>(h[i]) * x(i);
+            on_model_h_prr(&cfg, n, u, &h);
+          const double z =
+              (type == 0 ? cfg.r_pr : cfg.r_prr) * rng.normal() + fwtest::dense_row(h, n).dot(x);
           EXPECT_EQ(on_update_scalar(&f, s + 1, type, u, z), ON_OK);
         }
       }

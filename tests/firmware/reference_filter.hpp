@@ -10,6 +10,20 @@ extern "C" {
 
 namespace oscnav::fwtest {
 
+// A sparse row (Phi row or measurement row) as a dense Eigen row.
+inline Eigen::RowVectorXd dense_row(const on_sparse_row& r, int n) {
+  Eigen::RowVectorXd h = Eigen::RowVectorXd::Zero(n);
+  for (int q = 0; q < r.nnz; ++q) h(r.col[q]) = r.val[q];
+  return h;
+}
+
+// The sparse Phi of a discretised model as a dense n x n matrix.
+inline Eigen::MatrixXd dense_phi(const on_model_discrete& m, int n) {
+  Eigen::MatrixXd phi(n, n);
+  for (int i = 0; i < n; ++i) phi.row(i) = dense_row(m.phi[i], n);
+  return phi;
+}
+
 // The compact process-noise columns as a dense n x nq G.
 inline Eigen::MatrixXd dense_noise_factor(const on_noise_col* noise, int nq, int n) {
   Eigen::MatrixXd g = Eigen::MatrixXd::Zero(n, nq);
@@ -27,9 +41,7 @@ class ReferenceFilter {
   }
   // x <- Phi x, P <- Phi P Phi' + G diag(dq) G'
   void propagate(const on_model_discrete& m) {
-    Eigen::MatrixXd phi(n_, n_);
-    for (int i = 0; i < n_; ++i)
-      for (int j = 0; j < n_; ++j) phi(i, j) = m.phi[i][j];
+    const Eigen::MatrixXd phi = dense_phi(m, n_);
     const Eigen::MatrixXd g = dense_noise_factor(m.noise, m.nq, n_);
     Eigen::VectorXd dq(m.nq);
     for (int j = 0; j < m.nq; ++j) dq(j) = m.noise[j].dq;
@@ -38,13 +50,12 @@ class ReferenceFilter {
   }
   // Gated scalar update (same gate rule as the firmware); returns true if applied.
   bool update(int type, const double u[3], double z) {
-    on_real hr[ON_MAX_STATES];
+    on_sparse_row hr{};
     if (type == 0)
-      on_model_h_pr(&cfg_, n_, u, hr);
+      on_model_h_pr(&cfg_, n_, u, &hr);
     else
-      on_model_h_prr(&cfg_, n_, u, hr);
-    Eigen::RowVectorXd h(n_);
-    for (int i = 0; i < n_; ++i) h(i) = hr[i];
+      on_model_h_prr(&cfg_, n_, u, &hr);
+    const Eigen::RowVectorXd h = dense_row(hr, n_);
     const double r = type == 0 ? cfg_.r_pr : cfg_.r_prr;
     const double nu = z - h.dot(x_);
     const double s = (h * p_ * h.transpose())(0, 0) + r * r;

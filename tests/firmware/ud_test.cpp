@@ -7,6 +7,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstring>
+#include <functional>
 #include <limits>
 #include <random>
 
@@ -44,15 +45,20 @@ System random_system(std::mt19937_64& rng, int n, int nd) {
   System s;
   s.n = n;
   s.nd = nd;
+  int dyn_count[ON_MAX_STATES] = {};
   for (int i = 0; i < n; ++i) {
     s.ud.d[i] = std::pow(10.0, 3.0 * uni(rng));
     for (int j = 0; j < n; ++j) s.ud.u[i][j] = (j > i) ? uni(rng) : (i == j ? 1.0 : 0.0);
   }
   for (int i = 0; i < n; ++i)
     for (int j = 0; j < n; ++j) {
-      if (i < nd) {
-        s.phi[i][j] = (rng() % 4 == 0) ? 0.0 : uni(rng);
-        if (i == j) s.phi[i][j] = 1.0 + 0.1 * uni(rng);
+      if (i < nd) {  // dense-ish, at most ON_SPARSE_MAX entries (the diagonal included)
+        if (i == j)
+          s.phi[i][j] = 1.0 + 0.1 * uni(rng);
+        else if (dyn_count[i] < ON_SPARSE_MAX - 1 && rng() % 4 != 0) {
+          s.phi[i][j] = uni(rng);
+          ++dyn_count[i];
+        }
       } else if (j == i) {
         s.phi[i][j] = (rng() % 2 == 0) ? 1.0 : pos(rng);
       } else if (j > i && rng() % 5 == 0) {
@@ -72,8 +78,24 @@ System random_system(std::mt19937_64& rng, int n, int nd) {
   return s;
 }
 
-on_status time_update(System& s, on_ud_workspace& ws) {
-  return on_ud_time_update(&s.ud, s.n, s.nd, s.phi, s.noise, s.nq, &ws);
+// Dense row -> sparse row (non-zeros, plus the diagonal of row `diag` if >= 0, ascending).
+on_sparse_row sparse_row(const on_real* dense, int n, int diag) {
+  on_sparse_row r{};
+  for (int j = 0; j < n; ++j) {
+    if (dense[j] == 0.0 && j != diag) continue;
+    r.col[r.nnz] = static_cast<uint8_t>(j);
+    r.val[r.nnz++] = dense[j];
+  }
+  return r;
+}
+
+on_status time_update(System& s, on_ud_workspace& ws, on_sparse_row* phi = nullptr) {
+  on_sparse_row rows[ON_MAX_STATES]{};
+  if (phi == nullptr) {
+    for (int i = 0; i < s.n; ++i) rows[i] = sparse_row(s.phi[i], s.n, i);
+    phi = rows;
+  }
+  return on_ud_time_update(&s.ud, s.n, s.nd, phi, s.noise, s.nq, &ws);
 }
 
 TEST(UdTimeUpdate, MatchesDenseProductOnRandomStructuredSystems) {
@@ -156,6 +178,30 @@ TEST(UdTimeUpdate, RefusesBadInputAndLeavesTheFactorUntouched) {
   s = good;
   for (int j = 0; j < s.n; ++j) s.phi[4][j] = 0.0;  // singular dynamic block: MWGS weight 0
   refused(s, ON_ERR_NUMERIC);
+
+  // Malformed sparse rows of Phi.
+  auto refused_rows = [&](const std::function<void(on_sparse_row*)>& spoil, on_status expect) {
+    System t = good;
+    on_sparse_row rows[ON_MAX_STATES]{};
+    for (int i = 0; i < t.n; ++i) rows[i] = sparse_row(t.phi[i], t.n, i);
+    spoil(rows);
+    const on_ud before = t.ud;
+    EXPECT_EQ(time_update(t, ws, rows), expect);
+    EXPECT_EQ(std::memcmp(&before, &t.ud, sizeof before), 0);
+  };
+  refused_rows([](on_sparse_row* r) { std::swap(r[2].col[0], r[2].col[1]); }, ON_ERR_CONFIG);
+  refused_rows([](on_sparse_row* r) { r[3].col[r[3].nnz - 1] = 21; }, ON_ERR_CONFIG);
+  refused_rows([](on_sparse_row* r) { r[5].nnz = ON_SPARSE_MAX + 1; }, ON_ERR_CONFIG);
+  refused_rows([](on_sparse_row* r) { r[12].nnz = 0; }, ON_ERR_CONFIG);  // bias row, no diagonal
+  refused_rows(
+      [](on_sparse_row* r) {  // a bias row reaching below its diagonal breaks the structure
+        r[14].col[0] = 2;
+        r[14].col[1] = 14;
+        r[14].val[1] = 1.0;
+        r[14].nnz = std::max(r[14].nnz, 2);
+      },
+      ON_ERR_CONFIG);
+  refused_rows([](on_sparse_row* r) { r[1].val[0] = std::nan(""); }, ON_ERR_NUMERIC);
 }
 
 TEST(UdScalarUpdate, MatchesTheDenseKalmanUpdate) {
@@ -166,6 +212,7 @@ TEST(UdScalarUpdate, MatchesTheDenseKalmanUpdate) {
     const int n = 21;
     System s = random_system(rng, n, 9);
     on_real h[ON_MAX_STATES] = {}, f[ON_MAX_STATES], v[ON_MAX_STATES], k[ON_MAX_STATES];
+    on_sparse_row hs{};
     on_real x[ON_MAX_STATES] = {};
     for (int q = 0; q < 5; ++q) h[rng() % n] = uni(rng);
     const Mat p = covariance(s.ud, n);
@@ -173,7 +220,8 @@ TEST(UdScalarUpdate, MatchesTheDenseKalmanUpdate) {
     for (int i = 0; i < n; ++i) hv(i) = h[i];
     const double r = 0.5 + uni(rng) * 0.4, nu = uni(rng);
     const double sd = hv.dot(p * hv) + r;
-    const double s_fw = on_ud_innovation_variance(&s.ud, n, h, r, f, v);
+    hs = sparse_row(h, n, -1);
+    const double s_fw = on_ud_innovation_variance(&s.ud, n, &hs, r, f, v);
     ASSERT_NEAR(s_fw, sd, 1e-12 * sd);
     ASSERT_EQ(on_ud_scalar_update(&s.ud, n, x, nu, r, f, v, k), ON_OK);
     const Eigen::VectorXd gain = p * hv / sd;
@@ -211,9 +259,14 @@ TEST(Model, TransitionHasTheBlockStructureTheTimeUpdateNeeds) {
       on_model_scratch scratch{};
       on_model_discrete m{};
       ASSERT_EQ(on_model_discretize(&cfg, n, &ctx, 10.0, &cache, &scratch, &m), ON_OK);
-      for (int i = ON_MODEL_DYN_STATES; i < n; ++i) {
-        EXPECT_GT(m.phi[i][i], 0.0);
-        for (int j = 0; j < i; ++j) EXPECT_EQ(m.phi[i][j], 0.0) << "row " << i << " col " << j;
+      on_real phi[ON_MAX_STATES][ON_MAX_STATES];
+      on_model_phi_dense(&m, n, phi);
+      for (int i = 0; i < n; ++i) {
+        for (int q = 1; q < m.phi[i].nnz; ++q) EXPECT_LT(m.phi[i].col[q - 1], m.phi[i].col[q]);
+        if (i < ON_MODEL_DYN_STATES) continue;
+        EXPECT_EQ(m.phi[i].col[0], i);
+        EXPECT_GT(phi[i][i], 0.0);
+        for (int j = 0; j < i; ++j) EXPECT_EQ(phi[i][j], 0.0) << "row " << i << " col " << j;
       }
     }
   }

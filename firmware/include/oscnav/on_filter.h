@@ -102,8 +102,8 @@ typedef struct {
   int64_t epoch_utime; /* [us] time of the last epoch (covariance time) */
   double f_sum[3];     /* [m/s^2 * samples] specific force accumulated since epoch */
   int32_t f_count;
-  on_real scratch_h[ON_MAX_STATES], scratch_f[ON_MAX_STATES], scratch_v[ON_MAX_STATES],
-      scratch_k[ON_MAX_STATES];
+  on_sparse_row scratch_h; /* measurement row of the current scalar update */
+  on_real scratch_f[ON_MAX_STATES], scratch_v[ON_MAX_STATES], scratch_k[ON_MAX_STATES];
   on_geometry geo[ON_MAX_CHANNELS]; /* epoch scratch: usable channels' geometry */
   double los[ON_MAX_CHANNELS][3];   /* epoch scratch: their lines of sight (selection input) */
   on_diagnostics diag;

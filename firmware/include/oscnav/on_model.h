@@ -49,10 +49,11 @@ typedef struct {
 } on_clock_scratch;
 
 typedef struct {
-  int32_t n[ON_S_B];                 /* [-] terms per row */
-  int32_t col[ON_S_B][ON_F_ROW_MAX]; /* [-] column of each term */
-  on_real val[ON_S_B][ON_F_ROW_MAX]; /* [1/s, m/s^2 per rad, ...] F entry */
-  int32_t overflow;                  /* [-] a row needed more than ON_F_ROW_MAX terms */
+  int32_t n[ON_S_B];                            /* [-] terms per row */
+  int32_t col[ON_S_B][ON_F_ROW_MAX];            /* [-] column of each term */
+  on_real val[ON_S_B][ON_F_ROW_MAX];            /* [1/s, m/s^2 per rad, ...] F entry */
+  int32_t overflow;                             /* [-] a row needed more than ON_F_ROW_MAX terms */
+  on_real phi_dyn[ON_MODEL_DYN_STATES][ON_S_B]; /* [-] dynamic rows of Phi, dense accumulator */
 } on_f_rows;
 
 typedef union {
@@ -61,9 +62,9 @@ typedef union {
 } on_model_scratch;
 
 typedef struct {
-  on_real phi[ON_MAX_STATES][ON_MAX_STATES]; /* transition over dt */
-  on_noise_col noise[ON_MAX_QCOLS];          /* process noise factor: Qd = G diag(dq) G' */
-  int32_t nq;                                /* [-] columns of G in use */
+  on_sparse_row phi[ON_MAX_STATES]; /* transition over dt, rows 0..n-1 (sparse) */
+  on_noise_col noise[ON_MAX_QCOLS]; /* process noise factor: Qd = G diag(dq) G' */
+  int32_t nq;                       /* [-] columns of G in use */
 } on_model_discrete;
 
 /* Builds Phi, G, dq for the interval dt [s] (> 0); scratch is clobbered. */
@@ -71,8 +72,12 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
                               double dt, on_clock_cache* cache, on_model_scratch* scratch,
                               on_model_discrete* out);
 
+/* The sparse Phi as a dense n x n matrix (verification and diagnostics; not used by the
+ * filter itself). */
+void on_model_phi_dense(const on_model_discrete* m, int32_t n, on_real phi[][ON_MAX_STATES]);
+
 /* Measurement rows in filter order for a unit line of sight u_ned (user to satellite). */
-void on_model_h_pr(const on_config* cfg, int32_t n, const double u_ned[3], on_real* h);
-void on_model_h_prr(const on_config* cfg, int32_t n, const double u_ned[3], on_real* h);
+void on_model_h_pr(const on_config* cfg, int32_t n, const double u_ned[3], on_sparse_row* h);
+void on_model_h_prr(const on_config* cfg, int32_t n, const double u_ned[3], on_sparse_row* h);
 
 #endif

@@ -22,6 +22,16 @@ typedef struct {
   on_real d[ON_MAX_STATES]; /* diagonal factor (variances of the decorrelated states) */
 } on_ud;
 
+#define ON_SPARSE_MAX 16 /* [-] entries of a sparse row: Phi's velocity rows reach 16 */
+
+/* A sparse row vector (a row of Phi, or a measurement row h), entries in strictly ascending
+ * column order. Units: those of the row's state (or measurement) per column state. */
+typedef struct {
+  int32_t nnz;                /* [-] entries in use, 0..ON_SPARSE_MAX */
+  uint8_t col[ON_SPARSE_MAX]; /* [-] state index of each entry, ascending, < n */
+  on_real val[ON_SPARSE_MAX]; /* entry values */
+} on_sparse_row;
+
 #define ON_UD_NOISE_GROUP 4 /* [-] process-noise columns fused per Agee-Turner sweep */
 #define ON_NOISE_LEN 5      /* [-] longest process-noise column: the clock block's UD factor */
 
@@ -44,7 +54,6 @@ typedef struct {
   } rows;
   on_real v[ON_MAX_DYN][ON_MAX_DYN]; /* MWGS output V (unit upper) of the dynamic block */
   on_real e[ON_MAX_DYN];             /* MWGS output E */
-  on_real c[ON_MAX_DYN];             /* MWGS weighted row */
   on_real inv_s[ON_MAX_STATES];      /* 1 / Phi_jj of the bias block */
   int32_t scaled[ON_MAX_STATES];     /* bias columns with Phi_jj != 1 */
   int32_t num_scaled;
@@ -54,18 +63,22 @@ typedef struct {
 void on_ud_init_diag(on_ud* ud, int32_t n, const on_real* sigma);
 
 /* P <- Phi P Phi' + G diag(dq) G' with the block structure above (nd = dynamic block size,
- * 1..ON_MAX_DYN); G is given as nq compact columns. The caller guarantees the structure
- * (on_model_discretize does; a unit test checks it). Returns ON_ERR_CONFIG for a bad nd/nq or
- * a noise column outside 0..n-1 or longer than ON_NOISE_LEN, and ON_ERR_NUMERIC for a
- * non-positive Phi_jj of the bias block, a negative or non-finite dq or g, or a non-positive
- * MWGS weight; in all these cases ud is left unchanged. */
-on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_real phi[][ON_MAX_STATES],
+ * 1..ON_MAX_DYN); Phi is given as n sparse rows, G as nq compact columns. Returns
+ * ON_ERR_CONFIG for a bad nd/nq, a Phi row that is not ascending within 0..n-1, a bias row
+ * that does not start at its diagonal (the block structure), or a noise column outside 0..n-1
+ * or longer than ON_NOISE_LEN; ON_ERR_NUMERIC for a non-finite Phi entry, a non-positive
+ * Phi_jj of the bias block, a negative or non-finite dq or g, or a non-positive MWGS weight.
+ * In all these cases ud is left unchanged. */
+on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_sparse_row* phi,
                             const on_noise_col* noise, int32_t nq, on_ud_workspace* ws);
 
-/* Innovation variance S = h P h' + r without changing anything. f_out, v_out: n-vectors used
- * by on_ud_scalar_update (f = U' h, v = D f). */
-on_real on_ud_innovation_variance(const on_ud* ud, int32_t n, const on_real* h, on_real r,
+/* Innovation variance S = h P h' + r without changing anything (h sparse, columns < n).
+ * f_out, v_out: n-vectors used by on_ud_scalar_update (f = U' h, v = D f). */
+on_real on_ud_innovation_variance(const on_ud* ud, int32_t n, const on_sparse_row* h, on_real r,
                                   on_real* f_out, on_real* v_out);
+
+/* y = row x (sparse row times an n-vector). */
+on_real on_sparse_dot(const on_sparse_row* row, const on_real* x);
 
 /* Bierman scalar update with innovation nu (z - h x): updates x, U, D. f and v from
  * on_ud_innovation_variance; gain is an n-vector scratch. */
