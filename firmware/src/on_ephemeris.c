@@ -71,3 +71,7 @@ on_status on_sat_state_at(const on_ephemeris* eph, int32_t week, double tow, on_
   s->clock_rate = eph->af1 + 2.0 * eph->af2 * tc + ON_REL_F * eph->e * eph->sqrt_a * ce * ek_dot;
   return ON_OK;
 }
+
+void on_ephemeris_store_clear(on_ephemeris_store* s) {
+  for (int32_t prn = 0; prn <= ON_MAX_SV; ++prn) s->valid[prn] = 0u;
+}

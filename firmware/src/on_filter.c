@@ -140,13 +140,14 @@ static void update_solution(on_filter* f) {
     o->health = (s->utime - f->diag.utime > ON_COAST_LIMIT_US) ? 1 : 0;
 }
 
-on_status on_init(on_filter* f, const on_config* cfg) {
-  if (!f || !cfg) return ON_ERR_NULL;
+on_status on_init(on_filter* f, const on_config* cfg, on_ephemeris_store* eph) {
+  if (!f || !cfg || !eph) return ON_ERR_NULL;
   const on_status st = on_config_validate(cfg);
   if (st != ON_OK) return st;
   unsigned char* bytes = (unsigned char*)f; /* zero every field (no library call needed) */
   for (unsigned long i = 0; i < (unsigned long)sizeof *f; ++i) bytes[i] = 0u;
   f->cfg = *cfg;
+  f->eph = eph;
   f->n = on_config_num_states(cfg);
   on_ud_init_diag(&f->ud, f->n, cfg->p0_sigma);
   f->clock.dt = -1.0;
@@ -161,8 +162,8 @@ on_status on_load_ephemeris(on_filter* f, const on_ephemeris* e) {
   if (!f->initialized) return ON_ERR_NOT_INIT;
   const on_status st = on_ephemeris_check(e);
   if (st != ON_OK) return reject(f, ON_REJ_BAD_EPHEMERIS, st);
-  f->eph.eph[e->prn] = *e;
-  f->eph.valid[e->prn] = 1;
+  f->eph->eph[e->prn] = *e;
+  f->eph->valid[e->prn] = 1;
   return ON_OK;
 }
 
@@ -260,7 +261,7 @@ static on_status validate_epoch(const on_filter* f, const on_gnss_epoch* e, on_r
 /* Predicted range/rate from the INS position, light time and Sagnac (IS-GPS-200 20.3.3.4.3). */
 static on_status channel_geometry(const on_filter* f, const on_gnss_epoch* e, const on_channel* c,
                                   on_geometry* out) {
-  const on_ephemeris* eph = &f->eph.eph[c->prn];
+  const on_ephemeris* eph = &f->eph->eph[c->prn];
   const on_ins_sample* s = &f->ins;
   double ru[3], cen[9];
   on_geodetic_to_ecef(s->lat, s->lon, s->h, ru);
@@ -391,11 +392,11 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
   int32_t m = 0;
   for (int32_t i = 0; i < e->num_channels; ++i) {
     const on_channel* c = &e->ch[i];
-    if (!f->eph.valid[c->prn]) {
+    if (!f->eph->valid[c->prn]) {
       f->diag.rejected[ON_REJ_NO_EPHEMERIS]++;
       continue;
     }
-    if (f->eph.eph[c->prn].health != 0) {
+    if (f->eph->eph[c->prn].health != 0) {
       f->diag.rejected[ON_REJ_UNHEALTHY]++;
       continue;
     }

@@ -24,10 +24,11 @@ const fwtest::Replay& world() {
 
 struct Fixture : ::testing::Test {
   on_filter f;
+  on_ephemeris_store eph{};
   on_config cfg;
   void SetUp() override {
     cfg = fwtest::config_for(baseline());
-    ASSERT_EQ(on_init(&f, &cfg), ON_OK);
+    ASSERT_EQ(on_init(&f, &cfg, &eph), ON_OK);
   }
   // Feeds the tape up to (excluding) the k-th epoch record; returns that epoch.
   on_gnss_epoch feed_until_epoch(int k) {
@@ -59,20 +60,22 @@ TEST(FilterConfig, RejectsBadConfiguration) {
   on_config c;
   ASSERT_EQ(on_config_default(&c, ON_FILTER_PAPER), ON_OK);
   on_filter f;
-  EXPECT_EQ(on_init(nullptr, &c), ON_ERR_NULL);
-  EXPECT_EQ(on_init(&f, nullptr), ON_ERR_NULL);
+  on_ephemeris_store eph{};
+  EXPECT_EQ(on_init(nullptr, &c, &eph), ON_ERR_NULL);
+  EXPECT_EQ(on_init(&f, nullptr, &eph), ON_ERR_NULL);
+  EXPECT_EQ(on_init(&f, &c, nullptr), ON_ERR_NULL);
   on_config bad = c;
   bad.r_pr = static_cast<on_real>(-1.0);
-  EXPECT_EQ(on_init(&f, &bad), ON_ERR_CONFIG);
+  EXPECT_EQ(on_init(&f, &bad, &eph), ON_ERR_CONFIG);
   bad = c;
   bad.num_select = 3;
-  EXPECT_EQ(on_init(&f, &bad), ON_ERR_CONFIG);
+  EXPECT_EQ(on_init(&f, &bad, &eph), ON_ERR_CONFIG);
   bad = c;
   bad.p0_sigma[5] = static_cast<on_real>(kNaN);
-  EXPECT_EQ(on_init(&f, &bad), ON_ERR_CONFIG);
+  EXPECT_EQ(on_init(&f, &bad, &eph), ON_ERR_CONFIG);
   bad = c;
   bad.kind = static_cast<on_filter_kind>(7);
-  EXPECT_EQ(on_init(&f, &bad), ON_ERR_CONFIG);
+  EXPECT_EQ(on_init(&f, &bad, &eph), ON_ERR_CONFIG);
   EXPECT_EQ(on_config_default(&c, ON_FILTER_MODIFIED), ON_OK);
   EXPECT_EQ(on_config_num_states(&c), 21);
   EXPECT_NEAR(static_cast<double>(c.p0_sigma[ON_S_WARMUP]), 3.05, 1e-6);  // [paper]
@@ -82,6 +85,7 @@ TEST_F(Fixture, EphemerisValidation) {
   on_ephemeris e = world().tape[0].u.ephemeris;
   ASSERT_EQ(world().tape[0].kind, PIL_EPHEMERIS);
   const on_filter before = f;
+  const on_ephemeris_store store_before = eph;
   on_ephemeris bad = e;
   bad.sqrt_a = kNaN;
   EXPECT_EQ(on_load_ephemeris(&f, &bad), ON_ERR_BAD_EPHEMERIS);
@@ -96,7 +100,8 @@ TEST_F(Fixture, EphemerisValidation) {
   EXPECT_EQ(on_load_ephemeris(&f, &bad), ON_ERR_BAD_EPHEMERIS);
   EXPECT_EQ(on_load_ephemeris(&f, nullptr), ON_ERR_NULL);
   EXPECT_EQ(f.diag.rejected[ON_REJ_BAD_EPHEMERIS], 4);
-  EXPECT_EQ(std::memcmp(&before.eph, &f.eph, sizeof f.eph), 0);
+  EXPECT_EQ(std::memcmp(&store_before, &eph, sizeof eph), 0);
+  EXPECT_TRUE(same_state(before));
   EXPECT_EQ(on_load_ephemeris(&f, &e), ON_OK);
 }
 
@@ -162,12 +167,16 @@ TEST_F(Fixture, GnssEpochValidation) {
   EXPECT_EQ(f.diag.rejected[ON_REJ_DUPLICATE_PRN], 1);
   // Unusable satellites are skipped and counted, the others still used.
   on_filter g = f;
+  on_ephemeris_store g_eph = eph;  // g and h get their own copies of the store to spoil
+  g.eph = &g_eph;
   on_gnss_epoch partial = e;
-  g.eph.valid[partial.ch[0].prn] = 0;  // forget one satellite's ephemeris
+  g_eph.valid[partial.ch[0].prn] = 0;  // forget one satellite's ephemeris
   EXPECT_EQ(on_gnss_epoch_in(&g, &partial), ON_OK);
   EXPECT_EQ(g.diag.rejected[ON_REJ_NO_EPHEMERIS] - f.diag.rejected[ON_REJ_NO_EPHEMERIS], 1);
   on_filter h = f;
-  h.eph.eph[e.ch[1].prn].health = 1;
+  on_ephemeris_store h_eph = eph;
+  h.eph = &h_eph;
+  h_eph.eph[e.ch[1].prn].health = 1;
   EXPECT_EQ(on_gnss_epoch_in(&h, &e), ON_OK);
   // (the 2020-01-01 almanac has an unhealthy SV in view, already counted every epoch)
   EXPECT_EQ(h.diag.rejected[ON_REJ_UNHEALTHY] - f.diag.rejected[ON_REJ_UNHEALTHY] -

@@ -15,17 +15,17 @@ using clk = std::chrono::steady_clock;
 // this in the `make firmware` size report, same types and alignment).
 static void print_memory() {
   const on_filter* f = nullptr;
-  const size_t eph = sizeof f->eph, diag = sizeof f->diag, sol = sizeof f->sol;
+  const size_t diag = sizeof f->diag, sol = sizeof f->sol;
   const size_t estimator = sizeof f->x + sizeof f->x_out + sizeof f->ud + sizeof f->model +
                            sizeof f->clock + sizeof f->work;
   std::printf(
-      "on_filter RAM (%s): total %zu B = estimator %zu (U,D %zu; Phi and noise columns %zu; clock "
-      "cache %zu; "
-      "shared scratch %zu; x %zu) + ephemeris store %zu + diagnostics %zu + solution %zu + "
-      "epoch/INS/config %zu\n",
+      "on_filter RAM (%s): total %zu B (target <= 16384) = estimator %zu (U,D %zu; Phi and noise "
+      "columns %zu; clock cache %zu; shared scratch %zu; x %zu) + diagnostics %zu + solution %zu "
+      "+ epoch/INS/config %zu; the caller's ephemeris store (on_ephemeris_store, 32 SVs, shared "
+      "with the receiver's navigation-data layer) is another %zu B\n",
       sizeof(on_real) == 8 ? "double" : "float", sizeof(on_filter), estimator, sizeof f->ud,
-      sizeof f->model, sizeof f->clock, sizeof f->work, sizeof f->x + sizeof f->x_out, eph, diag,
-      sol, sizeof(on_filter) - estimator - eph - diag - sol);
+      sizeof f->model, sizeof f->clock, sizeof f->work, sizeof f->x + sizeof f->x_out, diag, sol,
+      sizeof(on_filter) - estimator - diag - sol, sizeof(on_ephemeris_store));
 }
 
 int main(int argc, char** argv) {
@@ -40,7 +40,9 @@ int main(int argc, char** argv) {
     const fwtest::Replay w = fwtest::simulate(sc);
     const on_config cfg = fwtest::config_for(sc);
     static on_filter f, copy;
-    on_init(&f, &cfg);
+    static on_ephemeris_store eph;
+    on_ephemeris_store_clear(&eph);
+    on_init(&f, &cfg, &eph);
     double full_ns = 0.0, ins_ns = 0.0, fw_ns = 0.0, ref_ns = 0.0;
     long epochs = 0, ins = 0, measured = 0;
     for (const pil_record& r : w.tape) {

@@ -37,7 +37,8 @@ int main(int argc, char** argv) {
     std::map<int64_t, const truth_t*> truth;
     for (const truth_t& t : rp.truth) truth[t.utime] = &t;
     static on_filter f;
-    if (on_init(&f, &cfg_rec.u.config) != ON_OK) throw std::runtime_error("on_init failed");
+    static on_ephemeris_store eph;
+    if (on_init(&f, &cfg_rec.u.config, &eph) != ON_OK) throw std::runtime_error("on_init failed");
     long rejected = 0;
     for (const pil_record& r : rp.tape) {
       if (r.kind == PIL_EPHEMERIS) {

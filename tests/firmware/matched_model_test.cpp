@@ -30,13 +30,14 @@ McResult run_monte_carlo(const char* kind, int runs) {
   static const fwtest::Replay w = fwtest::simulate(sc);  // real INS dynamics (turns, climbs)
   const on_config cfg = fwtest::config_for(sc);
   static on_filter f;
+  static on_ephemeris_store eph;
   const double kPi = 3.14159265358979323846;
   double nees_sum = 0.0, nis_sum = 0.0;
   long nees_count = 0, nis_count = 0;
   std::vector<double> epoch_nees;
   int n = 0;
   for (int run = 0; run < runs; ++run) {
-    EXPECT_EQ(on_init(&f, &cfg), ON_OK);
+    EXPECT_EQ(on_init(&f, &cfg, &eph), ON_OK);
     n = f.n;
     sim::Rng rng(1000 + static_cast<uint64_t>(run));
     Eigen::VectorXd x(n);

@@ -18,7 +18,9 @@ TEST(Reference, FirmwareAgreesWithJosephFormEigenFilterEpochByEpoch) {
     const fwtest::Replay w = fwtest::simulate(sc);
     const on_config cfg = fwtest::config_for(sc);
     static on_filter f;
-    ASSERT_EQ(on_init(&f, &cfg), ON_OK);
+    static on_ephemeris_store eph;
+    on_ephemeris_store_clear(&eph);
+    ASSERT_EQ(on_init(&f, &cfg, &eph), ON_OK);
     fwtest::ReferenceFilter ref(cfg, f.n);
     double worst_x = 0.0, worst_p = 0.0;
     int epochs = 0;

@@ -34,6 +34,8 @@ typedef struct {
   uint8_t valid[ON_MAX_SV + 1];    /* 1 = eph[prn] loaded */
 } on_ephemeris_store;
 
+/* Marks every PRN of the store as having no ephemeris. */
+void on_ephemeris_store_clear(on_ephemeris_store* s);
 /* Validates a broadcast ephemeris: finite, GPS orbit range, PRN range. */
 on_status on_ephemeris_check(const on_ephemeris* e);
 /* Satellite state at GPS time (week, tow) [s]. */

@@ -1,6 +1,8 @@
-/* Receiver navigation filter API. All state lives in a caller-owned on_filter; every call
- * validates its input and returns a status; a rejected input leaves the filter untouched
- * and is counted in the diagnostics by reason. */
+/* Receiver navigation filter API. All filter state lives in a caller-owned on_filter; the
+ * broadcast ephemerides live in a caller-owned on_ephemeris_store that the filter reads and
+ * on_load_ephemeris writes (a receiver shares it with its navigation-data layer). Every call
+ * validates its input and returns a status; a rejected input leaves the filter and the store
+ * untouched and is counted in the diagnostics by reason. */
 #ifndef OSCNAV_ON_FILTER_H
 #define OSCNAV_ON_FILTER_H
 
@@ -88,7 +90,7 @@ typedef struct {
   int32_t initialized;
   int32_t have_ins;
   int32_t have_epoch;
-  on_ephemeris_store eph;
+  on_ephemeris_store* eph;      /* caller-owned ephemeris store (set by on_init, not owned) */
   on_real x[ON_MAX_STATES];     /* error-state estimate at the last epoch (filter order) */
   on_real x_out[ON_MAX_STATES]; /* estimate propagated to the last INS sample (output only) */
   on_ud ud;
@@ -110,7 +112,10 @@ typedef struct {
   on_solution sol;
 } on_filter;
 
-on_status on_init(on_filter* f, const on_config* cfg);
+/* eph must outlive the filter and be zero-initialised or cleared (on_ephemeris_store_clear)
+ * before first use; on_init does not clear it, so a store shared with other modules keeps its
+ * contents. */
+on_status on_init(on_filter* f, const on_config* cfg, on_ephemeris_store* eph);
 on_status on_load_ephemeris(on_filter* f, const on_ephemeris* e);
 on_status on_ins_sample_in(on_filter* f, const on_ins_sample* s);
 on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e);

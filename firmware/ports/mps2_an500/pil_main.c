@@ -13,9 +13,10 @@
 #define SYST_RVR (*(volatile uint32_t*)0xE000E014u)
 #define SYST_CVR (*(volatile uint32_t*)0xE000E018u)
 
-static on_filter filter;     /* the filter state: caller-owned, static here */
-static on_filter bench_copy; /* copy for the filter-only cost measurement */
-#define BENCH_EPOCH 20       /* epoch at which the filter-only cost is measured */
+static on_filter filter;               /* the filter state: caller-owned, static here */
+static on_ephemeris_store ephemerides; /* the receiver's ephemeris store (zeroed .bss) */
+static on_filter bench_copy;           /* copy for the filter-only cost measurement */
+#define BENCH_EPOCH 20                 /* epoch at which the filter-only cost is measured */
 static pil_record record;
 static pil_output output;
 static uint32_t instructions_per_tick = 40u;
@@ -149,7 +150,7 @@ int main(void) {
     }
     if (record.kind == PIL_END) break;
     if (record.kind == PIL_CONFIG) {
-      if (on_init(&filter, &record.u.config) != ON_OK) return 5;
+      if (on_init(&filter, &record.u.config, &ephemerides) != ON_OK) return 5;
     } else if (record.kind == PIL_EPHEMERIS) {
       (void)on_load_ephemeris(&filter, &record.u.ephemeris);
     } else if (record.kind == PIL_INS) {

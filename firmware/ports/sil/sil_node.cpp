@@ -52,7 +52,7 @@ class SilNode {
  public:
   SilNode(lcm::LCM& lc, const on_config& cfg, double can_rate_hz, bool quiet)
       : lc_(lc), quiet_(quiet) {
-    if (on_init(&filter_, &cfg) != ON_OK)
+    if (on_init(&filter_, &cfg, &ephemerides_) != ON_OK)
       throw std::runtime_error("on_init rejected the configuration");
     on_can_init(&can_);
     can_every_us_ = can_rate_hz > 0.0 ? static_cast<int64_t>(1e6 / can_rate_hz) : 0;
@@ -191,6 +191,7 @@ class SilNode {
   lcm::LCM& lc_;
   bool quiet_;
   on_filter filter_{};
+  on_ephemeris_store ephemerides_{};  // the receiver's ephemeris store, shared by pointer
   on_can_encoder can_{};
   int64_t can_every_us_ = 0, next_can_us_ = 0;
   int64_t seq_nav_ = 0, seq_diag_ = 0, seq_can_ = 0;
