@@ -277,11 +277,12 @@ on_real on_ud_innovation_variance(const on_ud* ud, int32_t n, const on_sparse_ro
   return s;
 }
 
-/* One element of the Bierman pass 2: U_ij <- U_ij + b lambda_j, b <- b + U_ij(old) v_j. */
-static inline void bierman_element(on_real* uij, on_real* b, on_real lambda_j, on_real v_j) {
-  const on_real u_old = *uij;
-  *uij = u_old + *b * lambda_j;
-  *b += u_old * v_j;
+/* One element of the Bierman pass 2 in the scaled form (see on_ud_scalar_update):
+ * U_ij <- U_ij - f_j k, then k <- k + w_j U_ij (new U_ij). */
+static inline void bierman_element(on_real* uij, on_real* k, on_real f_j, on_real w_j) {
+  const on_real u = *uij - f_j * *k;
+  *uij = u;
+  *k += w_j * u;
 }
 
 #define BIERMAN_BLOCK                                                         \
@@ -290,30 +291,30 @@ static inline void bierman_element(on_real* uij, on_real* b, on_real lambda_j, o
 
 /* Rows i..i+nb-1 (nb <= BIERMAN_BLOCK, a constant at each call so that the row loops unroll)
  * of the Bierman pass 2: the triangle i < j < i+nb first, then the columns all rows share. */
-static inline void bierman_block(on_ud* ud, int32_t n, int32_t i, int32_t nb, const on_real* v,
-                                 on_real* gain, on_real* x, on_real k) {
+static inline void bierman_block(on_ud* ud, int32_t n, int32_t i, int32_t nb, const on_real* f,
+                                 on_real* w, on_real* x, on_real nu) {
   on_real* r[BIERMAN_BLOCK];
-  on_real b[BIERMAN_BLOCK];
+  on_real k[BIERMAN_BLOCK];
 #pragma GCC unroll 8
   for (int32_t t = 0; t < nb; ++t) {
     r[t] = ud->u[i + t];
-    b[t] = v[i + t];
+    k[t] = w[i + t];
   }
 #pragma GCC unroll 8
   for (int32_t c = 1; c < nb; ++c) {
-    const on_real lc = gain[i + c], vc = v[i + c];
+    const on_real fc = f[i + c], wc = w[i + c];
 #pragma GCC unroll 8
-    for (int32_t t = 0; t < c; ++t) bierman_element(&r[t][i + c], &b[t], lc, vc);
+    for (int32_t t = 0; t < c; ++t) bierman_element(&r[t][i + c], &k[t], fc, wc);
   }
   for (int32_t j = i + nb; j < n; ++j) {
-    const on_real lj = gain[j], vj = v[j];
+    const on_real fj = f[j], wj = w[j];
 #pragma GCC unroll 8
-    for (int32_t t = 0; t < nb; ++t) bierman_element(&r[t][j], &b[t], lj, vj);
+    for (int32_t t = 0; t < nb; ++t) bierman_element(&r[t][j], &k[t], fj, wj);
   }
 #pragma GCC unroll 8
   for (int32_t t = 0; t < nb; ++t) {
-    gain[i + t] = b[t];
-    x[i + t] += b[t] * k;
+    w[i + t] = k[t];
+    x[i + t] += k[t] * nu;
   }
 }
 
@@ -321,32 +322,32 @@ on_status on_ud_scalar_update(on_ud* ud, int32_t n, on_real* x, on_real nu, on_r
                               const on_real* f, const on_real* v, on_real* gain) {
   if (!(r > ON_R(0.0))) return ON_ERR_NUMERIC;
   /* Pass 1 (Bierman 1977, V.3): alpha_j = alpha_{j-1} + f_j v_j, d_j <- d_j alpha_{j-1} /
-   * alpha_j, lambda_j = -f_j / alpha_{j-1}. alpha stays >= r > 0. lambda is kept in gain[]. */
+   * alpha_j; alpha stays >= r > 0. Kept in gain[]: w_j = v_j / alpha_j. */
   on_real alpha = r;
-  on_real inv_prev = ON_R(1.0) / r;
   for (int32_t j = 0; j < n; ++j) {
     const on_real alpha_prev = alpha;
     alpha += f[j] * v[j];
     const on_real inv = ON_R(1.0) / alpha;
     ud->d[j] *= alpha_prev * inv;
-    gain[j] = -f[j] * inv_prev;
-    inv_prev = inv;
+    gain[j] = v[j] * inv;
   }
-  /* Pass 2, row by row: b = v_i + sum_{i<k<j} U_ik v_k (old U) is the gain accumulated up to
-   * column j; U_ij <- U_ij + b lambda_j. Row i reads lambda_j (j > i) before gain[i] is
-   * overwritten with the final b_i = (U v)_i. Rows go in blocks of BIERMAN_BLOCK, then of 4,
-   * that share the loads of lambda_j and v_j (this loop is most of the update's cost). */
-  const on_real k = nu * inv_prev;
+  /* Pass 2, row by row. Bierman's recursion b <- b + v_j U_ij(old), U_ij <- U_ij + lambda_j b
+   * (lambda_j = -f_j / alpha_{j-1}) is rewritten with the scaled gain k = b / alpha_j: since
+   * 1 - lambda_j v_j = alpha_j / alpha_{j-1}, it becomes U_ij <- U_ij - f_j k and then
+   * k <- k + w_j U_ij(new), two multiply-adds per element and no copy of the old U_ij. k starts
+   * at w_i and ends at the Kalman gain K_i. Row i reads w_j (j > i) before gain[i] is
+   * overwritten with K_i. Rows go in blocks of BIERMAN_BLOCK, then of 4, that share the loads
+   * of f_j and w_j (this loop is most of the update's cost). */
   int32_t i = 0;
   for (; i + BIERMAN_BLOCK <= n; i += BIERMAN_BLOCK)
-    bierman_block(ud, n, i, BIERMAN_BLOCK, v, gain, x, k);
-  for (; i + 4 <= n; i += 4) bierman_block(ud, n, i, 4, v, gain, x, k);
+    bierman_block(ud, n, i, BIERMAN_BLOCK, f, gain, x, nu);
+  for (; i + 4 <= n; i += 4) bierman_block(ud, n, i, 4, f, gain, x, nu);
   for (; i < n; ++i) {
     on_real* ui = ud->u[i];
-    on_real b = v[i];
-    for (int32_t j = i + 1; j < n; ++j) bierman_element(&ui[j], &b, gain[j], v[j]);
-    gain[i] = b;
-    x[i] += b * k;
+    on_real k = gain[i];
+    for (int32_t j = i + 1; j < n; ++j) bierman_element(&ui[j], &k, f[j], gain[j]);
+    gain[i] = k;
+    x[i] += k * nu;
   }
   return ON_OK;
 }

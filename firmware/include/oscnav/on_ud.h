@@ -81,7 +81,7 @@ on_real on_ud_innovation_variance(const on_ud* ud, int32_t n, const on_sparse_ro
 on_real on_sparse_dot(const on_sparse_row* row, const on_real* x);
 
 /* Bierman scalar update with innovation nu (z - h x): updates x, U, D. f and v from
- * on_ud_innovation_variance; gain is an n-vector scratch. */
+ * on_ud_innovation_variance; gain (n-vector) returns the Kalman gain K = P h' / S. */
 on_status on_ud_scalar_update(on_ud* ud, int32_t n, on_real* x, on_real nu, on_real r,
                               const on_real* f, const on_real* v, on_real* gain);
 
