@@ -35,11 +35,22 @@ static void add_rows3(const on_ud* ud, int32_t n, int32_t ra, on_real ha, int32_
 
 /* f = U' h for a sparse row h, i.e. f_j = h_j + sum_{i<j} U_ij h_i: one sweep per three
  * entries of h. Used for the innovation variance (PR and PRR rows have 4 to 6 entries) and for
- * the rows of Phi U (row i of Phi U is U' times row i of Phi; 6 to 16 entries). */
-static void ut_times(const on_ud* ud, int32_t n, const on_sparse_row* h, on_real* f) {
-  for (int32_t j = 0; j < n; ++j) f[j] = ON_R(0.0);
+ * the rows of Phi U (row i of Phi U is U' times row i of Phi; 6 to 16 entries). h is checked on
+ * the way (columns ascending and < n, entries finite); on failure f is garbage. */
+static on_status ut_times(const on_ud* ud, int32_t n, const on_sparse_row* h, on_real* f) {
   const int32_t m = h->nnz;
-  for (int32_t q = 0; q < m; ++q) f[h->col[q]] = h->val[q];
+  if (m < 0 || m > ON_SPARSE_MAX) return ON_ERR_CONFIG;
+  for (int32_t j = 0; j < n; ++j) f[j] = ON_R(0.0);
+  int32_t prev = -1;
+  on_real nonfinite = ON_R(0.0); /* stays 0 unless an entry is Inf or NaN (x * 0 is NaN then) */
+  for (int32_t q = 0; q < m; ++q) {
+    const int32_t c = h->col[q];
+    if (c <= prev || c >= n) return ON_ERR_CONFIG;
+    prev = c;
+    f[c] = h->val[q];
+    nonfinite += h->val[q] * ON_R(0.0);
+  }
+  if (nonfinite != ON_R(0.0)) return ON_ERR_NUMERIC;
   int32_t q = 0;
   for (; q + 3 <= m; q += 3)
     add_rows3(ud, n, h->col[q], h->val[q], h->col[q + 1], h->val[q + 1], h->col[q + 2],
@@ -49,6 +60,7 @@ static void ut_times(const on_ud* ud, int32_t n, const on_sparse_row* h, on_real
               f);
   else if (q + 1 == m)
     add_rows3(ud, n, h->col[q], h->val[q], h->col[q], ON_R(0.0), h->col[q], ON_R(0.0), f);
+  return ON_OK;
 }
 
 on_real on_sparse_dot(const on_sparse_row* row, const on_real* x) {
@@ -57,10 +69,14 @@ on_real on_sparse_dot(const on_sparse_row* row, const on_real* x) {
   return s;
 }
 
-/* Rows 0..nd-1 of A = Phi U. */
-static void dynamic_rows(const on_ud* ud, int32_t n, int32_t nd, const on_sparse_row* phi,
-                         on_ud_workspace* ws) {
-  for (int32_t i = 0; i < nd; ++i) ut_times(ud, n, &phi[i], ws->rows.a[i]);
+/* Rows 0..nd-1 of A = Phi U (the rows of Phi checked on the way). */
+static on_status dynamic_rows(const on_ud* ud, int32_t n, int32_t nd, const on_sparse_row* phi,
+                              on_ud_workspace* ws) {
+  for (int32_t i = 0; i < nd; ++i) {
+    const on_status st = ut_times(ud, n, &phi[i], ws->rows.a[i]);
+    if (st != ON_OK) return st;
+  }
+  return ON_OK;
 }
 
 /* MWGS of A[0..nd-1][0..nd-1] with weights D[0..nd-1], last row first (Bierman 1977, VI.4):
@@ -208,19 +224,15 @@ static void add_process_noise(on_ud* ud, const on_noise_col* noise, int32_t nq,
   }
 }
 
-/* Phi rows ascending within 0..n-1 with finite entries (a dynamic row may be empty); bias rows
- * start at their diagonal. */
-static on_status check_phi(int32_t n, int32_t nd, const on_sparse_row* phi) {
-  for (int32_t i = 0; i < n; ++i) {
+/* Bias rows of Phi: ascending within i..n-1 (they start at their diagonal), finite entries.
+ * The dynamic rows are checked by dynamic_rows. */
+static on_status check_bias_rows(int32_t n, int32_t nd, const on_sparse_row* phi) {
+  for (int32_t i = nd; i < n; ++i) {
     const on_sparse_row* row = &phi[i];
-    if (row->nnz < 0 || row->nnz > ON_SPARSE_MAX) return ON_ERR_CONFIG;
-    if (i >= nd && (row->nnz < 1 || row->col[0] != i)) return ON_ERR_CONFIG;
-    int32_t prev = -1;
+    if (row->nnz < 1 || row->nnz > ON_SPARSE_MAX || row->col[0] != i) return ON_ERR_CONFIG;
     for (int32_t q = 0; q < row->nnz; ++q) {
-      const int32_t c = row->col[q];
-      if (c <= prev || c >= n) return ON_ERR_CONFIG;
+      if (q > 0 && (row->col[q] <= row->col[q - 1] || row->col[q] >= n)) return ON_ERR_CONFIG;
       if (!isfinite((double)row->val[q])) return ON_ERR_NUMERIC;
-      prev = c;
     }
   }
   return ON_OK;
@@ -230,7 +242,7 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_sparse_ro
                             const on_noise_col* noise, int32_t nq, on_ud_workspace* ws) {
   if (nd < 1 || nd > ON_MAX_DYN || nd > n || n > ON_MAX_STATES || nq < 0 || nq > ON_MAX_QCOLS)
     return ON_ERR_CONFIG;
-  const on_status phi_ok = check_phi(n, nd, phi);
+  const on_status phi_ok = check_bias_rows(n, nd, phi);
   if (phi_ok != ON_OK) return phi_ok;
   ws->num_scaled = 0;
   for (int32_t j = nd; j < n; ++j) {
@@ -249,8 +261,9 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_sparse_ro
   }
 
   /* Everything that can fail runs on the workspace first; ud is written only after. */
-  dynamic_rows(ud, n, nd, phi, ws);
-  const on_status st = mwgs_dynamic(ud, nd, ws);
+  on_status st = dynamic_rows(ud, n, nd, phi, ws);
+  if (st != ON_OK) return st;
+  st = mwgs_dynamic(ud, nd, ws);
   if (st != ON_OK) return st;
 
   bias_block(ud, n, nd, phi, ws);
@@ -268,7 +281,7 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_sparse_ro
 
 on_real on_ud_innovation_variance(const on_ud* ud, int32_t n, const on_sparse_row* h, on_real r,
                                   on_real* f, on_real* v) {
-  ut_times(ud, n, h, f);
+  if (ut_times(ud, n, h, f) != ON_OK) return (on_real)NAN; /* a malformed h */
   on_real s = r;
   for (int32_t j = 0; j < n; ++j) {
     v[j] = ud->d[j] * f[j];

@@ -1,5 +1,7 @@
-// The firmware filter (UD, host build, double) against the dense Joseph-form Eigen reference,
-// epoch by epoch, on the baseline truth world.
+// The firmware filter (UD, host build) against the dense Joseph-form Eigen reference (double),
+// epoch by epoch, on the baseline truth world. Double: 1e-6 of sigma (the acceptance figure;
+// measured ~2e-14). Float: 1e-4 of sigma (~800 float ulp; measured ~7e-6 after 49 epochs of
+// propagation and updates); the gate decisions and every status must still be identical.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -9,7 +11,8 @@
 
 using namespace oscnav;
 
-#ifndef OSCNAV_USE_FLOAT
+constexpr double kTol = sizeof(on_real) == 8 ? 1e-6 : 1e-4;
+
 TEST(Reference, FirmwareAgreesWithJosephFormEigenFilterEpochByEpoch) {
   for (const char* kind : {"paper", "modified"}) {
     SCOPED_TRACE(kind);
@@ -35,7 +38,7 @@ TEST(Reference, FirmwareAgreesWithJosephFormEigenFilterEpochByEpoch) {
         const double u[3] = {f.diag.meas_los[k][0], f.diag.meas_los[k][1], f.diag.meas_los[k][2]};
         const bool applied = ref.update(f.diag.meas_type[k], u, f.diag.meas_z[k]);
         ASSERT_EQ(applied, f.diag.accepted[k] == 1) << "gate decision differs";
-        EXPECT_NEAR(f.diag.innovation[k], ref.last_nu(), 1e-6 * std::sqrt(ref.last_s()));
+        EXPECT_NEAR(f.diag.innovation[k], ref.last_nu(), kTol * std::sqrt(ref.last_s()));
       }
       on_real p[ON_MAX_STATES][ON_MAX_STATES];
       ASSERT_EQ(on_get_covariance(&f, p), ON_OK);
@@ -54,8 +57,7 @@ TEST(Reference, FirmwareAgreesWithJosephFormEigenFilterEpochByEpoch) {
         "(sigma_i sigma_j) = %.2e\n",
         kind, epochs, worst_x, worst_p);
     EXPECT_EQ(epochs, 49);
-    EXPECT_LT(worst_x, 1e-6);
-    EXPECT_LT(worst_p, 1e-6);
+    EXPECT_LT(worst_x, kTol);
+    EXPECT_LT(worst_p, kTol);
   }
 }
-#endif

@@ -20,6 +20,12 @@ namespace {
 
 using Mat = Eigen::MatrixXd;
 
+// Tolerance for the factor routines against dense double products: 1e4 ulp of the filter's
+// precision (double 2.2e-12, float 1.2e-3). Measured: ~4e-14 (double), ~2e-6 (float) on
+// these systems (P condition numbers up to ~1e6); a structural mistake gives O(0.1..1)
+// (dropping the S^-1 column scaling gives 0.13).
+constexpr double kTol = 1e4 * std::numeric_limits<on_real>::epsilon();
+
 struct System {
   int n = 0, nd = 0, nq = 0;
   on_ud ud{};
@@ -128,9 +134,7 @@ TEST(UdTimeUpdate, MatchesDenseProductOnRandomStructuredSystems) {
       "structured UD time update vs dense Phi P Phi' + G Q G' (300 systems): worst "
       "|dP_ij| / sqrt(P_ii P_jj) = %.2e\n",
       worst);
-  // Double rounding over ~n^2 operations on condition numbers up to ~1e6: 1e-9 is far above
-  // that floor and far below any structural mistake (those give O(1)).
-  EXPECT_LT(worst, 1e-9);
+  EXPECT_LT(worst, kTol);
 }
 
 TEST(UdTimeUpdate, RefusesBadInputAndLeavesTheFactorUntouched) {
@@ -222,7 +226,7 @@ TEST(UdScalarUpdate, MatchesTheDenseKalmanUpdate) {
     const double sd = hv.dot(p * hv) + r;
     hs = sparse_row(h, n, -1);
     const double s_fw = on_ud_innovation_variance(&s.ud, n, &hs, r, f, v);
-    ASSERT_NEAR(s_fw, sd, 1e-12 * sd);
+    ASSERT_NEAR(s_fw, sd, kTol * sd);
     ASSERT_EQ(on_ud_scalar_update(&s.ud, n, x, nu, r, f, v, k), ON_OK);
     const Eigen::VectorXd gain = p * hv / sd;
     const Mat expect = p - gain * hv.transpose() * p;
@@ -238,12 +242,31 @@ TEST(UdScalarUpdate, MatchesTheDenseKalmanUpdate) {
       "Bierman update vs dense Kalman (200 updates): worst |dP|/sigma^2 %.2e, |dx|/sigma "
       "%.2e\n",
       worst_p, worst_x);
-  EXPECT_LT(worst_p, 1e-9);
-  EXPECT_LT(worst_x, 1e-9);
+  EXPECT_LT(worst_p, kTol);
+  EXPECT_LT(worst_x, kTol);
   System s = random_system(rng, 21, 9);
   on_real f[ON_MAX_STATES] = {}, v[ON_MAX_STATES] = {}, k[ON_MAX_STATES], x[ON_MAX_STATES] = {};
   const on_ud before = s.ud;
   EXPECT_EQ(on_ud_scalar_update(&s.ud, 21, x, 1.0, 0.0, f, v, k), ON_ERR_NUMERIC);  // r = 0
+  EXPECT_EQ(std::memcmp(&before, &s.ud, sizeof before), 0);
+  // A malformed measurement row gives S = NaN (refused by the caller's S > 0 test).
+  on_sparse_row bad{};
+  bad.nnz = 2;
+  bad.col[0] = 3;
+  bad.col[1] = 21;  // past the last state
+  bad.val[0] = bad.val[1] = 1.0;
+  EXPECT_TRUE(
+      std::isnan(static_cast<double>(on_ud_innovation_variance(&s.ud, 21, &bad, 1.0, f, v))));
+  bad.col[1] = 3;  // not ascending
+  EXPECT_TRUE(
+      std::isnan(static_cast<double>(on_ud_innovation_variance(&s.ud, 21, &bad, 1.0, f, v))));
+  bad.col[1] = 4;
+  bad.val[1] = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(
+      std::isnan(static_cast<double>(on_ud_innovation_variance(&s.ud, 21, &bad, 1.0, f, v))));
+  bad.val[1] = 1.0;
+  EXPECT_FALSE(
+      std::isnan(static_cast<double>(on_ud_innovation_variance(&s.ud, 21, &bad, 1.0, f, v))));
   EXPECT_EQ(std::memcmp(&before, &s.ud, sizeof before), 0);
 }
 

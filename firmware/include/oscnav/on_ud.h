@@ -72,7 +72,8 @@ void on_ud_init_diag(on_ud* ud, int32_t n, const on_real* sigma);
 on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_sparse_row* phi,
                             const on_noise_col* noise, int32_t nq, on_ud_workspace* ws);
 
-/* Innovation variance S = h P h' + r without changing anything (h sparse, columns < n).
+/* Innovation variance S = h P h' + r without changing anything (h sparse). NaN for a malformed
+ * h (columns not ascending within 0..n-1, a non-finite entry): callers refuse S unless S > 0.
  * f_out, v_out: n-vectors used by on_ud_scalar_update (f = U' h, v = D f). */
 on_real on_ud_innovation_variance(const on_ud* ud, int32_t n, const on_sparse_row* h, on_real r,
                                   on_real* f_out, on_real* v_out);
