@@ -2,37 +2,55 @@
 
 #include <math.h>
 
+/* The normal matrix H'H of rows h = [u, 1], packed upper triangle
+ * (a00 a01 a02 a03 a11 a12 a13 a22 a23 a33): a += h h'. */
+static void normal_add(double a[10], const double u[3]) {
+  a[0] += u[0] * u[0];
+  a[1] += u[0] * u[1];
+  a[2] += u[0] * u[2];
+  a[3] += u[0];
+  a[4] += u[1] * u[1];
+  a[5] += u[1] * u[2];
+  a[6] += u[1];
+  a[7] += u[2] * u[2];
+  a[8] += u[2];
+  a[9] += 1.0;
+}
+
+/* sqrt(trace(A^-1)) for the packed 4 x 4 normal matrix: A = L L' (Cholesky, written out),
+ * M = L^-1 by forward substitution, and trace(A^-1) = trace(M' M) = sum of M_ij^2.
+ * Returns -1 if a pivot is <= 1e-12 (singular geometry). */
+static double gdop_of_normal(const double a[10]) {
+  const double eps = 1e-12;
+  if (!(a[0] > eps)) return -1.0;
+  const double l00 = sqrt(a[0]);
+  const double l10 = a[1] / l00, l20 = a[2] / l00, l30 = a[3] / l00;
+  const double p1 = a[4] - l10 * l10;
+  if (!(p1 > eps)) return -1.0;
+  const double l11 = sqrt(p1);
+  const double l21 = (a[5] - l20 * l10) / l11, l31 = (a[6] - l30 * l10) / l11;
+  const double p2 = a[7] - l20 * l20 - l21 * l21;
+  if (!(p2 > eps)) return -1.0;
+  const double l22 = sqrt(p2);
+  const double l32 = (a[8] - l30 * l20 - l31 * l21) / l22;
+  const double p3 = a[9] - l30 * l30 - l31 * l31 - l32 * l32;
+  if (!(p3 > eps)) return -1.0;
+  const double l33 = sqrt(p3);
+  const double m00 = 1.0 / l00, m11 = 1.0 / l11, m22 = 1.0 / l22, m33 = 1.0 / l33;
+  const double m10 = -l10 * m00 * m11;
+  const double m21 = -l21 * m11 * m22;
+  const double m20 = -(l20 * m00 + l21 * m10) * m22;
+  const double m32 = -l32 * m22 * m33;
+  const double m31 = -(l31 * m11 + l32 * m21) * m33;
+  const double m30 = -(l30 * m00 + l31 * m10 + l32 * m20) * m33;
+  return sqrt(m00 * m00 + m11 * m11 + m22 * m22 + m33 * m33 + m10 * m10 + m21 * m21 + m20 * m20 +
+              m32 * m32 + m31 * m31 + m30 * m30);
+}
+
 double on_gdop(const double u[][3], const int32_t* idx, int32_t k) {
-  double a[4][4] = {{0}};
-  for (int32_t r = 0; r < k; ++r) {
-    const double h[4] = {u[idx[r]][0], u[idx[r]][1], u[idx[r]][2], 1.0};
-    for (int i = 0; i < 4; ++i)
-      for (int j = 0; j < 4; ++j) a[i][j] += h[i] * h[j];
-  }
-  /* Cholesky of the 4 x 4 normal matrix, then trace of its inverse. */
-  double l[4][4] = {{0}};
-  for (int j = 0; j < 4; ++j) {
-    double s = a[j][j];
-    for (int k2 = 0; k2 < j; ++k2) s -= l[j][k2] * l[j][k2];
-    if (!(s > 1e-12)) return -1.0;
-    l[j][j] = sqrt(s);
-    for (int i = j + 1; i < 4; ++i) {
-      double t = a[i][j];
-      for (int k2 = 0; k2 < j; ++k2) t -= l[i][k2] * l[j][k2];
-      l[i][j] = t / l[j][j];
-    }
-  }
-  double trace = 0.0;
-  for (int c = 0; c < 4; ++c) { /* column c of L^-1, then |.|^2 summed = trace((LL')^-1) */
-    double y[4] = {0};
-    for (int i = 0; i < 4; ++i) {
-      double t = (i == c) ? 1.0 : 0.0;
-      for (int k2 = 0; k2 < i; ++k2) t -= l[i][k2] * y[k2];
-      y[i] = t / l[i][i];
-    }
-    for (int i = 0; i < 4; ++i) trace += y[i] * y[i];
-  }
-  return sqrt(trace);
+  double a[10] = {0};
+  for (int32_t r = 0; r < k; ++r) normal_add(a, u[idx[r]]);
+  return gdop_of_normal(a);
 }
 
 on_status on_select_best_gdop(const double u[][3], int32_t m, int32_t k, int32_t* sel,

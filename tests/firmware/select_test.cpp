@@ -1,0 +1,107 @@
+// Satellite selection against brute force with Eigen: on_gdop equals sqrt(trace((H'H)^-1)) and
+// on_select_best_gdop returns the subset with the smallest GDOP over every combination.
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <random>
+#include <vector>
+
+extern "C" {
+#include "oscnav/on_select.h"
+}
+
+namespace {
+
+// Random unit lines of sight (NED) above 5 deg elevation.
+std::vector<std::array<double, 3>> random_sky(std::mt19937_64& rng, int m) {
+  std::uniform_real_distribution<double> az(0.0, 2.0 * M_PI), el(5.0 * M_PI / 180.0, M_PI / 2);
+  std::vector<std::array<double, 3>> u(m);
+  for (auto& v : u) {
+    const double a = az(rng), e = el(rng);
+    v = {std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), -std::sin(e)};
+  }
+  return u;
+}
+
+double eigen_gdop(const std::vector<std::array<double, 3>>& u, const std::vector<int>& idx) {
+  Eigen::MatrixXd h(idx.size(), 4);
+  for (size_t r = 0; r < idx.size(); ++r) h.row(r) << u[idx[r]][0], u[idx[r]][1], u[idx[r]][2], 1;
+  return std::sqrt((h.transpose() * h).inverse().trace());
+}
+
+TEST(Select, GdopMatchesTheDenseFormula) {
+  std::mt19937_64 rng(5);
+  double worst = 0.0;
+  for (int trial = 0; trial < 200; ++trial) {
+    const int k = 4 + static_cast<int>(rng() % 5);
+    const auto u = random_sky(rng, k);
+    std::vector<int> idx(k);
+    for (int i = 0; i < k; ++i) idx[i] = i;
+    const int32_t idx32[8] = {0, 1, 2, 3, 4, 5, 6, 7};
+    const double g = on_gdop(reinterpret_cast<const double(*)[3]>(u.data()), idx32, k);
+    const double e = eigen_gdop(u, idx);
+    if (e > 1e4) continue;  // nearly singular draw: not a fair comparison of two inversions
+    ASSERT_GT(g, 0.0);
+    worst = std::max(worst, std::abs(g - e) / e);
+  }
+  std::printf("on_gdop vs Eigen sqrt(trace((H'H)^-1)): worst relative difference %.2e\n", worst);
+  // Both invert H'H in double: the rounding bound is ~cond(H'H) eps <= (1e4)^2 * 2.2e-16 = 2e-8
+  // for the GDOP <= 1e4 draws kept; measured ~1e-11.
+  EXPECT_LT(worst, 2e-8);
+}
+
+TEST(Select, PicksTheBestSubsetOfEveryCombination) {
+  std::mt19937_64 rng(17);
+  for (int trial = 0; trial < 60; ++trial) {
+    const int m = 5 + static_cast<int>(rng() % 8);  // 5..12 satellites in view
+    const int k = 4 + static_cast<int>(rng() % 3);  // 4..6 selected
+    if (m <= k) continue;
+    const auto u = random_sky(rng, m);
+    int32_t sel[12];
+    int32_t num = 0;
+    double gdop = 0.0;
+    ASSERT_EQ(
+        on_select_best_gdop(reinterpret_cast<const double(*)[3]>(u.data()), m, k, sel, &num, &gdop),
+        ON_OK);
+    ASSERT_EQ(num, k);
+    // Brute force over all C(m, k) subsets.
+    std::vector<bool> pick(m, false);
+    std::fill(pick.begin(), pick.begin() + k, true);
+    double best = 1e300;
+    do {
+      std::vector<int> idx;
+      for (int i = 0; i < m; ++i)
+        if (pick[i]) idx.push_back(i);
+      best = std::min(best, eigen_gdop(u, idx));
+    } while (std::prev_permutation(pick.begin(), pick.end()));
+    EXPECT_NEAR(gdop, best, 1e-9 * best) << "m " << m << " k " << k;
+    std::vector<int> chosen(sel, sel + k);
+    EXPECT_NEAR(eigen_gdop(u, chosen), best, 1e-9 * best);
+    for (int i = 1; i < k; ++i) EXPECT_LT(sel[i - 1], sel[i]);
+  }
+}
+
+TEST(Select, EdgeCases) {
+  std::mt19937_64 rng(3);
+  const auto u = random_sky(rng, 4);
+  const auto* uu = reinterpret_cast<const double(*)[3]>(u.data());
+  int32_t sel[12];
+  int32_t num = 0;
+  double gdop = 0.0;
+  EXPECT_EQ(on_select_best_gdop(uu, 4, 6, sel, &num, &gdop), ON_OK);  // m <= k: all used
+  EXPECT_EQ(num, 4);
+  EXPECT_EQ(on_select_best_gdop(uu, 3, 4, sel, &num, &gdop), ON_ERR_TOO_FEW_SV);
+  EXPECT_EQ(on_select_best_gdop(uu, 4, 13, sel, &num, &gdop), ON_ERR_TOO_FEW_SV);
+  EXPECT_EQ(on_select_best_gdop(nullptr, 4, 4, sel, &num, &gdop), ON_ERR_NULL);
+  // Every satellite at the same elevation: the down column is a multiple of the clock column,
+  // H'H is singular for every subset.
+  std::vector<std::array<double, 3>> ring(6);
+  for (int i = 0; i < 6; ++i) ring[i] = {0.6 * std::cos(i * 1.0), 0.6 * std::sin(i * 1.0), -0.8};
+  const auto* rr = reinterpret_cast<const double(*)[3]>(ring.data());
+  const int32_t idx[4] = {0, 1, 2, 3};
+  EXPECT_LT(on_gdop(rr, idx, 4), 0.0);
+  EXPECT_EQ(on_select_best_gdop(rr, 6, 4, sel, &num, &gdop), ON_ERR_NUMERIC);
+}
+
+}  // namespace
