@@ -4,12 +4,15 @@
 # build/firmware/m7/, and fails if the link contains malloc/free/realloc/calloc/sbrk.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-OUT=build/firmware/m7
+# FW_OUT / FW_EXTRA_CFLAGS select a variant (tools/profile_m7.sh: the trace-point build).
+OUT=${FW_OUT:-build/firmware/m7}
+read -r -a EXTRA <<< "${FW_EXTRA_CFLAGS:-}"
 mkdir -p "$OUT/obj"
 CC=arm-none-eabi-gcc
 CFLAGS=(-mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb -O2 -std=c11 -ffreestanding
         -ffunction-sections -fdata-sections -fstack-usage -fno-math-errno -ffp-contract=off
-        -Wall -Wextra -Werror -Wshadow -Wvla -Ifirmware/include -Ifirmware/ports/mps2_an500)
+        -Wall -Wextra -Werror -Wshadow -Wvla -Ifirmware/include -Ifirmware/ports/mps2_an500
+        ${EXTRA[@]+"${EXTRA[@]}"})
 SOURCES=(firmware/src/*.c firmware/ports/mps2_an500/*.c)
 objs=()
 for src in "${SOURCES[@]}"; do

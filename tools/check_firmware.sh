@@ -7,9 +7,10 @@ CPPCHECK=(cppcheck --error-exitcode=1 --enable=warning,style,performance,portabi
           --inline-suppr --quiet -I firmware/include)
 "${CPPCHECK[@]}" firmware/src firmware/ports/mps2_an500
 "${CPPCHECK[@]}" -DOSCNAV_USE_FLOAT firmware/src
+"${CPPCHECK[@]}" -DON_PROFILE firmware/src firmware/ports/mps2_an500
 if grep -rnE '\b(malloc|calloc|realloc|free)\s*\(|#include\s*[<"](stdio\.h|stdlib\.h|string\.h|lcm/|.*host_sim|oscnav_sim)' \
      firmware/src firmware/include; then
   echo "check_firmware: the core must not use the heap, stdio, LCM or host_sim (above)" >&2
   exit 1
 fi
-echo "check_firmware: cppcheck clean (double and float), core walls hold"
+echo "check_firmware: cppcheck clean (double, float, trace-point build), core walls hold"

@@ -9,6 +9,8 @@ echo "== firmware on the host: ns per epoch, firmware vs Eigen reference"
 build/tests/firmware/fw_bench
 echo "== firmware on Cortex-M7 (qemu mps2-an500; targets: <= 30000 instructions per filter epoch, <= 1 % load)"
 bash tools/pil_bench.sh
+echo "== Cortex-M7 instructions per on_gnss_epoch_in by phase (trace-point build, mission mean)"
+bash tools/profile_m7.sh
 echo "== firmware memory (targets: state <= 16 KiB RAM, core <= 64 KiB flash, stack <= 2 KiB)"
 cat build/firmware/m7/size.txt build/firmware/m7/stack.txt
 build/tests/firmware/fw_bench --memory

@@ -4,6 +4,7 @@
 #include <math.h>
 
 #include "oscnav/on_geodesy.h"
+#include "oscnav/on_profile.h"
 #include "oscnav/on_select.h"
 
 _Static_assert(ON_MODEL_DYN_STATES <= ON_MAX_DYN, "dynamic block exceeds the UD workspace");
@@ -323,6 +324,7 @@ on_status on_propagate(on_filter* f) {
   st = on_ud_time_update(&f->ud, f->n, ON_MODEL_DYN_STATES, f->model.phi, f->model.noise,
                          f->model.nq, &f->work.ud);
   if (st != ON_OK) return st;
+  ON_PROFILE_MARK(ON_PROF_STATE_PROP);
   on_real xn[ON_MAX_STATES];
   for (int32_t i = 0; i < f->n; ++i) xn[i] = on_sparse_dot(&f->model.phi[i], f->x);
   for (int32_t i = 0; i < f->n; ++i) f->x[i] = xn[i];
@@ -382,11 +384,13 @@ on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double
 on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
   if (!f || !e) return ON_ERR_NULL;
   if (!f->initialized || !f->have_ins) return ON_ERR_NOT_INIT;
+  ON_PROFILE_MARK(ON_PROF_EPOCH_CHECK);
   on_reject_reason why = ON_REJ_RANGE;
   on_status st = validate_epoch(f, e, &why);
   if (st != ON_OK) return reject(f, why, st);
 
   /* Usable channels: ephemeris present and healthy (others are counted and skipped). */
+  ON_PROFILE_MARK(ON_PROF_GEOMETRY);
   on_geometry* geo = f->geo; /* per-epoch scratch lives in the filter (keeps the stack small) */
   double(*u)[3] = f->los;
   int32_t m = 0;
@@ -410,6 +414,7 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
   int32_t sel[ON_MAX_CHANNELS];
   int32_t num_sel = 0;
   double gdop = 0.0;
+  ON_PROFILE_MARK(ON_PROF_SELECTION);
   st = on_select_best_gdop((const double(*)[3])u, m, f->cfg.num_select, sel, &num_sel, &gdop);
   if (st != ON_OK) {
     f->sol.status = (int32_t)st;
@@ -418,6 +423,7 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
   st = on_propagate(f);
   if (st != ON_OK) return reject(f, ON_REJ_NUMERIC, st);
 
+  ON_PROFILE_MARK(ON_PROF_UPDATES);
   on_diagnostics* d = &f->diag;
   on_begin_epoch(f);
   d->num_used_prn = num_sel;
@@ -433,9 +439,11 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
   d->epochs++;
   d->utime = e->utime;
   d->status = ON_OK;
+  ON_PROFILE_MARK(ON_PROF_OUTPUT);
   update_sigma(f);
   update_solution(f);
   f->sol.status = ON_OK;
+  ON_PROFILE_MARK(ON_PROF_OTHER);
   return ON_OK;
 }
 

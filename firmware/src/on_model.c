@@ -3,6 +3,7 @@
 #include <math.h>
 
 #include "oscnav/on_geodesy.h"
+#include "oscnav/on_profile.h"
 
 #define NC ON_CLOCK_STATES
 _Static_assert(ON_NOISE_LEN >= ON_CLOCK_STATES, "a clock noise column must fit an on_noise_col");
@@ -251,14 +252,18 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
   if (!cfg || !ctx || !cache || !scratch || !out) return ON_ERR_NULL;
   if (!(dt > 0.0) || !isfinite(dt)) return ON_ERR_RANGE;
   /* The clock block first: its Van Loan scratch shares memory with the sparse F below. */
+  ON_PROFILE_MARK(ON_PROF_MODEL_CLOCK);
   if (cache->dt != dt) clock_block(cfg, n, dt, cache, &scratch->clock);
+  ON_PROFILE_MARK(ON_PROF_MODEL_F);
   on_f_rows* fr = &scratch->f;
   ins_block_f(cfg, ctx, fr);
   if (fr->overflow) return ON_ERR_NUMERIC;
   /* Phi_ins = I + F dt + F^2 dt^2 / 2 over the sparse rows of F, straight into sparse rows. */
   const on_real h = (on_real)dt, h2 = (on_real)(0.5 * dt * dt);
+  ON_PROFILE_MARK(ON_PROF_MODEL_PHI);
   if (ins_dynamic_phi_rows(fr, h, h2, out->phi) != ON_OK) return ON_ERR_NUMERIC;
   if (ins_bias_phi_rows(fr, h, h2, out->phi) != ON_OK) return ON_ERR_NUMERIC;
+  ON_PROFILE_MARK(ON_PROF_MODEL_NOISE);
   const int nc = n - ON_S_B; /* 4 or 5 clock states; their block is upper triangular */
   for (int i = 0; i < nc; ++i) {
     on_sparse_row* row = &out->phi[ON_S_B + i];

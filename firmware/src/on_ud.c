@@ -2,6 +2,8 @@
 
 #include <math.h>
 
+#include "oscnav/on_profile.h"
+
 void on_ud_init_diag(on_ud* ud, int32_t n, const on_real* sigma) {
   for (int32_t i = 0; i < n; ++i) {
     for (int32_t j = 0; j < n; ++j) ud->u[i][j] = (i == j) ? ON_R(1.0) : ON_R(0.0);
@@ -242,6 +244,7 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_sparse_ro
                             const on_noise_col* noise, int32_t nq, on_ud_workspace* ws) {
   if (nd < 1 || nd > ON_MAX_DYN || nd > n || n > ON_MAX_STATES || nq < 0 || nq > ON_MAX_QCOLS)
     return ON_ERR_CONFIG;
+  ON_PROFILE_MARK(ON_PROF_TU_CHECK);
   const on_status phi_ok = check_bias_rows(n, nd, phi);
   if (phi_ok != ON_OK) return phi_ok;
   ws->num_scaled = 0;
@@ -261,12 +264,16 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_sparse_ro
   }
 
   /* Everything that can fail runs on the workspace first; ud is written only after. */
+  ON_PROFILE_MARK(ON_PROF_TU_PHI_U);
   on_status st = dynamic_rows(ud, n, nd, phi, ws);
   if (st != ON_OK) return st;
+  ON_PROFILE_MARK(ON_PROF_TU_MWGS);
   st = mwgs_dynamic(ud, nd, ws);
   if (st != ON_OK) return st;
 
+  ON_PROFILE_MARK(ON_PROF_TU_BIAS);
   bias_block(ud, n, nd, phi, ws);
+  ON_PROFILE_MARK(ON_PROF_TU_COPY);
   for (int32_t i = 0; i < nd; ++i) {
     on_real* ui = ud->u[i];
     for (int32_t j = i + 1; j < nd; ++j) ui[j] = ws->v[i][j];
@@ -275,6 +282,7 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_sparse_ro
     ud->d[i] = ws->e[i];
   }
 
+  ON_PROFILE_MARK(ON_PROF_TU_NOISE);
   add_process_noise(ud, noise, nq, ws);
   return ON_OK;
 }

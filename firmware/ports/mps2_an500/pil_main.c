@@ -6,6 +6,7 @@
 #include <stdint.h>
 
 #include "oscnav/on_filter.h"
+#include "oscnav/on_profile.h"
 #include "oscnav/pil_tape.h"
 #include "semihost.h"
 
@@ -28,6 +29,53 @@ static void systick_start(void) {
 }
 static uint32_t ticks(void) { return SYST_CVR; }
 static uint32_t elapsed(uint32_t start, uint32_t end) { return (start - end) & 0x00FFFFFFu; }
+
+static void print_u32(const char* label, uint32_t v);
+
+#ifdef ON_PROFILE
+/* Trace-point sink (tools/profile_m7.sh): time between marks goes to the phase last entered,
+ * counted only while prof_active (inside the main loop's on_gnss_epoch_in calls). */
+static uint32_t prof_ticks[ON_PROF_NUM_PHASES];
+static uint32_t prof_last;
+static on_profile_phase prof_phase = ON_PROF_OTHER;
+static int32_t prof_active;
+void on_profile_mark(on_profile_phase phase) {
+  const uint32_t now = ticks();
+  if (prof_active) prof_ticks[prof_phase] += elapsed(prof_last, now);
+  prof_last = now;
+  prof_phase = phase;
+}
+static const char* const prof_names[ON_PROF_NUM_PHASES] = {
+    "other",     "epoch check", "geometry",   "selection", "model clock", "model F",
+    "model Phi", "model noise", "TU checks",  "TU Phi U",  "TU MWGS",     "TU bias rescale",
+    "TU copy",   "TU noise",    "state prop", "updates",   "output"};
+static void prof_epoch_begin(void) {
+  on_profile_mark(ON_PROF_OTHER); /* the time since the last epoch is not counted */
+  prof_active = 1;
+}
+static void prof_epoch_end(void) {
+  on_profile_mark(ON_PROF_OTHER);
+  prof_active = 0;
+}
+static void prof_report(int32_t epochs) {
+  char label[64];
+  for (int32_t p = 0; p < ON_PROF_NUM_PHASES; ++p) {
+    const char* s = "PROFILE instructions per epoch, ";
+    int32_t i = 0;
+    while (*s != '\0' && i < 40) label[i++] = *s++;
+    s = prof_names[p];
+    while (*s != '\0' && i < 60) label[i++] = *s++;
+    label[i++] = '=';
+    label[i++] = ' ';
+    label[i] = '\0';
+    print_u32(label, epochs > 0 ? prof_ticks[p] * instructions_per_tick / (uint32_t)epochs : 0u);
+  }
+}
+#else
+static void prof_epoch_begin(void) {}
+static void prof_epoch_end(void) {}
+static void prof_report(int32_t epochs) { (void)epochs; }
+#endif
 
 static void print_u32(const char* label, uint32_t v) {
   char buf[80];
@@ -159,9 +207,11 @@ int main(void) {
       last_ins = elapsed(t0, ticks()) * instructions_per_tick;
     } else if (record.kind == PIL_EPOCH) {
       if (epochs == BENCH_EPOCH) bench_filter_only();
+      prof_epoch_begin();
       const uint32_t t0 = ticks();
       const on_status st = on_gnss_epoch_in(&filter, &record.u.epoch);
       const uint32_t cost = elapsed(t0, ticks()) * instructions_per_tick;
+      prof_epoch_end();
       on_solution sol;
       on_diagnostics dg;
       (void)on_get_solution(&filter, &sol);
@@ -191,6 +241,7 @@ int main(void) {
   semihost_close(in);
   semihost_close(out);
   print_u32("PIL: epochs = ", (uint32_t)epochs);
+  prof_report(epochs);
   semihost_write0("PIL_DONE\n");
   return 0;
 }
