@@ -146,12 +146,6 @@ static void bias_block(on_ud* ud, int32_t n, int32_t nd, const on_sparse_row* ph
   }
 }
 
-/* U D U' + sum_q c_q a_q a_q' for up to ON_UD_NOISE_GROUP columns (c_q >= 0): Agee-Turner
- * rank-one updates (Bierman 1977, V.3) fused into one bottom-up sweep over rows 0..m, m the
- * last non-zero entry of any a_q. Row i needs s_qj (a_q after row j) and the gain b_qj of the
- * rows j > i only, so each inner loop walks one contiguous row of U and applies the columns in
- * order q = 0, 1, ... to each element; the result equals the column-by-column updates. Unused
- * columns are zero (c = 0, a = 0: no-ops). s is overwritten; d stays > 0 as d + c s^2 >= d. */
 /* The diagonal step of one Agee-Turner column at row i: d_i <- d_i + c s_i^2, gain
  * b_i = c s_i / d_i', c <- c d_i / d_i' (Bierman 1977, V.3.3). */
 static inline void agee_turner_diag(on_real si, on_real* c, on_real* di, on_real* s_out,
@@ -169,6 +163,12 @@ static inline void agee_turner_diag(on_real si, on_real* c, on_real* di, on_real
   *di = dn;
 }
 
+/* U D U' + sum_q c_q a_q a_q' for up to ON_UD_NOISE_GROUP columns (c_q >= 0): Agee-Turner
+ * rank-one updates (Bierman 1977, V.3) fused into one bottom-up sweep over rows 0..m, m the
+ * last non-zero entry of any a_q. Row i needs s_qj (a_q after row j) and the gain b_qj of the
+ * rows j > i only, so each inner loop walks one contiguous row of U and applies the columns in
+ * order q = 0, 1, ... to each element; the result equals the column-by-column updates. Unused
+ * columns are zero (c = 0, a = 0: no-ops). s is overwritten; d stays > 0 as d + c s^2 >= d. */
 static void rank_one_group(on_ud* ud, int32_t m, const on_real* c_in, on_real s[][ON_MAX_STATES],
                            on_real b[][ON_MAX_STATES]) {
   on_real c0 = c_in[0], c1 = c_in[1], c2 = c_in[2], c3 = c_in[3];
@@ -306,9 +306,8 @@ static inline void bierman_element(on_real* uij, on_real* k, on_real f_j, on_rea
   *k += w_j * u;
 }
 
-#define BIERMAN_BLOCK                                                         \
-  8 /* [-] rows of U per pass-2 sweep (they share the loads of lambda_j, v_j) \
-     */
+/* [-] rows of U per pass-2 sweep (they share the loads of f_j and w_j) */
+#define BIERMAN_BLOCK 8
 
 /* Rows i..i+nb-1 (nb <= BIERMAN_BLOCK, a constant at each call so that the row loops unroll)
  * of the Bierman pass 2: the triangle i < j < i+nb first, then the columns all rows share. */

@@ -7,11 +7,14 @@
  *   Phi U = [[A11, A12], [0, Phi_p U_p]],  Phi_p U_p = U_p' S  (S = diag(Phi_p)),
  *   P'    = [[V, A12 S^-1], [0, U_p']] diag(E, S^2 D_p) [...]'
  * where V E V' = A11 D_x A11' comes from a modified weighted Gram-Schmidt (MWGS) of the small
- * nd x nd block only. Process noise G diag(dq) G' is then added one column at a time with the
- * Agee-Turner rank-one update (Bierman 1977, eq. V.3.3; numerically stable for dq >= 0).
- * Measurement update: Bierman's scalar update.
+ * nd x nd block only. Phi comes as sparse rows, so A11 and A12 cost one row of U per non-zero.
+ * Process noise G diag(dq) G' (compact columns) is then added with Agee-Turner rank-one
+ * updates (Bierman 1977, eq. V.3.3; numerically stable for dq >= 0), up to four columns fused
+ * into one sweep over the rows of U.
+ * Measurement update: Bierman's scalar update, pass 2 in a scaled-gain form (see
+ * on_ud_scalar_update in on_ud.c).
  *
- * Matrices are dense row-major [ON_MAX_STATES][...]; only the leading n x n block is used. */
+ * U is dense row-major [ON_MAX_STATES][ON_MAX_STATES]; only the leading n x n block is used. */
 #ifndef OSCNAV_ON_UD_H
 #define OSCNAV_ON_UD_H
 
