@@ -389,7 +389,9 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
   on_status st = validate_epoch(f, e, &why);
   if (st != ON_OK) return reject(f, why, st);
 
-  /* Usable channels: ephemeris present and healthy (others are counted and skipped). */
+  /* Usable channels: ephemeris present, well-formed and healthy (others are counted and
+   * skipped). The store is caller-owned and may be written by other modules, so each entry is
+   * checked again here, not only in on_load_ephemeris. */
   ON_PROFILE_MARK(ON_PROF_GEOMETRY);
   on_geometry* geo = f->geo; /* per-epoch scratch lives in the filter (keeps the stack small) */
   double(*u)[3] = f->los;
@@ -400,7 +402,12 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
       f->diag.rejected[ON_REJ_NO_EPHEMERIS]++;
       continue;
     }
-    if (f->eph->eph[c->prn].health != 0) {
+    const on_ephemeris* eph = &f->eph->eph[c->prn];
+    if (eph->prn != c->prn || on_ephemeris_check(eph) != ON_OK) {
+      f->diag.rejected[ON_REJ_BAD_EPHEMERIS]++;
+      continue;
+    }
+    if (eph->health != 0) {
       f->diag.rejected[ON_REJ_UNHEALTHY]++;
       continue;
     }

@@ -183,6 +183,21 @@ TEST_F(Fixture, GnssEpochValidation) {
                 (g.diag.rejected[ON_REJ_UNHEALTHY] - f.diag.rejected[ON_REJ_UNHEALTHY]),
             1);
   for (int k = 0; k < h.diag.num_used_prn; ++k) EXPECT_NE(h.diag.used_prn[k], e.ch[1].prn);
+  // The store is caller-owned: an entry spoiled behind the filter's back (not through
+  // on_load_ephemeris) is re-checked at use, counted as a bad ephemeris and skipped.
+  for (const auto spoil : {0, 1}) {
+    on_filter s = f;
+    on_ephemeris_store s_eph = eph;
+    s.eph = &s_eph;
+    if (spoil == 0)
+      s_eph.eph[e.ch[2].prn].sqrt_a = kNaN;
+    else
+      s_eph.eph[e.ch[2].prn].prn = e.ch[2].prn + 1;  // stored under the wrong PRN
+    EXPECT_EQ(on_gnss_epoch_in(&s, &e), ON_OK);
+    EXPECT_EQ(s.diag.rejected[ON_REJ_BAD_EPHEMERIS] - f.diag.rejected[ON_REJ_BAD_EPHEMERIS], 1);
+    for (int k = 0; k < s.diag.num_used_prn; ++k) EXPECT_NE(s.diag.used_prn[k], e.ch[2].prn);
+    for (int i = 0; i < s.n; ++i) EXPECT_TRUE(std::isfinite(static_cast<double>(s.x[i])));
+  }
   EXPECT_EQ(on_gnss_epoch_in(&f, &e), ON_OK);
 }
 
