@@ -321,8 +321,8 @@ on_status on_propagate(on_filter* f) {
   }
   on_status st = on_model_discretize(&f->cfg, f->n, &ctx, dt, &f->clock, &f->work.model, &f->model);
   if (st != ON_OK) return st;
-  st = on_ud_time_update(&f->ud, f->n, ON_MODEL_DYN_STATES, f->model.phi, f->model.noise,
-                         f->model.nq, &f->work.ud);
+  st = on_ud_time_update(&f->ud, f->n, ON_MODEL_DYN_SPLIT, ON_MODEL_DYN_STATES, f->model.phi,
+                         f->model.noise, f->model.nq, &f->work.ud);
   if (st != ON_OK) return st;
   ON_PROFILE_MARK(ON_PROF_STATE_PROP);
   on_real xn[ON_MAX_STATES];

@@ -4,6 +4,13 @@
 
 #include "oscnav/on_profile.h"
 
+/* Kernels called with compile-time sizes must be inlined for the sizes to reach the loops. */
+#if defined(__GNUC__)
+#define ON_ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define ON_ALWAYS_INLINE static inline
+#endif
+
 void on_ud_init_diag(on_ud* ud, int32_t n, const on_real* sigma) {
   for (int32_t i = 0; i < n; ++i) {
     for (int32_t j = 0; j < n; ++j) ud->u[i][j] = (i == j) ? ON_R(1.0) : ON_R(0.0);
@@ -38,12 +45,13 @@ static void add_rows3(const on_ud* ud, int32_t n, int32_t ra, on_real ha, int32_
 /* f = U' h for a sparse row h, i.e. f_j = h_j + sum_{i<j} U_ij h_i: one sweep per three
  * entries of h. Used for the innovation variance (PR and PRR rows have 4 to 6 entries) and for
  * the rows of Phi U (row i of Phi U is U' times row i of Phi; 6 to 16 entries). h is checked on
- * the way (columns ascending and < n, entries finite); on failure f is garbage. */
-static on_status ut_times(const on_ud* ud, int32_t n, const on_sparse_row* h, on_real* f) {
+ * the way (columns ascending within min_col..n-1, entries finite); on failure f is garbage. */
+static on_status ut_times(const on_ud* ud, int32_t n, const on_sparse_row* h, int32_t min_col,
+                          on_real* f) {
   const int32_t m = h->nnz;
   if (m < 0 || m > ON_SPARSE_MAX) return ON_ERR_CONFIG;
   for (int32_t j = 0; j < n; ++j) f[j] = ON_R(0.0);
-  int32_t prev = -1;
+  int32_t prev = min_col - 1;
   on_real nonfinite = ON_R(0.0); /* stays 0 unless an entry is Inf or NaN (x * 0 is NaN then) */
   for (int32_t q = 0; q < m; ++q) {
     const int32_t c = h->col[q];
@@ -71,25 +79,32 @@ on_real on_sparse_dot(const on_sparse_row* row, const on_real* x) {
   return s;
 }
 
-/* Rows 0..nd-1 of A = Phi U (the rows of Phi checked on the way). */
-static on_status dynamic_rows(const on_ud* ud, int32_t n, int32_t nd, const on_sparse_row* phi,
-                              on_ud_workspace* ws) {
+/* Rows 0..nd-1 of A = Phi U (the rows of Phi checked on the way; rows of the second dynamic
+ * sub-block may not reach into the columns of the first). */
+static on_status dynamic_rows(const on_ud* ud, int32_t n, int32_t nd1, int32_t nd,
+                              const on_sparse_row* phi, on_ud_workspace* ws) {
   for (int32_t i = 0; i < nd; ++i) {
-    const on_status st = ut_times(ud, n, &phi[i], ws->rows.a[i]);
+    const on_status st = ut_times(ud, n, &phi[i], i < nd1 ? 0 : nd1, ws->rows.a[i]);
     if (st != ON_OK) return st;
   }
   return ON_OK;
 }
 
-/* MWGS of A[0..nd-1][0..nd-1] with weights D[0..nd-1], last row first (Bierman 1977, VI.4):
- * A11 D A11' = V E V'. Only the first nd columns of A are modified. */
-static inline on_status mwgs_kernel(const on_ud* ud, int32_t nd, on_ud_workspace* ws) {
+/* MWGS of the dynamic sub-block lo..hi-1 (Bierman 1977, VI.4), last row first: the rows
+ * j = hi-1 .. lo are made D-orthogonal over the columns lo..hi-1, and every row above j
+ * (those of the sub-block and all rows 0..lo-1 of the earlier sub-block) is projected on them:
+ * V[i][j] = <a_i, D a_j> / e_j, a_i -= V[i][j] a_j. For the earlier rows V[i][j] is the
+ * coupling A_12 V_22^-1 of the new factor, and their own columns 0..lo-1 are untouched, so
+ * the earlier sub-block is factored next from its original rows. Only the columns lo..hi-1
+ * of A are modified. */
+ON_ALWAYS_INLINE on_status mwgs_kernel(const on_ud* ud, int32_t lo, int32_t hi,
+                                       on_ud_workspace* ws) {
   on_real c[ON_MAX_DYN] = {0}; /* weighted row D a_j (local: cannot alias the rows updated) */
-  for (int32_t j = nd - 1; j >= 0; --j) {
+  for (int32_t j = hi - 1; j >= lo; --j) {
     const on_real* aj = ws->rows.a[j];
     on_real ej = ON_R(0.0);
 #pragma GCC unroll 9
-    for (int32_t k = 0; k < nd; ++k) {
+    for (int32_t k = lo; k < hi; ++k) {
       c[k] = aj[k] * ud->d[k];
       ej += aj[k] * c[k];
     }
@@ -101,21 +116,30 @@ static inline on_status mwgs_kernel(const on_ud* ud, int32_t nd, on_ud_workspace
       on_real* ai = ws->rows.a[i];
       on_real s = ON_R(0.0);
 #pragma GCC unroll 9
-      for (int32_t k = 0; k < nd; ++k) s += ai[k] * c[k];
+      for (int32_t k = lo; k < hi; ++k) s += ai[k] * c[k];
       s *= inv;
       ws->v[i][j] = s;
 #pragma GCC unroll 9
-      for (int32_t k = 0; k < nd; ++k) ai[k] -= s * aj[k];
+      for (int32_t k = lo; k < hi; ++k) ai[k] -= s * aj[k];
     }
   }
   return ON_OK;
 }
 
-/* The filter's dynamic block always has ON_MAX_DYN states: that call gets the kernel with a
- * compile-time size (loops unrolled by the compiler), other sizes the general one. */
-static on_status mwgs_dynamic(const on_ud* ud, int32_t nd, on_ud_workspace* ws) {
-  if (nd == ON_MAX_DYN) return mwgs_kernel(ud, ON_MAX_DYN, ws);
-  return mwgs_kernel(ud, nd, ws);
+/* The dynamic block as two sub-blocks [0, nd1) and [nd1, nd): the later one first (it does not
+ * depend on the earlier one), then the earlier one. The filter's split (ON_MODEL_DYN_SPLIT = 6,
+ * ON_MODEL_DYN_STATES = 9) gets kernels with compile-time bounds (loops unrolled by the
+ * compiler), other splits the general one. */
+static on_status mwgs_dynamic(const on_ud* ud, int32_t nd1, int32_t nd, on_ud_workspace* ws) {
+  on_status st = ON_OK;
+  if (nd1 == 6 && nd == 9) {
+    st = mwgs_kernel(ud, 6, 9, ws);
+    if (st == ON_OK) st = mwgs_kernel(ud, 0, 6, ws);
+    return st;
+  }
+  if (nd1 < nd) st = mwgs_kernel(ud, nd1, nd, ws);
+  if (st == ON_OK) st = mwgs_kernel(ud, 0, nd1, ws);
+  return st;
 }
 
 /* Bias block in place: U_p' = Phi_p U_p S^-1, D_p' = S^2 D_p. Row i reads rows k > i, so rows
@@ -240,9 +264,10 @@ static on_status check_bias_rows(int32_t n, int32_t nd, const on_sparse_row* phi
   return ON_OK;
 }
 
-on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_sparse_row* phi,
+on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd1, int32_t nd, const on_sparse_row* phi,
                             const on_noise_col* noise, int32_t nq, on_ud_workspace* ws) {
-  if (nd < 1 || nd > ON_MAX_DYN || nd > n || n > ON_MAX_STATES || nq < 0 || nq > ON_MAX_QCOLS)
+  if (nd < 1 || nd > ON_MAX_DYN || nd > n || n > ON_MAX_STATES || nq < 0 || nq > ON_MAX_QCOLS ||
+      nd1 < 1 || nd1 > nd)
     return ON_ERR_CONFIG;
   ON_PROFILE_MARK(ON_PROF_TU_CHECK);
   const on_status phi_ok = check_bias_rows(n, nd, phi);
@@ -265,10 +290,10 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_sparse_ro
 
   /* Everything that can fail runs on the workspace first; ud is written only after. */
   ON_PROFILE_MARK(ON_PROF_TU_PHI_U);
-  on_status st = dynamic_rows(ud, n, nd, phi, ws);
+  on_status st = dynamic_rows(ud, n, nd1, nd, phi, ws);
   if (st != ON_OK) return st;
   ON_PROFILE_MARK(ON_PROF_TU_MWGS);
-  st = mwgs_dynamic(ud, nd, ws);
+  st = mwgs_dynamic(ud, nd1, nd, ws);
   if (st != ON_OK) return st;
 
   ON_PROFILE_MARK(ON_PROF_TU_BIAS);
@@ -289,7 +314,7 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_sparse_ro
 
 on_real on_ud_innovation_variance(const on_ud* ud, int32_t n, const on_sparse_row* h, on_real r,
                                   on_real* f, on_real* v) {
-  if (ut_times(ud, n, h, f) != ON_OK) return (on_real)NAN; /* a malformed h */
+  if (ut_times(ud, n, h, 0, f) != ON_OK) return (on_real)NAN; /* a malformed h */
   on_real s = r;
   for (int32_t j = 0; j < n; ++j) {
     v[j] = ud->d[j] * f[j];
@@ -311,8 +336,8 @@ static inline void bierman_element(on_real* uij, on_real* k, on_real f_j, on_rea
 
 /* Rows i..i+nb-1 (nb <= BIERMAN_BLOCK, a constant at each call so that the row loops unroll)
  * of the Bierman pass 2: the triangle i < j < i+nb first, then the columns all rows share. */
-static inline void bierman_block(on_ud* ud, int32_t n, int32_t i, int32_t nb, const on_real* f,
-                                 on_real* w, on_real* x, on_real nu) {
+ON_ALWAYS_INLINE void bierman_block(on_ud* ud, int32_t n, int32_t i, int32_t nb, const on_real* f,
+                                    on_real* w, on_real* x, on_real nu) {
   on_real* r[BIERMAN_BLOCK];
   on_real k[BIERMAN_BLOCK];
 #pragma GCC unroll 8

@@ -27,7 +27,7 @@ using Mat = Eigen::MatrixXd;
 constexpr double kTol = 1e4 * std::numeric_limits<on_real>::epsilon();
 
 struct System {
-  int n = 0, nd = 0, nq = 0;
+  int n = 0, nd1 = 0, nd = 0, nq = 0;
   on_ud ud{};
   on_real phi[ON_MAX_STATES][ON_MAX_STATES]{};
   on_noise_col noise[ON_MAX_QCOLS]{};
@@ -42,15 +42,17 @@ Mat covariance(const on_ud& ud, int n) {
   return u * d * u.transpose();
 }
 
-// Random system with the structure: dense dynamic rows, bias rows upper triangular with a
+// Random system with the structure: dense dynamic rows (those of the second dynamic sub-block
+// [nd1, nd) only in the columns from nd1 on), bias rows upper triangular with a
 // positive diagonal (some exactly 1, some couplings), noise columns that are unit vectors or
 // short dense segments (like the clock's Q factor), one column with dq = 0; their last rows are
 // random, so the fused noise groups see columns in any order and at any distance.
-System random_system(std::mt19937_64& rng, int n, int nd) {
+System random_system(std::mt19937_64& rng, int n, int nd, int nd1) {
   std::uniform_real_distribution<double> uni(-1.0, 1.0), pos(0.1, 2.0);
   System s;
   s.n = n;
   s.nd = nd;
+  s.nd1 = nd1;
   int dyn_count[ON_MAX_STATES] = {};
   for (int i = 0; i < n; ++i) {
     s.ud.d[i] = std::pow(10.0, 3.0 * uni(rng));
@@ -61,7 +63,7 @@ System random_system(std::mt19937_64& rng, int n, int nd) {
       if (i < nd) {  // dense-ish, at most ON_SPARSE_MAX entries (the diagonal included)
         if (i == j)
           s.phi[i][j] = 1.0 + 0.1 * uni(rng);
-        else if (dyn_count[i] < ON_SPARSE_MAX - 1 && rng() % 4 != 0) {
+        else if ((i < nd1 || j >= nd1) && dyn_count[i] < ON_SPARSE_MAX - 1 && rng() % 4 != 0) {
           s.phi[i][j] = uni(rng);
           ++dyn_count[i];
         }
@@ -101,7 +103,7 @@ on_status time_update(System& s, on_ud_workspace& ws, on_sparse_row* phi = nullp
     for (int i = 0; i < s.n; ++i) rows[i] = sparse_row(s.phi[i], s.n, i);
     phi = rows;
   }
-  return on_ud_time_update(&s.ud, s.n, s.nd, phi, s.noise, s.nq, &ws);
+  return on_ud_time_update(&s.ud, s.n, s.nd1, s.nd, phi, s.noise, s.nq, &ws);
 }
 
 TEST(UdTimeUpdate, MatchesDenseProductOnRandomStructuredSystems) {
@@ -110,7 +112,9 @@ TEST(UdTimeUpdate, MatchesDenseProductOnRandomStructuredSystems) {
   for (int trial = 0; trial < 300; ++trial) {
     const int n = 10 + static_cast<int>(rng() % 12);  // 10..21
     const int nd = 1 + static_cast<int>(rng() % ON_MAX_DYN);
-    System s = random_system(rng, n, nd);
+    // One dynamic block (nd1 = nd) in half of the trials, two sub-blocks in the others.
+    const int nd1 = (trial % 2 == 0 || nd == 1) ? nd : 1 + static_cast<int>(rng() % (nd - 1));
+    System s = random_system(rng, n, nd, nd1);
     Mat phi(n, n), g = Mat::Zero(n, s.nq), dq = Mat::Zero(s.nq, s.nq);
     for (int i = 0; i < n; ++i)
       for (int j = 0; j < n; ++j) phi(i, j) = s.phi[i][j];
@@ -139,7 +143,7 @@ TEST(UdTimeUpdate, MatchesDenseProductOnRandomStructuredSystems) {
 
 TEST(UdTimeUpdate, RefusesBadInputAndLeavesTheFactorUntouched) {
   std::mt19937_64 rng(7);
-  const System good = random_system(rng, 21, 9);
+  const System good = random_system(rng, 21, 9, 6);
   on_ud_workspace ws{};
   auto refused = [&](System s, on_status expect_status) {
     const on_ud before = s.ud;
@@ -151,6 +155,15 @@ TEST(UdTimeUpdate, RefusesBadInputAndLeavesTheFactorUntouched) {
   refused(s, ON_ERR_CONFIG);
   s = good;
   s.nd = ON_MAX_DYN + 1;
+  refused(s, ON_ERR_CONFIG);
+  s = good;
+  s.nd1 = 0;
+  refused(s, ON_ERR_CONFIG);
+  s = good;
+  s.nd1 = s.nd + 1;
+  refused(s, ON_ERR_CONFIG);
+  s = good;
+  s.phi[7][2] = 0.5;  // a row of the second dynamic sub-block reaching into the first
   refused(s, ON_ERR_CONFIG);
   s = good;
   s.nq = ON_MAX_QCOLS + 1;
@@ -214,7 +227,7 @@ TEST(UdScalarUpdate, MatchesTheDenseKalmanUpdate) {
   double worst_p = 0.0, worst_x = 0.0;
   for (int trial = 0; trial < 200; ++trial) {
     const int n = 21;
-    System s = random_system(rng, n, 9);
+    System s = random_system(rng, n, 9, 6);
     on_real h[ON_MAX_STATES] = {}, f[ON_MAX_STATES], v[ON_MAX_STATES], k[ON_MAX_STATES];
     on_sparse_row hs{};
     on_real x[ON_MAX_STATES] = {};
@@ -244,7 +257,7 @@ TEST(UdScalarUpdate, MatchesTheDenseKalmanUpdate) {
       worst_p, worst_x);
   EXPECT_LT(worst_p, kTol);
   EXPECT_LT(worst_x, kTol);
-  System s = random_system(rng, 21, 9);
+  System s = random_system(rng, 21, 9, 6);
   on_real f[ON_MAX_STATES] = {}, v[ON_MAX_STATES] = {}, k[ON_MAX_STATES], x[ON_MAX_STATES] = {};
   const on_ud before = s.ud;
   EXPECT_EQ(on_ud_scalar_update(&s.ud, 21, x, 1.0, 0.0, f, v, k), ON_ERR_NUMERIC);  // r = 0
@@ -286,6 +299,9 @@ TEST(Model, TransitionHasTheBlockStructureTheTimeUpdateNeeds) {
       on_model_phi_dense(&m, n, phi);
       for (int i = 0; i < n; ++i) {
         for (int q = 1; q < m.phi[i].nnz; ++q) EXPECT_LT(m.phi[i].col[q - 1], m.phi[i].col[q]);
+        if (i >= ON_MODEL_DYN_SPLIT && i < ON_MODEL_DYN_STATES)
+          for (int j = 0; j < ON_MODEL_DYN_SPLIT; ++j)
+            EXPECT_EQ(phi[i][j], 0.0) << "psi row " << i << " col " << j;
         if (i < ON_MODEL_DYN_STATES) continue;
         EXPECT_EQ(m.phi[i].col[0], i);
         EXPECT_GT(phi[i][i], 0.0);

@@ -19,6 +19,9 @@
  * have an upper-triangular transition among themselves: the structure on_ud_time_update
  * exploits. */
 #define ON_MODEL_DYN_STATES ON_S_BARO
+/* Within it, psi (states 6..8) depends only on psi and the gyro drift, never on position or
+ * velocity (psi-angle error model), so the dynamic block splits into [0, 6) and [6, 9). */
+#define ON_MODEL_DYN_SPLIT ON_S_PSIN
 #define ON_F_ROW_MAX 8 /* [-] non-zero terms per row of the INS-block F (at most 7 used) */
 
 typedef struct {

@@ -65,14 +65,17 @@ typedef struct {
 /* U = I, D = diag(sigma^2). */
 void on_ud_init_diag(on_ud* ud, int32_t n, const on_real* sigma);
 
-/* P <- Phi P Phi' + G diag(dq) G' with the block structure above (nd = dynamic block size,
- * 1..ON_MAX_DYN); Phi is given as n sparse rows, G as nq compact columns. Returns
- * ON_ERR_CONFIG for a bad nd/nq, a Phi row that is not ascending within 0..n-1, a bias row
- * that does not start at its diagonal (the block structure), or a noise column outside 0..n-1
- * or longer than ON_NOISE_LEN; ON_ERR_NUMERIC for a non-finite Phi entry, a non-positive
- * Phi_jj of the bias block, a negative or non-finite dq or g, or a non-positive MWGS weight.
- * In all these cases ud is left unchanged. */
-on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd, const on_sparse_row* phi,
+/* P <- Phi P Phi' + G diag(dq) G' with the block structure above: nd = dynamic block size
+ * (1..ON_MAX_DYN), split into sub-blocks [0, nd1) and [nd1, nd) whose later one does not depend
+ * on the earlier one (Phi rows nd1..nd-1 have no entries in columns 0..nd1-1; nd1 = nd: one
+ * block). Each sub-block gets its own Gram-Schmidt (Bierman 1977, VI.4, applied per diagonal
+ * block of a block-triangular Phi U). Phi is given as n sparse rows, G as nq compact columns.
+ * Returns ON_ERR_CONFIG for a bad nd1/nd/nq, a Phi row that is not ascending within 0..n-1 or
+ * breaks the sub-block structure, a bias row that does not start at its diagonal, or a noise
+ * column outside 0..n-1 or longer than ON_NOISE_LEN; ON_ERR_NUMERIC for a non-finite Phi entry,
+ * a non-positive Phi_jj of the bias block, a negative or non-finite dq or g, or a non-positive
+ * MWGS weight. In all these cases ud is left unchanged. */
+on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd1, int32_t nd, const on_sparse_row* phi,
                             const on_noise_col* noise, int32_t nq, on_ud_workspace* ws);
 
 /* Innovation variance S = h P h' + r without changing anything (h sparse). NaN for a malformed

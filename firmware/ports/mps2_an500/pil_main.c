@@ -142,14 +142,15 @@ static void bench_filter_only(void) {
   (void)on_model_discretize(&bench_copy.cfg, bench_copy.n, &ctx, dt, &bench_copy.clock,
                             &bench_copy.work.model, &bench_copy.model);
   const uint32_t t4 = ticks();
-  (void)on_ud_time_update(&bench_copy.ud, bench_copy.n, ON_MODEL_DYN_STATES, bench_copy.model.phi,
-                          bench_copy.model.noise, bench_copy.model.nq, &bench_copy.work.ud);
+  (void)on_ud_time_update(&bench_copy.ud, bench_copy.n, ON_MODEL_DYN_SPLIT, ON_MODEL_DYN_STATES,
+                          bench_copy.model.phi, bench_copy.model.noise, bench_copy.model.nq,
+                          &bench_copy.work.ud);
   const uint32_t t5 = ticks();
   /* The same time update without process noise: the deterministic (Phi U, MWGS) share. */
   bench_copy.ud = filter.ud;
   const uint32_t t5a = ticks();
-  (void)on_ud_time_update(&bench_copy.ud, bench_copy.n, ON_MODEL_DYN_STATES, bench_copy.model.phi,
-                          bench_copy.model.noise, 0, &bench_copy.work.ud);
+  (void)on_ud_time_update(&bench_copy.ud, bench_copy.n, ON_MODEL_DYN_SPLIT, ON_MODEL_DYN_STATES,
+                          bench_copy.model.phi, bench_copy.model.noise, 0, &bench_copy.work.ud);
   const uint32_t t5b = ticks();
   /* Split of one PR update: h P h' (f = U' h, v = D f) and the Bierman update itself. */
   on_sparse_row* h = &bench_copy.scratch_h;
