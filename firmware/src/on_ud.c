@@ -284,8 +284,9 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd1, int32_t nd, const
     if (col->row < 0 || col->len < 1 || col->len > ON_NOISE_LEN || col->row + col->len > n)
       return ON_ERR_CONFIG;
     if (!(col->dq >= ON_R(0.0)) || !isfinite((double)col->dq)) return ON_ERR_NUMERIC;
-    for (int32_t i = 0; i < col->len; ++i)
-      if (!isfinite((double)col->g[i])) return ON_ERR_NUMERIC;
+    on_real nonfinite = ON_R(0.0); /* stays 0 unless an entry is Inf or NaN */
+    for (int32_t i = 0; i < col->len; ++i) nonfinite += col->g[i] * ON_R(0.0);
+    if (nonfinite != ON_R(0.0)) return ON_ERR_NUMERIC;
   }
 
   /* Everything that can fail runs on the workspace first; ud is written only after. */
@@ -299,11 +300,11 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd1, int32_t nd, const
   ON_PROFILE_MARK(ON_PROF_TU_BIAS);
   bias_block(ud, n, nd, phi, ws);
   ON_PROFILE_MARK(ON_PROF_TU_COPY);
-  for (int32_t i = 0; i < nd; ++i) {
+  for (int32_t i = 0; i < nd; ++i) { /* U_12' = A12 S^-1 (inv_s is exactly 1 where S is) */
     on_real* ui = ud->u[i];
+    const on_real* ai = ws->rows.a[i];
     for (int32_t j = i + 1; j < nd; ++j) ui[j] = ws->v[i][j];
-    for (int32_t j = nd; j < n; ++j) ui[j] = ws->rows.a[i][j];
-    for (int32_t q = 0; q < ws->num_scaled; ++q) ui[ws->scaled[q]] *= ws->inv_s[ws->scaled[q]];
+    for (int32_t j = nd; j < n; ++j) ui[j] = ai[j] * ws->inv_s[j];
     ud->d[i] = ws->e[i];
   }
 
