@@ -5,16 +5,9 @@
 # the full on_gnss_epoch_in / INS-sample cost from every epoch of the mission.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-W=out/bench/pil
-mkdir -p "$W"
+source tools/m7_qemu.sh
 for sc in baseline modified_benign; do
-  build/host_sim/host_sim --scenario "scenarios/$sc.toml" --log "$W/$sc.lcmlog" --quiet
-  build/tests/firmware/fw_replay "scenarios/$sc.toml" "$W/$sc.lcmlog" "$W/$sc" > /dev/null
-  d="$W/run_$sc"; rm -rf "$d"; mkdir -p "$d"; cp "$W/$sc.tape" "$d/pil.tape"
-  (cd "$d" && timeout 300 qemu-system-arm -M mps2-an500 -cpu cortex-m7 -nographic -monitor none \
-     -serial none -semihosting-config enable=on,target=native -icount shift=0 \
-     -kernel ../../../../build/firmware/m7/oscnav_pil.elf) > "$d/console.txt" 2>&1
-  grep -q PIL_DONE "$d/console.txt" || { echo "pil_bench: $sc did not finish" >&2; cat "$d/console.txt"; exit 1; }
+  d=$(m7_run_scenario build/firmware/m7/oscnav_pil.elf "$sc" out/bench/pil)
   echo "-- $sc"
   grep "PIL bench" "$d/console.txt" | sed 's/^PIL bench: /  M7 /'
   .venv/bin/python - "$d/pil.out" <<'PY'

@@ -8,6 +8,8 @@
 #include "oscnav/on_select.h"
 
 _Static_assert(ON_MODEL_DYN_STATES <= ON_MAX_DYN, "dynamic block exceeds the UD workspace");
+_Static_assert(ON_MODEL_DYN_SPLIT == ON_UD_FIXED_ND1 && ON_MODEL_DYN_STATES == ON_UD_FIXED_ND,
+               "the model's dynamic split must be the one the UD kernels are compiled for");
 
 #define ON_COAST_LIMIT_US 30000000LL /* [us] no update for longer = coasting */
 

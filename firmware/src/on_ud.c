@@ -18,6 +18,14 @@ void on_ud_init_diag(on_ud* ud, int32_t n, const on_real* sigma) {
   }
 }
 
+/* 1 if v[0..n-1] are all finite: x * 0 is 0 for finite x and NaN for Inf or NaN, so the sum
+ * stays 0 exactly when every entry is finite (one multiply-add per entry). */
+static int32_t values_finite(const on_real* v, int32_t n) {
+  on_real probe = ON_R(0.0);
+  for (int32_t i = 0; i < n; ++i) probe += v[i] * ON_R(0.0);
+  return probe == ON_R(0.0);
+}
+
 /* f[j] += U[ra][j] ha + U[rb][j] hb + U[rc][j] hc for j after each row's own index
  * (ra <= rb <= rc): three rows per sweep, so each f[j] is loaded and stored once per group. */
 static void add_rows3(const on_ud* ud, int32_t n, int32_t ra, on_real ha, int32_t rb, on_real hb,
@@ -52,7 +60,7 @@ static on_status ut_times(const on_ud* ud, int32_t n, const on_sparse_row* h, in
   if (m < 0 || m > ON_SPARSE_MAX) return ON_ERR_CONFIG;
   for (int32_t j = 0; j < n; ++j) f[j] = ON_R(0.0);
   int32_t prev = min_col - 1;
-  on_real nonfinite = ON_R(0.0); /* stays 0 unless an entry is Inf or NaN (x * 0 is NaN then) */
+  on_real nonfinite = ON_R(0.0); /* the probe of values_finite, fused into the scatter */
   for (int32_t q = 0; q < m; ++q) {
     const int32_t c = h->col[q];
     if (c <= prev || c >= n) return ON_ERR_CONFIG;
@@ -127,14 +135,14 @@ ON_ALWAYS_INLINE on_status mwgs_kernel(const on_ud* ud, int32_t lo, int32_t hi,
 }
 
 /* The dynamic block as two sub-blocks [0, nd1) and [nd1, nd): the later one first (it does not
- * depend on the earlier one), then the earlier one. The filter's split (ON_MODEL_DYN_SPLIT = 6,
- * ON_MODEL_DYN_STATES = 9) gets kernels with compile-time bounds (loops unrolled by the
- * compiler), other splits the general one. */
+ * depend on the earlier one), then the earlier one. The split ON_UD_FIXED_ND1 / ON_UD_FIXED_ND
+ * (the filter's; on_filter.c asserts it) gets kernels with compile-time bounds (loops unrolled
+ * by the compiler), other splits the general one. */
 static on_status mwgs_dynamic(const on_ud* ud, int32_t nd1, int32_t nd, on_ud_workspace* ws) {
   on_status st = ON_OK;
-  if (nd1 == 6 && nd == 9) {
-    st = mwgs_kernel(ud, 6, 9, ws);
-    if (st == ON_OK) st = mwgs_kernel(ud, 0, 6, ws);
+  if (nd1 == ON_UD_FIXED_ND1 && nd == ON_UD_FIXED_ND) {
+    st = mwgs_kernel(ud, ON_UD_FIXED_ND1, ON_UD_FIXED_ND, ws);
+    if (st == ON_OK) st = mwgs_kernel(ud, 0, ON_UD_FIXED_ND1, ws);
     return st;
   }
   if (nd1 < nd) st = mwgs_kernel(ud, nd1, nd, ws);
@@ -256,10 +264,9 @@ static on_status check_bias_rows(int32_t n, int32_t nd, const on_sparse_row* phi
   for (int32_t i = nd; i < n; ++i) {
     const on_sparse_row* row = &phi[i];
     if (row->nnz < 1 || row->nnz > ON_SPARSE_MAX || row->col[0] != i) return ON_ERR_CONFIG;
-    for (int32_t q = 0; q < row->nnz; ++q) {
-      if (q > 0 && (row->col[q] <= row->col[q - 1] || row->col[q] >= n)) return ON_ERR_CONFIG;
-      if (!isfinite((double)row->val[q])) return ON_ERR_NUMERIC;
-    }
+    for (int32_t q = 1; q < row->nnz; ++q)
+      if (row->col[q] <= row->col[q - 1] || row->col[q] >= n) return ON_ERR_CONFIG;
+    if (!values_finite(row->val, row->nnz)) return ON_ERR_NUMERIC;
   }
   return ON_OK;
 }
@@ -284,9 +291,7 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd1, int32_t nd, const
     if (col->row < 0 || col->len < 1 || col->len > ON_NOISE_LEN || col->row + col->len > n)
       return ON_ERR_CONFIG;
     if (!(col->dq >= ON_R(0.0)) || !isfinite((double)col->dq)) return ON_ERR_NUMERIC;
-    on_real nonfinite = ON_R(0.0); /* stays 0 unless an entry is Inf or NaN */
-    for (int32_t i = 0; i < col->len; ++i) nonfinite += col->g[i] * ON_R(0.0);
-    if (nonfinite != ON_R(0.0)) return ON_ERR_NUMERIC;
+    if (!values_finite(col->g, col->len)) return ON_ERR_NUMERIC;
   }
 
   /* Everything that can fail runs on the workspace first; ud is written only after. */

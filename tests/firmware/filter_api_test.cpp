@@ -22,6 +22,18 @@ const fwtest::Replay& world() {
   return w;
 }
 
+// A copy of a filter with its own copy of the ephemeris store, to spoil without touching the
+// original's (the copy's store pointer points at its own member, so it is not copyable).
+struct FilterCopy {
+  on_filter f;
+  on_ephemeris_store eph;
+  FilterCopy(const on_filter& src, const on_ephemeris_store& src_eph) : f(src), eph(src_eph) {
+    f.eph = &eph;
+  }
+  FilterCopy(const FilterCopy&) = delete;
+  FilterCopy& operator=(const FilterCopy&) = delete;
+};
+
 struct Fixture : ::testing::Test {
   on_filter f;
   on_ephemeris_store eph{};
@@ -165,38 +177,33 @@ TEST_F(Fixture, GnssEpochValidation) {
   EXPECT_EQ(f.diag.rejected[ON_REJ_NONFINITE], 1);
   EXPECT_EQ(f.diag.rejected[ON_REJ_RANGE], 2);
   EXPECT_EQ(f.diag.rejected[ON_REJ_DUPLICATE_PRN], 1);
-  // Unusable satellites are skipped and counted, the others still used.
-  on_filter g = f;
-  on_ephemeris_store g_eph = eph;  // g and h get their own copies of the store to spoil
-  g.eph = &g_eph;
+  // Unusable satellites are skipped and counted, the others still used. Each case spoils its
+  // own copy of the filter and of the store.
+  FilterCopy g(f, eph);
   on_gnss_epoch partial = e;
-  g_eph.valid[partial.ch[0].prn] = 0;  // forget one satellite's ephemeris
-  EXPECT_EQ(on_gnss_epoch_in(&g, &partial), ON_OK);
-  EXPECT_EQ(g.diag.rejected[ON_REJ_NO_EPHEMERIS] - f.diag.rejected[ON_REJ_NO_EPHEMERIS], 1);
-  on_filter h = f;
-  on_ephemeris_store h_eph = eph;
-  h.eph = &h_eph;
-  h_eph.eph[e.ch[1].prn].health = 1;
-  EXPECT_EQ(on_gnss_epoch_in(&h, &e), ON_OK);
+  g.eph.valid[partial.ch[0].prn] = 0;  // forget one satellite's ephemeris
+  EXPECT_EQ(on_gnss_epoch_in(&g.f, &partial), ON_OK);
+  EXPECT_EQ(g.f.diag.rejected[ON_REJ_NO_EPHEMERIS] - f.diag.rejected[ON_REJ_NO_EPHEMERIS], 1);
+  FilterCopy h(f, eph);
+  h.eph.eph[e.ch[1].prn].health = 1;
+  EXPECT_EQ(on_gnss_epoch_in(&h.f, &e), ON_OK);
   // (the 2020-01-01 almanac has an unhealthy SV in view, already counted every epoch)
-  EXPECT_EQ(h.diag.rejected[ON_REJ_UNHEALTHY] - f.diag.rejected[ON_REJ_UNHEALTHY] -
-                (g.diag.rejected[ON_REJ_UNHEALTHY] - f.diag.rejected[ON_REJ_UNHEALTHY]),
+  EXPECT_EQ(h.f.diag.rejected[ON_REJ_UNHEALTHY] - f.diag.rejected[ON_REJ_UNHEALTHY] -
+                (g.f.diag.rejected[ON_REJ_UNHEALTHY] - f.diag.rejected[ON_REJ_UNHEALTHY]),
             1);
-  for (int k = 0; k < h.diag.num_used_prn; ++k) EXPECT_NE(h.diag.used_prn[k], e.ch[1].prn);
+  for (int k = 0; k < h.f.diag.num_used_prn; ++k) EXPECT_NE(h.f.diag.used_prn[k], e.ch[1].prn);
   // The store is caller-owned: an entry spoiled behind the filter's back (not through
   // on_load_ephemeris) is re-checked at use, counted as a bad ephemeris and skipped.
   for (const auto spoil : {0, 1}) {
-    on_filter s = f;
-    on_ephemeris_store s_eph = eph;
-    s.eph = &s_eph;
+    FilterCopy s(f, eph);
     if (spoil == 0)
-      s_eph.eph[e.ch[2].prn].sqrt_a = kNaN;
+      s.eph.eph[e.ch[2].prn].sqrt_a = kNaN;
     else
-      s_eph.eph[e.ch[2].prn].prn = e.ch[2].prn + 1;  // stored under the wrong PRN
-    EXPECT_EQ(on_gnss_epoch_in(&s, &e), ON_OK);
-    EXPECT_EQ(s.diag.rejected[ON_REJ_BAD_EPHEMERIS] - f.diag.rejected[ON_REJ_BAD_EPHEMERIS], 1);
-    for (int k = 0; k < s.diag.num_used_prn; ++k) EXPECT_NE(s.diag.used_prn[k], e.ch[2].prn);
-    for (int i = 0; i < s.n; ++i) EXPECT_TRUE(std::isfinite(static_cast<double>(s.x[i])));
+      s.eph.eph[e.ch[2].prn].prn = e.ch[2].prn + 1;  // stored under the wrong PRN
+    EXPECT_EQ(on_gnss_epoch_in(&s.f, &e), ON_OK);
+    EXPECT_EQ(s.f.diag.rejected[ON_REJ_BAD_EPHEMERIS] - f.diag.rejected[ON_REJ_BAD_EPHEMERIS], 1);
+    for (int k = 0; k < s.f.diag.num_used_prn; ++k) EXPECT_NE(s.f.diag.used_prn[k], e.ch[2].prn);
+    for (int i = 0; i < s.f.n; ++i) EXPECT_TRUE(std::isfinite(static_cast<double>(s.f.x[i])));
   }
   EXPECT_EQ(on_gnss_epoch_in(&f, &e), ON_OK);
 }

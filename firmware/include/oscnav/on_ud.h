@@ -35,6 +35,11 @@ typedef struct {
   on_real val[ON_SPARSE_MAX]; /* entry values */
 } on_sparse_row;
 
+/* [-] the dynamic split whose Gram-Schmidt is compiled with fixed sizes (the filter's:
+ * position/velocity | psi); any other split works, on the general kernel. */
+#define ON_UD_FIXED_ND1 6
+#define ON_UD_FIXED_ND 9
+
 #define ON_UD_NOISE_GROUP 4 /* [-] process-noise columns fused per Agee-Turner sweep */
 #define ON_NOISE_LEN 5      /* [-] longest process-noise column: the clock block's UD factor */
 
