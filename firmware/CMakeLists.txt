@@ -4,6 +4,7 @@ set(FW_SOURCES
   src/on_ephemeris.c
   src/on_filter.c
   src/on_geodesy.c
+  src/on_integrity.c
   src/on_model.c
   src/on_select.c
   src/on_ud.c

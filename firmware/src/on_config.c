@@ -3,6 +3,7 @@
 #include <math.h>
 
 #include "oscnav/on_geodesy.h"
+#include "oscnav/on_integrity.h"
 
 int32_t on_config_num_states(const on_config* cfg) {
   return cfg->kind == ON_FILTER_MODIFIED ? ON_S_WARMUP + 1 : ON_S_WARMUP;
@@ -54,6 +55,19 @@ on_status on_config_default(on_config* cfg, on_filter_kind kind) {
   cfg->gate_chi2 = (on_real)25.0; /* 5-sigma scalar gate */
   cfg->max_ins_gap = (on_real)0.5;
   cfg->max_epoch_lag = (on_real)0.05;
+  cfg->max_ins_backstep = (on_real)1.0;
+  cfg->max_coast_s = (on_real)60.0;
+  cfg->max_ins_speed = (on_real)600.0;
+  /* Integrity: 3-epoch window, |q| > 4 flags (two-sided 6e-5 per satellite and epoch for
+   * white N(0, 1) innovations), re-admission below 2. Protection levels for an integrity risk
+   * of 1e-7 per epoch: K_h = sqrt(-2 ln 1e-7) = 5.68 (Rayleigh bound on the major axis),
+   * K_v = 5.33 (two-sided normal). */
+  cfg->fde_window = 3;
+  cfg->fde_threshold = (on_real)4.0;
+  cfg->fde_readmit = (on_real)2.0;
+  cfg->fde_min_exclude = 5;
+  cfg->pl_k_h = (on_real)5.68;
+  cfg->pl_k_v = (on_real)5.33;
   /* Ovenized crystal defaults (h0, h-2) and the host_sim flicker design for h-1 = 2e-21,
    * tau_min = 10 s; scenario-driven callers override with on_config_clock(). */
   return on_config_clock(cfg, 8e-20, 4e-23, 1.0 / 10.0925, 1.0 / 285.772,
@@ -82,6 +96,15 @@ on_status on_config_validate(const on_config* cfg) {
   if (!positive(cfg->baro_k1) || !positive(cfg->baro_k2)) return ON_ERR_CONFIG;
   if (!positive(cfg->r_pr) || !positive(cfg->r_prr) || !positive(cfg->gate_chi2))
     return ON_ERR_CONFIG;
-  if (!positive(cfg->max_ins_gap) || !positive(cfg->max_epoch_lag)) return ON_ERR_CONFIG;
+  if (!positive(cfg->max_ins_gap) || !positive(cfg->max_epoch_lag) ||
+      !positive(cfg->max_ins_backstep) || !positive(cfg->max_ins_speed) ||
+      !(cfg->max_coast_s >= cfg->max_ins_gap) || !isfinite((double)cfg->max_coast_s) ||
+      cfg->max_coast_s > ON_R(3600.0))
+    return ON_ERR_CONFIG;
+  if (cfg->fde_window < 1 || cfg->fde_window > ON_FDE_WINDOW_MAX || !positive(cfg->fde_threshold) ||
+      !positive(cfg->fde_readmit) || !(cfg->fde_readmit < cfg->fde_threshold) ||
+      cfg->fde_min_exclude < 4 || cfg->fde_min_exclude > ON_MAX_CHANNELS ||
+      !positive(cfg->pl_k_h) || !positive(cfg->pl_k_v))
+    return ON_ERR_CONFIG;
   return ON_OK;
 }

@@ -12,6 +12,15 @@ static int finite_all(const double* v, int n) {
   return 1;
 }
 
+/* |v| <= lim for each of n values. */
+static int within(const double* v, const double* lim, int n) {
+  for (int i = 0; i < n; ++i)
+    if (!(fabs(v[i]) <= lim[i])) return 0;
+  return 1;
+}
+
+#define ON_PI 3.14159265358979323846
+
 on_status on_ephemeris_check(const on_ephemeris* e) {
   if (!e) return ON_ERR_NULL;
   const double v[] = {e->toe, e->toc,     e->sqrt_a, e->e,         e->i0,  e->omega0, e->omega,
@@ -20,11 +29,40 @@ on_status on_ephemeris_check(const on_ephemeris* e) {
   if (!finite_all(v, (int)(sizeof v / sizeof v[0]))) return ON_ERR_BAD_EPHEMERIS;
   if (e->prn < 1 || e->prn > ON_MAX_SV) return ON_ERR_BAD_EPHEMERIS;
   if (e->week < 0 || e->week > 9999) return ON_ERR_BAD_EPHEMERIS;
+  if (e->health < 0 || e->health > 63) return ON_ERR_BAD_EPHEMERIS; /* 6-bit summary */
   if (!(e->sqrt_a > 5000.0 && e->sqrt_a < 5400.0)) return ON_ERR_BAD_EPHEMERIS; /* ~20200 km */
-  if (!(e->e >= 0.0 && e->e < 0.1)) return ON_ERR_BAD_EPHEMERIS;
+  if (!(e->e >= 0.0 && e->e < 0.05)) return ON_ERR_BAD_EPHEMERIS; /* GPS: e <= 0.03 */
   if (!(e->toe >= 0.0 && e->toe < ON_SECONDS_PER_WEEK)) return ON_ERR_BAD_EPHEMERIS;
   if (!(e->toc >= 0.0 && e->toc < ON_SECONDS_PER_WEEK)) return ON_ERR_BAD_EPHEMERIS;
-  if (fabs(e->af0) > 1e-2 || fabs(e->af1) > 1e-6) return ON_ERR_BAD_EPHEMERIS;
+  /* Every other element within the range its LNAV field can carry (IS-GPS-200 Tables 20-I
+   * and 20-III: bits x scale factor), so no accepted ephemeris makes the orbit or the clock
+   * absurd: angles +-1 semicircle; delta_n 16 bits x 2^-43 sc/s; IDOT 14 x 2^-43 sc/s;
+   * OMEGADOT 24 x 2^-43 sc/s; Cuc..Cis 16 x 2^-29 rad; Crc, Crs 16 x 2^-5 m; af0 22 x 2^-31 s;
+   * af1 16 x 2^-43; af2 8 x 2^-55; T_GD 8 x 2^-31 s. Inclination is also held to a GPS orbit
+   * (0.8..1.2 rad, nominal 55 deg). */
+  const double sc = ON_PI; /* [rad] one semicircle */
+  const double lim_v[] = {e->i0, e->omega0, e->omega, e->m0, e->delta_n, e->idot, e->omega_dot,
+                          e->cuc, e->cus, e->cic, e->cis, e->crc, e->crs, e->af0, e->af1, e->af2,
+                          e->tgd};
+  const double lim[] = {sc,
+                        sc,
+                        sc,
+                        sc,
+                        32768.0 * 0x1p-43 * sc,
+                        8192.0 * 0x1p-43 * sc,
+                        8388608.0 * 0x1p-43 * sc,
+                        32768.0 * 0x1p-29,
+                        32768.0 * 0x1p-29,
+                        32768.0 * 0x1p-29,
+                        32768.0 * 0x1p-29,
+                        32768.0 * 0x1p-5,
+                        32768.0 * 0x1p-5,
+                        2097152.0 * 0x1p-31,
+                        32768.0 * 0x1p-43,
+                        128.0 * 0x1p-55,
+                        128.0 * 0x1p-31};
+  if (!within(lim_v, lim, (int)(sizeof lim / sizeof lim[0]))) return ON_ERR_BAD_EPHEMERIS;
+  if (!(e->i0 > 0.8 && e->i0 < 1.2)) return ON_ERR_BAD_EPHEMERIS;
   return ON_OK;
 }
 
@@ -67,7 +105,9 @@ on_status on_sat_state_at(const on_ephemeris* eph, int32_t week, double tow, on_
   s->vel[1] = xp_dot * so + yp_dot * ci * co - yp * si * co * i_dot + s->pos[0] * om_dot;
   s->vel[2] = yp_dot * si + yp * ci * i_dot;
   const double tc = (double)(week - eph->week) * ON_SECONDS_PER_WEEK + (tow - eph->toc);
-  s->clock = eph->af0 + eph->af1 * tc + eph->af2 * tc * tc + ON_REL_F * eph->e * eph->sqrt_a * se;
+  /* (dt_SV)_L1 = dt_SV - T_GD for an L1 C/A user (IS-GPS-200 20.3.3.3.3.2). */
+  s->clock = eph->af0 + eph->af1 * tc + eph->af2 * tc * tc + ON_REL_F * eph->e * eph->sqrt_a * se -
+             eph->tgd;
   s->clock_rate = eph->af1 + 2.0 * eph->af2 * tc + ON_REL_F * eph->e * eph->sqrt_a * ce * ek_dot;
   return ON_OK;
 }

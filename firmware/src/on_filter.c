@@ -11,12 +11,38 @@ _Static_assert(ON_MODEL_DYN_STATES <= ON_MAX_DYN, "dynamic block exceeds the UD 
 _Static_assert(ON_MODEL_DYN_SPLIT == ON_UD_FIXED_ND1 && ON_MODEL_DYN_STATES == ON_UD_FIXED_ND,
                "the model's dynamic split must be the one the UD kernels are compiled for");
 
-#define ON_COAST_LIMIT_US 30000000LL /* [us] no update for longer = coasting */
+#define ON_COAST_LIMIT_US 30000000LL /* [us] no accepted update for longer = coasting */
+#define ON_RECOVER_EPOCHS 3           /* [-] good epochs after an event before health is good */
+#define ON_DIVERGE_EPOCHS 3           /* [-] epochs in a row with most PRs gated = divergence */
+#define ON_REANCHOR_MAX_LEVEL 4       /* [-] re-anchor sigma inflation up to 4^4 = 256 */
+#define ON_PROP_STEP_MAX_S 12.0       /* [s] longest step of one discretisation (sub-steps) */
+#define ON_PROP_SUBSTEPS_MAX 300      /* [-] = 3600 s (max_coast_s bound) / ON_PROP_STEP_MAX_S */
+#define ON_OUT_STEP_MAX_S 1.0         /* [s] output-state Euler sub-step across a bridged gap */
+/* [rad] |latitude| limit, 89.5 deg: the north-slaved NED mechanisation and its error model
+ * have tan(lat) and 1/cos(lat) terms (transport rate, longitude error), finite but useless
+ * at the pole; 89.5 deg keeps them below 115. */
+#define ON_LAT_LIMIT 1.562069680534925
+#define ON_PI 3.14159265358979323846
 
 static on_status reject(on_filter* f, on_reject_reason why, on_status st) {
   f->diag.rejected[why]++;
   f->sol.status = (int32_t)st;
   return st;
+}
+
+/* b - a [us], saturated to the int64 range: time tags are untrusted input and the plain
+ * difference of two int64 can overflow (undefined behaviour, C11 6.5p5). */
+static int64_t time_diff_us(int64_t b, int64_t a) {
+  if (a < 0 && b > INT64_MAX + a) return INT64_MAX;
+  if (a > 0 && b < INT64_MIN + a) return INT64_MIN;
+  return b - a;
+}
+
+/* Longitude into [-pi, pi) (the input is bounded, so one or two turns at most). */
+static double wrap_lon(double lon) {
+  for (int i = 0; i < 4 && lon >= ON_PI; ++i) lon -= 2.0 * ON_PI;
+  for (int i = 0; i < 4 && lon < -ON_PI; ++i) lon += 2.0 * ON_PI;
+  return lon;
 }
 
 static int finite_n(const double* v, int n) {
@@ -119,7 +145,7 @@ static void update_solution(on_filter* f) {
   const double dlon = (double)x[ON_S_RE] / (le.rn * le.cos_lat);
   o->utime = s->utime;
   o->lat = s->lat - dlat;
-  o->lon = s->lon - dlon;
+  o->lon = wrap_lon(s->lon - dlon);
   o->h = s->h - (double)x[ON_S_H];
   for (int i = 0; i < 3; ++i) o->v_ned[i] = s->v_ned[i] - (double)x[ON_S_VN + i];
   /* Platform-to-true-NED angle phi = psi + dtheta; C_bn = (I + [phi x]) C_bp. */
@@ -137,10 +163,19 @@ static void update_solution(on_filter* f) {
       (double)x[ON_S_D] + (double)x[ON_S_X1F] + (f->n > ON_S_WARMUP ? (double)x[ON_S_WARMUP] : 0.0);
   o->num_states = f->n;
   for (int32_t i = 0; i < f->n; ++i) o->state[i] = x[i];
+  int32_t flags = f->diag.num_excluded > 0 ? ON_FLAG_EXCLUDED : 0;
+  if (!f->have_epoch) flags |= ON_FLAG_PL_UNAVAILABLE;
+  if (f->have_epoch && time_diff_us(s->utime, f->last_update_utime) > ON_COAST_LIMIT_US)
+    flags |= ON_FLAG_COASTING;
+  if (f->pending_reanchor || f->recover_epochs > 0) flags |= ON_FLAG_RECOVERING;
+  if (f->fault_flag) flags |= ON_FLAG_FAULT;
+  o->flags = flags;
   if (!f->have_epoch)
-    o->health = 2;
+    o->health = ON_HEALTH_INVALID;
+  else if (flags & (ON_FLAG_COASTING | ON_FLAG_RECOVERING | ON_FLAG_FAULT))
+    o->health = ON_HEALTH_DEGRADED;
   else
-    o->health = (s->utime - f->diag.utime > ON_COAST_LIMIT_US) ? 1 : 0;
+    o->health = ON_HEALTH_GOOD;
 }
 
 on_status on_init(on_filter* f, const on_config* cfg, on_ephemeris_store* eph) {
@@ -154,8 +189,10 @@ on_status on_init(on_filter* f, const on_config* cfg, on_ephemeris_store* eph) {
   f->n = on_config_num_states(cfg);
   on_ud_init_diag(&f->ud, f->n, cfg->p0_sigma);
   f->clock.dt = -1.0;
+  on_fde_init(&f->fde);
   f->initialized = 1;
-  f->sol.health = 2;
+  f->sol.health = ON_HEALTH_INVALID;
+  f->sol.flags = ON_FLAG_PL_UNAVAILABLE;
   update_sigma(f);
   return ON_OK;
 }
@@ -170,7 +207,16 @@ on_status on_load_ephemeris(on_filter* f, const on_ephemeris* e) {
   return ON_OK;
 }
 
-static on_status validate_ins(const on_filter* f, const on_ins_sample* s, on_reject_reason* why) {
+/* How an INS sample relates in time to the last accepted one. */
+typedef enum {
+  ON_INS_NEXT = 0, /* within max_ins_gap: the normal case */
+  ON_INS_GAP,      /* forward gap up to max_coast_s: bridged by propagation */
+  ON_INS_JUMP      /* forward beyond max_coast_s or back beyond max_ins_backstep: re-anchor */
+} on_ins_timing;
+
+/* Content checks of one sample: finite, physical ranges (latitude strictly inside the pole
+ * limit, longitude within two turns: it is wrapped on acceptance). */
+static on_status check_ins_values(const on_ins_sample* s, on_reject_reason* why) {
   const double v[] = {s->lat,      s->lon,         s->h,           s->v_ned[0],    s->v_ned[1],
                       s->v_ned[2], s->attitude[0], s->attitude[1], s->attitude[2], s->f_ned[0],
                       s->f_ned[1], s->f_ned[2],    s->baro_alt};
@@ -178,46 +224,124 @@ static on_status validate_ins(const on_filter* f, const on_ins_sample* s, on_rej
     *why = ON_REJ_NONFINITE;
     return ON_ERR_NONFINITE;
   }
-  const double pi = 3.14159265358979323846;
-  int ok = fabs(s->lat) <= 0.5 * pi && fabs(s->lon) <= 2.0 * pi && s->h > -1000.0 && s->h < 1e5;
+  int ok = fabs(s->lat) < ON_LAT_LIMIT && fabs(s->lon) <= 4.0 * ON_PI && s->h > -1000.0 &&
+           s->h < 1e5 && fabs(s->baro_alt) < 1e5;
   for (int i = 0; i < 3; ++i)
     ok = ok && fabs(s->v_ned[i]) < 1000.0 && fabs(s->f_ned[i]) < 500.0 &&
-         fabs(s->attitude[i]) <= 2.0 * pi;
+         fabs(s->attitude[i]) <= 2.0 * ON_PI;
   if (!ok) {
     *why = ON_REJ_RANGE;
     return ON_ERR_RANGE;
   }
-  if (f->have_ins) {
-    if (s->utime <= f->ins.utime) {
+  return ON_OK;
+}
+
+/* Horizontal and vertical distance [m] between two INS positions (flat-Earth, enough to tell
+ * a discontinuity from motion). */
+static double ins_distance(const on_ins_sample* a, const on_ins_sample* b) {
+  on_local_earth le;
+  on_local_earth_at(a->lat, a->h, &le);
+  const double dn = (b->lat - a->lat) * le.rm;
+  const double de = wrap_lon(b->lon - a->lon) * le.rn * le.cos_lat;
+  const double dh = b->h - a->h;
+  return sqrt(dn * dn + de * de + dh * dh);
+}
+
+/* 1 if b is reachable from a in dt [s] at the configured INS speed limit (+ 100 m). */
+static int ins_continuous(const on_filter* f, const on_ins_sample* a, const on_ins_sample* b,
+                          double dt) {
+  return ins_distance(a, b) <= (double)f->cfg.max_ins_speed * dt + 100.0;
+}
+
+static on_status validate_ins(on_filter* f, const on_ins_sample* s, on_reject_reason* why,
+                              on_ins_timing* timing) {
+  const on_status st = check_ins_values(s, why);
+  if (st != ON_OK) return st;
+  *timing = ON_INS_NEXT;
+  if (!f->have_ins) return ON_OK;
+  const int64_t dt_us = time_diff_us(s->utime, f->ins.utime);
+  const double dt = (double)dt_us * 1e-6;
+  if (dt_us <= 0) {
+    if (-dt <= (double)f->cfg.max_ins_backstep) { /* duplicate or out of order: drop it */
       *why = ON_REJ_TIME_BACKWARDS;
       return ON_ERR_TIME_BACKWARDS;
     }
-    if ((double)(s->utime - f->ins.utime) * 1e-6 > (double)f->cfg.max_ins_gap) {
-      *why = ON_REJ_TIME_GAP;
-      return ON_ERR_TIME_GAP;
-    }
+    *timing = ON_INS_JUMP;
+    return ON_OK;
   }
+  if (dt > (double)f->cfg.max_coast_s) {
+    *timing = ON_INS_JUMP;
+    return ON_OK;
+  }
+  if (dt > (double)f->cfg.max_ins_gap) *timing = ON_INS_GAP;
+  /* A position off the track: an outlier unless the next samples confirm it (INS reset). */
+  if (ins_continuous(f, &f->ins, s, dt)) {
+    f->jump_count = 0;
+    return ON_OK;
+  }
+  const double dt_c = (double)time_diff_us(s->utime, f->jump_candidate.utime) * 1e-6;
+  const int confirms = f->jump_count > 0 && dt_c > 0.0 && dt_c <= (double)f->cfg.max_ins_gap &&
+                       ins_continuous(f, &f->jump_candidate, s, dt_c);
+  f->jump_count = confirms ? f->jump_count + 1 : 1;
+  f->jump_candidate = *s;
+  if (f->jump_count < 3) {
+    *why = ON_REJ_INS_JUMP;
+    return ON_ERR_RANGE;
+  }
+  f->jump_count = 0;
+  f->diag.events[ON_EVT_INS_RESET]++;
+  *timing = ON_INS_JUMP;
   return ON_OK;
+}
+
+/* The output state across dt [s] by Euler steps of the error dynamics (<= 1 s each). */
+static void propagate_output(on_filter* f, const on_ins_sample* s, double dt) {
+  int32_t steps = (int32_t)ceil(dt / ON_OUT_STEP_MAX_S);
+  if (steps < 1) steps = 1;
+  if (steps > 4000) steps = 4000; /* dt <= max_coast_s <= 3600 s */
+  const on_real h = (on_real)(dt / (double)steps);
+  on_real xd[ON_MAX_STATES];
+  for (int32_t k = 0; k < steps; ++k) {
+    error_derivative(f, s, f->x_out, xd);
+    for (int32_t i = 0; i < f->n; ++i) f->x_out[i] += xd[i] * h;
+  }
+}
+
+/* Starts over in time at sample s: the covariance time and the specific-force average restart
+ * there, the last epoch time is forgotten, and the states are re-anchored at the next epoch. */
+static void restart_time(on_filter* f, const on_ins_sample* s) {
+  f->epoch_utime = s->utime;
+  for (int i = 0; i < 3; ++i) f->f_sum[i] = 0.0;
+  f->f_count = 0;
+  f->have_epoch_time = 0;
+  f->pending_reanchor = 1;
+  f->recover_epochs = ON_RECOVER_EPOCHS;
+  f->diag.events[ON_EVT_TIME_JUMP]++;
 }
 
 on_status on_ins_sample_in(on_filter* f, const on_ins_sample* s) {
   if (!f || !s) return ON_ERR_NULL;
   if (!f->initialized) return ON_ERR_NOT_INIT;
   on_reject_reason why = ON_REJ_RANGE;
-  const on_status st = validate_ins(f, s, &why);
+  on_ins_timing timing = ON_INS_NEXT;
+  const on_status st = validate_ins(f, s, &why, &timing);
   if (st != ON_OK) return reject(f, why, st);
-  if (f->have_ins) {
-    /* Output state: Euler step of the error dynamics over the sample interval. */
-    const on_real dt = (on_real)((double)(s->utime - f->ins.utime) * 1e-6);
-    on_real xd[ON_MAX_STATES];
-    error_derivative(f, s, f->x_out, xd);
-    for (int32_t i = 0; i < f->n; ++i) f->x_out[i] += xd[i] * dt;
+  on_ins_sample in = *s;
+  in.lon = wrap_lon(s->lon);
+  if (!f->have_ins) {
+    f->epoch_utime = in.utime; /* P0 holds at the first INS sample */
+  } else if (timing == ON_INS_JUMP) {
+    restart_time(f, &in);
   } else {
-    f->epoch_utime = s->utime; /* P0 holds at the first INS sample */
+    if (timing == ON_INS_GAP) {
+      f->diag.events[ON_EVT_INS_GAP]++;
+      f->recover_epochs = ON_RECOVER_EPOCHS;
+    }
+    propagate_output(f, &in, (double)time_diff_us(in.utime, f->ins.utime) * 1e-6);
   }
-  for (int i = 0; i < 3; ++i) f->f_sum[i] += s->f_ned[i];
+  for (int i = 0; i < 3; ++i) f->f_sum[i] += in.f_ned[i];
   f->f_count++;
-  f->ins = *s;
+  f->ins = in;
   f->have_ins = 1;
   f->diag.ins_samples++;
   update_solution(f);
@@ -250,11 +374,11 @@ static on_status validate_epoch(const on_filter* f, const on_gnss_epoch* e, on_r
         return ON_ERR_DUPLICATE_PRN;
       }
   }
-  if (f->have_epoch && e->utime <= f->diag.utime) {
+  if (f->have_epoch_time && time_diff_us(e->utime, f->last_epoch_utime) <= 0) {
     *why = ON_REJ_TIME_BACKWARDS;
     return ON_ERR_TIME_BACKWARDS;
   }
-  if (fabs((double)(e->utime - f->ins.utime)) * 1e-6 > (double)f->cfg.max_epoch_lag) {
+  if (fabs((double)time_diff_us(e->utime, f->ins.utime)) * 1e-6 > (double)f->cfg.max_epoch_lag) {
     *why = ON_REJ_TIME_GAP;
     return ON_ERR_TIME_GAP;
   }
@@ -309,19 +433,9 @@ static on_status channel_geometry(const on_filter* f, const on_gnss_epoch* e, co
   return ON_OK;
 }
 
-on_status on_propagate(on_filter* f) {
-  if (!f) return ON_ERR_NULL;
-  if (!f->initialized || !f->have_ins) return ON_ERR_NOT_INIT;
-  const double dt = (double)(f->ins.utime - f->epoch_utime) * 1e-6;
-  if (!(dt > 0.0)) return ON_OK;
-  on_model_context ctx;
-  ctx.lat = f->ins.lat;
-  ctx.h = f->ins.h;
-  for (int i = 0; i < 3; ++i) {
-    ctx.v_ned[i] = f->ins.v_ned[i];
-    ctx.f_ned[i] = f->f_count > 0 ? f->f_sum[i] / (double)f->f_count : f->ins.f_ned[i];
-  }
-  on_status st = on_model_discretize(&f->cfg, f->n, &ctx, dt, &f->clock, &f->work.model, &f->model);
+/* One discretisation step of dt [s]: covariance and estimate. */
+static on_status propagate_step(on_filter* f, const on_model_context* ctx, double dt) {
+  on_status st = on_model_discretize(&f->cfg, f->n, ctx, dt, &f->clock, &f->work.model, &f->model);
   if (st != ON_OK) return st;
   st = on_ud_time_update(&f->ud, f->n, ON_MODEL_DYN_SPLIT, ON_MODEL_DYN_STATES, f->model.phi,
                          f->model.noise, f->model.nq, &f->work.ud);
@@ -330,6 +444,31 @@ on_status on_propagate(on_filter* f) {
   on_real xn[ON_MAX_STATES];
   for (int32_t i = 0; i < f->n; ++i) xn[i] = on_sparse_dot(&f->model.phi[i], f->x);
   for (int32_t i = 0; i < f->n; ++i) f->x[i] = xn[i];
+  return ON_OK;
+}
+
+on_status on_propagate(on_filter* f) {
+  if (!f) return ON_ERR_NULL;
+  if (!f->initialized || !f->have_ins) return ON_ERR_NOT_INIT;
+  const double dt = (double)time_diff_us(f->ins.utime, f->epoch_utime) * 1e-6;
+  if (!(dt > 0.0)) return ON_OK;
+  on_model_context ctx;
+  ctx.lat = f->ins.lat;
+  ctx.h = f->ins.h;
+  for (int i = 0; i < 3; ++i) {
+    ctx.v_ned[i] = f->ins.v_ned[i];
+    ctx.f_ned[i] = f->f_count > 0 ? f->f_sum[i] / (double)f->f_count : f->ins.f_ned[i];
+  }
+  /* Intervals longer than one discretisation step (a GNSS outage, a bridged gap) go in equal
+   * sub-steps, so the truncated series of Phi stays accurate. */
+  int32_t steps = (int32_t)ceil(dt / ON_PROP_STEP_MAX_S);
+  if (steps < 1) steps = 1;
+  if (steps > ON_PROP_SUBSTEPS_MAX) return ON_ERR_TIME_GAP; /* the caller re-anchors instead */
+  const double h = dt / (double)steps;
+  for (int32_t k = 0; k < steps; ++k) {
+    const on_status st = propagate_step(f, &ctx, h);
+    if (st != ON_OK) return st;
+  }
   f->epoch_utime = f->ins.utime;
   for (int i = 0; i < 3; ++i) f->f_sum[i] = 0.0;
   f->f_count = 0;
@@ -365,6 +504,7 @@ on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double
   d->innovation[k] = nu;
   d->innovation_sigma[k] = (on_real)sqrt((double)s);
   d->accepted[k] = 0;
+  d->meas_test[k] = ON_R(0.0);
   if (!isfinite((double)nu) || !(s > ON_R(0.0))) {
     d->rejected[ON_REJ_NUMERIC]++;
     return ON_ERR_NUMERIC;
@@ -381,6 +521,135 @@ on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double
   d->accepted[k] = 1;
   d->nis += nu * nu / s;
   return ON_OK;
+}
+
+/* Median of n <= ON_MAX_CHANNELS values (insertion sort of a copy). */
+static double median_of(const double* v, int32_t n) {
+  double w[ON_MAX_CHANNELS];
+  for (int32_t i = 0; i < n; ++i) {
+    int32_t j = i;
+    for (; j > 0 && w[j - 1] > v[i]; --j) w[j] = w[j - 1];
+    w[j] = v[i];
+  }
+  return (n % 2) ? w[n / 2] : 0.5 * (w[n / 2 - 1] + w[n / 2]);
+}
+
+static int is_nav_state(int32_t i) { return i <= ON_S_VD || i >= ON_S_B; }
+
+/* Re-anchor (docs/firmware.md "Faults and recovery"): position, velocity and the clock states
+ * restart from the data with their initial sigma times 4^level; the clock phase from the
+ * median pseudo-range innovation and the frequency from the median range-rate innovation
+ * (robust to one bad satellite); the other states (attitude, baro, gyro and accelerometer
+ * biases) keep their estimate and at least their initial sigma; all correlations are dropped
+ * (U = I). Needs 4 pseudo-ranges; otherwise it stays pending. */
+static void reanchor(on_filter* f, const int32_t* sel, int32_t num_sel) {
+  double zb[ON_MAX_CHANNELS], zd[ON_MAX_CHANNELS];
+  int32_t nb = 0, nd = 0;
+  for (int32_t k = 0; k < num_sel; ++k) {
+    const on_geometry* g = &f->geo[sel[k]];
+    if (g->flags & 1) zb[nb++] = g->z_pr;
+    if (g->flags & 2) zd[nd++] = g->z_prr;
+  }
+  if (nb < 4) return;
+  double scale = 1.0;
+  for (int32_t l = 0; l < f->reanchor_level && l < ON_REANCHOR_MAX_LEVEL; ++l) scale *= 4.0;
+  on_real sigma[ON_MAX_STATES];
+  for (int32_t i = 0; i < f->n; ++i) {
+    const double p0 = (double)f->cfg.p0_sigma[i];
+    if (is_nav_state(i)) {
+      sigma[i] = (on_real)(p0 * scale);
+      f->x[i] = ON_R(0.0);
+    } else {
+      const double var = (double)on_ud_variance(&f->ud, f->n, i);
+      sigma[i] = (on_real)(var > p0 * p0 ? sqrt(var) : p0);
+    }
+  }
+  f->x[ON_S_B] = (on_real)median_of(zb, nb);
+  if (nd > 0) f->x[ON_S_D] = (on_real)median_of(zd, nd);
+  on_ud_init_diag(&f->ud, f->n, sigma);
+  for (int32_t i = 0; i < f->n; ++i) f->x_out[i] = f->x[i];
+  on_fde_init(&f->fde);
+  f->pending_reanchor = 0;
+  f->diverge_epochs = 0;
+  f->recover_epochs = ON_RECOVER_EPOCHS;
+  f->diag.events[ON_EVT_REANCHOR]++;
+}
+
+/* Pre-fit integrity test of the used set (on_integrity.h): normalised PR innovations and the
+ * position rows of each satellite's gain, then detection and exclusion. Returns the number of
+ * tested satellites (the entries of f->fde_meas). */
+static int32_t integrity_prefit(on_filter* f, const int32_t* sel, int32_t num_sel) {
+  int32_t m = 0;
+  for (int32_t k = 0; k < num_sel; ++k) {
+    const on_geometry* g = &f->geo[sel[k]];
+    if (!(g->flags & 1)) continue;
+    on_model_h_pr(&f->cfg, f->n, g->u_ned, &f->scratch_h);
+    const on_real r = f->cfg.r_pr;
+    const on_real nu = (on_real)g->z_pr - on_sparse_dot(&f->scratch_h, f->x);
+    const on_real sv = on_ud_innovation_variance(&f->ud, f->n, &f->scratch_h, r * r, f->scratch_f,
+                                                 f->scratch_v);
+    if (!isfinite((double)nu) || !(sv > ON_R(0.0))) continue;
+    /* Gain rows K_r = (U D U' h')_r / S = (U v)_r / S for north, east, altitude. */
+    on_real kr[3];
+    for (int32_t r_i = 0; r_i < 3; ++r_i) {
+      on_real acc = ON_R(0.0);
+      for (int32_t j = r_i; j < f->n; ++j) acc += f->ud.u[r_i][j] * f->scratch_v[j];
+      kr[r_i] = acc / sv;
+    }
+    on_fde_meas* q = &f->fde_meas[m++];
+    q->prn = g->prn;
+    q->s = sv;
+    q->w = nu / (on_real)sqrt((double)sv);
+    q->k_h = (on_real)sqrt((double)(kr[0] * kr[0] + kr[1] * kr[1]));
+    q->k_v = kr[2];
+    q->q = ON_R(0.0);
+  }
+  const on_fde_config fc = {f->cfg.fde_window, f->cfg.fde_threshold, f->cfg.fde_readmit,
+                            f->cfg.fde_min_exclude};
+  on_fde_result res;
+  if (on_fde_epoch(&f->fde, &fc, f->fde_meas, m, &res) != ON_OK) return 0;
+  on_diagnostics* d = &f->diag;
+  if (res.detected) d->events[ON_EVT_FAULT_DETECTED]++;
+  if (res.excluded_prn) d->events[ON_EVT_FAULT_EXCLUDED]++;
+  if (res.unexcluded) d->events[ON_EVT_FAULT_UNEXCLUDED]++;
+  f->fault_flag = res.unexcluded;
+  d->num_excluded = 0;
+  for (int32_t i = 0; i < m; ++i)
+    if (f->fde.excluded[f->fde_meas[i].prn]) d->excluded_prn[d->num_excluded++] = f->fde_meas[i].prn;
+  d->excluded_fault += d->num_excluded;
+  return m;
+}
+
+static on_real test_of(const on_filter* f, int32_t m, int32_t prn) {
+  for (int32_t i = 0; i < m; ++i)
+    if (f->fde_meas[i].prn == prn) return f->fde_meas[i].q;
+  return ON_R(0.0);
+}
+
+static void protection_levels(on_filter* f, int32_t m) {
+  const on_ud* ud = &f->ud;
+  on_real p_ne = ON_R(0.0);
+  for (int32_t k = 1; k < f->n; ++k) p_ne += ud->u[0][k] * ud->d[k] * ud->u[1][k];
+  on_protection_levels(on_ud_variance(ud, f->n, ON_S_RN), p_ne, on_ud_variance(ud, f->n, ON_S_RE),
+                       on_ud_variance(ud, f->n, ON_S_H), f->cfg.pl_k_h, f->cfg.pl_k_v,
+                       f->cfg.fde_threshold, f->fde_meas, m, &f->fde, &f->sol.hpl, &f->sol.vpl);
+}
+
+/* Divergence watch and the recovery count after an epoch's updates. */
+static void after_updates(on_filter* f, int32_t pr_tried, int32_t pr_gated, int32_t pr_accepted) {
+  if (pr_tried >= 3 && 2 * pr_gated > pr_tried) {
+    if (++f->diverge_epochs >= ON_DIVERGE_EPOCHS) {
+      f->diag.events[ON_EVT_DIVERGENCE]++;
+      f->pending_reanchor = 1;
+      if (f->reanchor_level < ON_REANCHOR_MAX_LEVEL) f->reanchor_level++;
+      f->diverge_epochs = 0;
+    }
+  } else if (pr_accepted > 0) {
+    f->diverge_epochs = 0;
+  }
+  if (pr_accepted > 0) f->last_update_utime = f->ins.utime;
+  if (pr_accepted >= 4 && !f->pending_reanchor && f->recover_epochs > 0)
+    if (--f->recover_epochs == 0) f->reanchor_level = 0;
 }
 
 on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
@@ -409,8 +678,8 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
       f->diag.rejected[ON_REJ_BAD_EPHEMERIS]++;
       continue;
     }
-    if (eph->health != 0) {
-      f->diag.rejected[ON_REJ_UNHEALTHY]++;
+    if (eph->health != 0) { /* not an input error: the satellite says so itself */
+      f->diag.excluded_unhealthy++;
       continue;
     }
     if (channel_geometry(f, e, c, &geo[m]) != ON_OK) {
@@ -429,27 +698,60 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
     f->sol.status = (int32_t)st;
     return st;
   }
+  if ((double)time_diff_us(f->ins.utime, f->epoch_utime) * 1e-6 > (double)f->cfg.max_coast_s) {
+    f->diag.events[ON_EVT_GNSS_GAP]++; /* bridged in sub-steps; health degraded a while */
+    f->recover_epochs = ON_RECOVER_EPOCHS;
+  }
   st = on_propagate(f);
-  if (st != ON_OK) return reject(f, ON_REJ_NUMERIC, st);
+  if (st == ON_ERR_TIME_GAP) { /* beyond what propagation bridges: start over from the data */
+    f->epoch_utime = f->ins.utime;
+    for (int i = 0; i < 3; ++i) f->f_sum[i] = 0.0;
+    f->f_count = 0;
+    f->pending_reanchor = 1;
+  } else if (st != ON_OK) {
+    return reject(f, ON_REJ_NUMERIC, st);
+  }
 
   ON_PROFILE_MARK(ON_PROF_UPDATES);
   on_diagnostics* d = &f->diag;
   on_begin_epoch(f);
   d->num_used_prn = num_sel;
   d->gdop = (on_real)gdop;
+  if (f->pending_reanchor) reanchor(f, sel, num_sel);
+  const int32_t tested = integrity_prefit(f, sel, num_sel);
+  int32_t pr_tried = 0, pr_gated = 0, pr_accepted = 0;
   for (int32_t k = 0; k < num_sel; ++k) {
     const on_geometry* g = &geo[sel[k]];
     d->used_prn[k] = g->prn;
-    if (g->flags & 1) (void)on_update_scalar(f, g->prn, 0, g->u_ned, g->z_pr);
-    if (g->flags & 2) (void)on_update_scalar(f, g->prn, 1, g->u_ned, g->z_prr);
+    if (f->fde.excluded[g->prn]) continue;
+    const on_real q = test_of(f, tested, g->prn);
+    if (g->flags & 1) {
+      const int32_t row = d->num_meas;
+      (void)on_update_scalar(f, g->prn, 0, g->u_ned, g->z_pr);
+      if (d->num_meas > row) {
+        d->meas_test[row] = q;
+        ++pr_tried;
+        pr_accepted += d->accepted[row];
+        pr_gated += !d->accepted[row];
+      }
+    }
+    if (g->flags & 2) {
+      const int32_t row = d->num_meas;
+      (void)on_update_scalar(f, g->prn, 1, g->u_ned, g->z_prr);
+      if (d->num_meas > row) d->meas_test[row] = q;
+    }
   }
+  after_updates(f, pr_tried, pr_gated, pr_accepted);
   for (int32_t i = 0; i < f->n; ++i) f->x_out[i] = f->x[i];
   f->have_epoch = 1;
+  f->have_epoch_time = 1;
+  f->last_epoch_utime = e->utime;
   d->epochs++;
   d->utime = e->utime;
   d->status = ON_OK;
   ON_PROFILE_MARK(ON_PROF_OUTPUT);
   update_sigma(f);
+  protection_levels(f, tested);
   update_solution(f);
   f->sol.status = ON_OK;
   ON_PROFILE_MARK(ON_PROF_OTHER);

@@ -140,14 +140,13 @@ TEST_F(Fixture, InsSampleValidation) {
   bad.utime = f.ins.utime - 20000;
   EXPECT_EQ(on_ins_sample_in(&f, &bad), ON_ERR_TIME_BACKWARDS);
   bad = s;
-  bad.utime = f.ins.utime + 2000000;  // 2 s gap > 0.5 s
-  EXPECT_EQ(on_ins_sample_in(&f, &bad), ON_ERR_TIME_GAP);
+  bad.lat = 0.5 * M_PI - 1e-12;  // inside [-pi/2, pi/2] but at the pole: refused
+  EXPECT_EQ(on_ins_sample_in(&f, &bad), ON_ERR_RANGE);
   EXPECT_EQ(on_ins_sample_in(&f, nullptr), ON_ERR_NULL);
   EXPECT_TRUE(same_state(before));
   EXPECT_EQ(f.diag.rejected[ON_REJ_NONFINITE], 2);
-  EXPECT_EQ(f.diag.rejected[ON_REJ_RANGE], 2);
+  EXPECT_EQ(f.diag.rejected[ON_REJ_RANGE], 3);
   EXPECT_EQ(f.diag.rejected[ON_REJ_TIME_BACKWARDS], 2);
-  EXPECT_EQ(f.diag.rejected[ON_REJ_TIME_GAP], 1);
   EXPECT_EQ(on_ins_sample_in(&f, &s), ON_OK);
 }
 
@@ -188,8 +187,8 @@ TEST_F(Fixture, GnssEpochValidation) {
   h.eph.eph[e.ch[1].prn].health = 1;
   EXPECT_EQ(on_gnss_epoch_in(&h.f, &e), ON_OK);
   // (the 2020-01-01 almanac has an unhealthy SV in view, already counted every epoch)
-  EXPECT_EQ(h.f.diag.rejected[ON_REJ_UNHEALTHY] - f.diag.rejected[ON_REJ_UNHEALTHY] -
-                (g.f.diag.rejected[ON_REJ_UNHEALTHY] - f.diag.rejected[ON_REJ_UNHEALTHY]),
+  EXPECT_EQ(h.f.diag.excluded_unhealthy - f.diag.excluded_unhealthy -
+                (g.f.diag.excluded_unhealthy - f.diag.excluded_unhealthy),
             1);
   for (int k = 0; k < h.f.diag.num_used_prn; ++k) EXPECT_NE(h.f.diag.used_prn[k], e.ch[1].prn);
   // The store is caller-owned: an entry spoiled behind the filter's back (not through

@@ -35,7 +35,8 @@ enum {
 
 typedef struct {
   on_filter_kind kind; /* paper (20 states) or modified (21) */
-  int32_t num_select;  /* [-] satellites used per epoch (best GDOP), 4..ON_MAX_CHANNELS */
+  int32_t num_select;  /* [-] satellites used per epoch (best GDOP), 4..ON_MAX_CHANNELS;
+                          ON_MAX_CHANNELS = all in view (every usable channel) */
   /* Initial 1-sigma per state, filter order [state units]. */
   on_real p0_sigma[ON_MAX_STATES];
   /* Process noise (continuous white-noise PSDs). */
@@ -58,8 +59,21 @@ typedef struct {
   on_real r_prr;     /* [m/s] 1-sigma pseudo-range-rate noise assumed */
   on_real gate_chi2; /* [-] scalar innovation gate on nu^2 / S (e.g. 3.5^2) */
   /* Input validation limits. */
-  on_real max_ins_gap;   /* [s] longest accepted gap between INS samples */
-  on_real max_epoch_lag; /* [s] largest |INS time - GNSS epoch time| accepted */
+  on_real max_ins_gap;      /* [s] longer INS gaps are bridged and reported (ON_EVT_INS_GAP) */
+  on_real max_epoch_lag;    /* [s] largest |INS time - GNSS epoch time| accepted */
+  on_real max_ins_backstep; /* [s] INS time going back up to this is rejected as out of order;
+                               further back is a time jump (re-anchor) */
+  on_real max_coast_s;      /* [s] longest interval bridged by propagation; INS time jumps and
+                               GNSS outages beyond it re-anchor the navigation states */
+  on_real max_ins_speed;    /* [m/s] INS position change between samples beyond this speed
+                               (plus 100 m) is a discontinuity */
+  /* Integrity monitor (on_integrity.h). */
+  int32_t fde_window;    /* [epochs] innovations per satellite in the test, 1..ON_FDE_WINDOW_MAX */
+  on_real fde_threshold; /* [-] detection threshold on |q| */
+  on_real fde_readmit;   /* [-] re-admission threshold on |q|, < fde_threshold */
+  int32_t fde_min_exclude; /* [-] satellites that must remain in use after an exclusion */
+  on_real pl_k_h;        /* [-] HPL fault-free multiplier of the major semi-axis */
+  on_real pl_k_v;        /* [-] VPL fault-free multiplier of the altitude sigma */
 } on_config;
 
 /* Fills the paper's configuration (Table 2 filter, 7.5 m / 0.15 m/s) or the modified one

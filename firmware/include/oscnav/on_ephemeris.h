@@ -25,7 +25,7 @@ typedef struct {
 typedef struct {
   double pos[3];     /* [m] ECEF at the evaluation time */
   double vel[3];     /* [m/s] ECEF (Earth-fixed) velocity */
-  double clock;      /* [s] SV clock offset incl. relativistic term */
+  double clock;      /* [s] L1 C/A SV clock offset: af0.., relativistic term, minus T_GD */
   double clock_rate; /* [s/s] SV clock drift incl. relativistic rate */
 } on_sat_state;
 
@@ -36,7 +36,8 @@ typedef struct {
 
 /* Marks every PRN of the store as having no ephemeris. */
 void on_ephemeris_store_clear(on_ephemeris_store* s);
-/* Validates a broadcast ephemeris: finite, GPS orbit range, PRN range. */
+/* Validates a broadcast ephemeris: finite, every element within its LNAV field range, a GPS
+ * orbit, PRN and health in range. */
 on_status on_ephemeris_check(const on_ephemeris* e);
 /* Satellite state at GPS time (week, tow) [s]. */
 on_status on_sat_state_at(const on_ephemeris* e, int32_t week, double tow, on_sat_state* out);

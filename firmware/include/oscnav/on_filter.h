@@ -8,6 +8,7 @@
 
 #include "oscnav/on_config.h"
 #include "oscnav/on_ephemeris.h"
+#include "oscnav/on_integrity.h"
 #include "oscnav/on_model.h"
 #include "oscnav/on_types.h"
 #include "oscnav/on_ud.h"
@@ -51,7 +52,9 @@ typedef struct {
   int32_t num_states;           /* [-] 20 or 21 */
   on_real state[ON_MAX_STATES]; /* filter order, state units */
   on_real sigma[ON_MAX_STATES]; /* 1-sigma, state units */
-  int32_t health;               /* [-] 0 good, 1 coasting (no update for > 30 s), 2 invalid */
+  int32_t health;               /* [-] ON_HEALTH_GOOD, _DEGRADED (see flags), _INVALID (no fix yet) */
+  int32_t flags;                /* [-] ON_FLAG_* bits: why the health is what it is */
+  double hpl, vpl;              /* [m] horizontal / vertical protection level (on_integrity.h) */
   int32_t status;               /* [-] last on_status of the filter */
 } on_solution;
 
@@ -59,6 +62,9 @@ typedef struct {
   int64_t epochs;                 /* [-] accepted GNSS epochs */
   int64_t ins_samples;            /* [-] accepted INS samples */
   int64_t rejected[ON_REJ_COUNT]; /* [-] cumulative rejections per reason */
+  int64_t events[ON_EVT_COUNT];   /* [-] cumulative recovery and integrity events */
+  int64_t excluded_unhealthy;     /* [-] cumulative channels skipped: satellite unhealthy */
+  int64_t excluded_fault;         /* [-] cumulative satellite-epochs excluded by the monitor */
   int64_t utime;                  /* [us] time of the last epoch */
   int32_t num_meas;               /* [-] scalar measurements of the last epoch */
   int32_t meas_prn[ON_MAX_MEAS];
@@ -68,7 +74,10 @@ typedef struct {
   on_real innovation[ON_MAX_MEAS];       /* [m or m/s] */
   on_real innovation_sigma[ON_MAX_MEAS]; /* [m or m/s] sqrt(h P h' + r) */
   int8_t accepted[ON_MAX_MEAS];
+  on_real meas_test[ON_MAX_MEAS]; /* [-] integrity statistic q of the satellite (PR rows) */
   on_real nis; /* [-] sum nu^2/S over accepted measurements */
+  int32_t num_excluded;              /* [-] satellites of the used set excluded this epoch */
+  int32_t excluded_prn[ON_MAX_CHANNELS]; /* [-] their PRNs */
   int32_t num_used_prn;
   int32_t used_prn[ON_MAX_CHANNELS];
   on_real gdop;   /* [-] of the used set */
@@ -110,6 +119,19 @@ typedef struct {
   double los[ON_MAX_CHANNELS][3];   /* epoch scratch: their lines of sight (selection input) */
   on_diagnostics diag;
   on_solution sol;
+  /* Recovery policy (docs/firmware.md "Faults and recovery"). */
+  int64_t last_epoch_utime; /* [us] time of the last accepted epoch */
+  int64_t last_update_utime; /* [us] time of the last epoch with accepted PR updates */
+  int32_t have_epoch_time;  /* [-] last_epoch_utime is valid */
+  int32_t pending_reanchor; /* [-] re-anchor at the next epoch with enough satellites */
+  int32_t reanchor_level;   /* [-] 0..ON_REANCHOR_MAX_LEVEL: sigma inflation 4^level */
+  int32_t diverge_epochs;   /* [-] consecutive epochs with most PRs gated */
+  int32_t recover_epochs;   /* [-] good epochs still needed before health is good again */
+  int32_t jump_count;       /* [-] consecutive INS samples off the last accepted track */
+  on_ins_sample jump_candidate; /* last sample rejected as a discontinuity */
+  int32_t fault_flag;       /* [-] 1 = the monitor has an unexcluded fault this epoch */
+  on_fde_state fde;
+  on_fde_meas fde_meas[ON_MAX_CHANNELS]; /* epoch scratch: pre-fit tests of the used set */
 } on_filter;
 
 /* eph must outlive the filter and be zero-initialised or cleared (on_ephemeris_store_clear)

@@ -46,12 +46,39 @@ typedef enum {
   ON_REJ_TIME_GAP,
   ON_REJ_DUPLICATE_PRN,
   ON_REJ_NO_EPHEMERIS,
-  ON_REJ_UNHEALTHY,
   ON_REJ_BAD_EPHEMERIS,
   ON_REJ_GATE_PR,  /* pseudo-range innovation failed the chi-square gate */
   ON_REJ_GATE_PRR, /* pseudo-range-rate innovation failed the gate */
   ON_REJ_NUMERIC,
+  ON_REJ_INS_JUMP, /* INS position discontinuous with the last sample (not yet confirmed) */
   ON_REJ_COUNT
 } on_reject_reason;
+
+/* Events of the recovery policy and the integrity monitor (index into on_diagnostics.events[]).
+ * These are not rejections: the filter acted on the input (see docs/firmware.md). */
+typedef enum {
+  ON_EVT_INS_GAP = 0,      /* INS gap > max_ins_gap and <= max_coast_s: propagated across it */
+  ON_EVT_TIME_JUMP,        /* INS time forward > max_coast_s or back > max_ins_backstep */
+  ON_EVT_INS_RESET,        /* INS position discontinuity confirmed by consecutive samples */
+  ON_EVT_DIVERGENCE,       /* ON_DIVERGE_EPOCHS epochs in a row with most pseudo-ranges gated */
+  ON_EVT_REANCHOR,         /* navigation and clock states re-anchored on the measurements */
+  ON_EVT_GNSS_GAP,         /* epoch after > max_coast_s without one: propagated in sub-steps */
+  ON_EVT_FAULT_DETECTED,   /* integrity monitor: a satellite's innovation test fired */
+  ON_EVT_FAULT_EXCLUDED,   /* ... and the satellite was excluded */
+  ON_EVT_FAULT_UNEXCLUDED, /* ... and no exclusion was possible (health degraded) */
+  ON_EVT_COUNT
+} on_event;
+
+/* Solution health (on_solution.health). */
+enum { ON_HEALTH_GOOD = 0, ON_HEALTH_DEGRADED = 1, ON_HEALTH_INVALID = 2 };
+
+/* Why the health is not good (on_solution.flags bits). */
+enum {
+  ON_FLAG_COASTING = 1,      /* no accepted measurement update for > 30 s */
+  ON_FLAG_RECOVERING = 2,    /* after a gap, time jump or re-anchor, until ON_RECOVER_EPOCHS */
+  ON_FLAG_FAULT = 4,         /* a satellite fault detected and not excluded */
+  ON_FLAG_EXCLUDED = 8,      /* a satellite is excluded (informational: health stays good) */
+  ON_FLAG_PL_UNAVAILABLE = 16 /* no protection level (no epoch yet) */
+};
 
 #endif
