@@ -2,6 +2,7 @@
 add_library(oscnav_sim STATIC
   src/almanac.cpp
   src/baro.cpp
+  src/faults.cpp
   src/geodesy.cpp
   src/gnss_receiver.cpp
   src/gps_ephemeris.cpp

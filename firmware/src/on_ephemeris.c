@@ -29,9 +29,9 @@ on_status on_ephemeris_check(const on_ephemeris* e) {
   if (!finite_all(v, (int)(sizeof v / sizeof v[0]))) return ON_ERR_BAD_EPHEMERIS;
   if (e->prn < 1 || e->prn > ON_MAX_SV) return ON_ERR_BAD_EPHEMERIS;
   if (e->week < 0 || e->week > 9999) return ON_ERR_BAD_EPHEMERIS;
-  if (e->health < 0 || e->health > 63) return ON_ERR_BAD_EPHEMERIS; /* 6-bit summary */
+  if (e->health < 0 || e->health > 63) return ON_ERR_BAD_EPHEMERIS;             /* 6-bit summary */
   if (!(e->sqrt_a > 5000.0 && e->sqrt_a < 5400.0)) return ON_ERR_BAD_EPHEMERIS; /* ~20200 km */
-  if (!(e->e >= 0.0 && e->e < 0.05)) return ON_ERR_BAD_EPHEMERIS; /* GPS: e <= 0.03 */
+  if (!(e->e >= 0.0 && e->e < 0.05)) return ON_ERR_BAD_EPHEMERIS;               /* GPS: e <= 0.03 */
   if (!(e->toe >= 0.0 && e->toe < ON_SECONDS_PER_WEEK)) return ON_ERR_BAD_EPHEMERIS;
   if (!(e->toc >= 0.0 && e->toc < ON_SECONDS_PER_WEEK)) return ON_ERR_BAD_EPHEMERIS;
   /* Every other element within the range its LNAV field can carry (IS-GPS-200 Tables 20-I
@@ -41,9 +41,9 @@ on_status on_ephemeris_check(const on_ephemeris* e) {
    * af1 16 x 2^-43; af2 8 x 2^-55; T_GD 8 x 2^-31 s. Inclination is also held to a GPS orbit
    * (0.8..1.2 rad, nominal 55 deg). */
   const double sc = ON_PI; /* [rad] one semicircle */
-  const double lim_v[] = {e->i0, e->omega0, e->omega, e->m0, e->delta_n, e->idot, e->omega_dot,
-                          e->cuc, e->cus, e->cic, e->cis, e->crc, e->crs, e->af0, e->af1, e->af2,
-                          e->tgd};
+  const double lim_v[] = {e->i0,        e->omega0, e->omega, e->m0,  e->delta_n, e->idot,
+                          e->omega_dot, e->cuc,    e->cus,   e->cic, e->cis,     e->crc,
+                          e->crs,       e->af0,    e->af1,   e->af2, e->tgd};
   const double lim[] = {sc,
                         sc,
                         sc,

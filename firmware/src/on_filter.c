@@ -12,12 +12,12 @@ _Static_assert(ON_MODEL_DYN_SPLIT == ON_UD_FIXED_ND1 && ON_MODEL_DYN_STATES == O
                "the model's dynamic split must be the one the UD kernels are compiled for");
 
 #define ON_COAST_LIMIT_US 30000000LL /* [us] no accepted update for longer = coasting */
-#define ON_RECOVER_EPOCHS 3           /* [-] good epochs after an event before health is good */
-#define ON_DIVERGE_EPOCHS 3           /* [-] epochs in a row with most PRs gated = divergence */
-#define ON_REANCHOR_MAX_LEVEL 4       /* [-] re-anchor sigma inflation up to 4^4 = 256 */
-#define ON_PROP_STEP_MAX_S 12.0       /* [s] longest step of one discretisation (sub-steps) */
-#define ON_PROP_SUBSTEPS_MAX 300      /* [-] = 3600 s (max_coast_s bound) / ON_PROP_STEP_MAX_S */
-#define ON_OUT_STEP_MAX_S 1.0         /* [s] output-state Euler sub-step across a bridged gap */
+#define ON_RECOVER_EPOCHS 3          /* [-] good epochs after an event before health is good */
+#define ON_DIVERGE_EPOCHS 3          /* [-] epochs in a row with most PRs gated = divergence */
+#define ON_REANCHOR_MAX_LEVEL 4      /* [-] re-anchor sigma inflation up to 4^4 = 256 */
+#define ON_PROP_STEP_MAX_S 12.0      /* [s] longest step of one discretisation (sub-steps) */
+#define ON_PROP_SUBSTEPS_MAX 300     /* [-] = 3600 s (max_coast_s bound) / ON_PROP_STEP_MAX_S */
+#define ON_OUT_STEP_MAX_S 1.0        /* [s] output-state Euler sub-step across a bridged gap */
 /* [rad] |latitude| limit, 89.5 deg: the north-slaved NED mechanisation and its error model
  * have tan(lat) and 1/cos(lat) terms (transport rate, longitude error), finite but useless
  * at the pole; 89.5 deg keeps them below 115. */
@@ -480,8 +480,10 @@ void on_begin_epoch(on_filter* f) {
   f->diag.nis = ON_R(0.0);
 }
 
-on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double u_ned[3],
-                           double z) {
+/* on_update_scalar, also reporting the diagnostics row it wrote (-1 = none). */
+static on_status update_scalar_row(on_filter* f, int32_t prn, int32_t type, const double u_ned[3],
+                                   double z, int32_t* row) {
+  *row = -1;
   if (!f || !u_ned) return ON_ERR_NULL;
   if (!f->initialized) return ON_ERR_NOT_INIT;
   if (f->diag.num_meas >= ON_MAX_MEAS) return ON_ERR_BUFFER;
@@ -497,6 +499,7 @@ on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double
   const on_real s = on_ud_innovation_variance(&f->ud, f->n, h, r * r, f->scratch_f, f->scratch_v);
   on_diagnostics* d = &f->diag;
   const int32_t k = d->num_meas++;
+  *row = k;
   d->meas_prn[k] = prn;
   d->meas_type[k] = type;
   d->meas_z[k] = (on_real)z;
@@ -523,9 +526,16 @@ on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double
   return ON_OK;
 }
 
+on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double u_ned[3],
+                           double z) {
+  int32_t row = -1;
+  return update_scalar_row(f, prn, type, u_ned, z, &row);
+}
+
 /* Median of n <= ON_MAX_CHANNELS values (insertion sort of a copy). */
 static double median_of(const double* v, int32_t n) {
-  double w[ON_MAX_CHANNELS];
+  double w[ON_MAX_CHANNELS] = {0.0};
+  if (n <= 0 || n > ON_MAX_CHANNELS) return 0.0;
   for (int32_t i = 0; i < n; ++i) {
     int32_t j = i;
     for (; j > 0 && w[j - 1] > v[i]; --j) w[j] = w[j - 1];
@@ -586,8 +596,8 @@ static int32_t integrity_prefit(on_filter* f, const int32_t* sel, int32_t num_se
     on_model_h_pr(&f->cfg, f->n, g->u_ned, &f->scratch_h);
     const on_real r = f->cfg.r_pr;
     const on_real nu = (on_real)g->z_pr - on_sparse_dot(&f->scratch_h, f->x);
-    const on_real sv = on_ud_innovation_variance(&f->ud, f->n, &f->scratch_h, r * r, f->scratch_f,
-                                                 f->scratch_v);
+    const on_real sv =
+        on_ud_innovation_variance(&f->ud, f->n, &f->scratch_h, r * r, f->scratch_f, f->scratch_v);
     if (!isfinite((double)nu) || !(sv > ON_R(0.0))) continue;
     /* Gain rows K_r = (U D U' h')_r / S = (U v)_r / S for north, east, altitude. */
     on_real kr[3];
@@ -603,6 +613,15 @@ static int32_t integrity_prefit(on_filter* f, const int32_t* sel, int32_t num_se
     q->k_h = (on_real)sqrt((double)(kr[0] * kr[0] + kr[1] * kr[1]));
     q->k_v = kr[2];
     q->q = ON_R(0.0);
+    q->w_rate = (on_real)NAN;
+    if (g->flags & 2) {
+      on_model_h_prr(&f->cfg, f->n, g->u_ned, &f->scratch_h);
+      const on_real rr = f->cfg.r_prr;
+      const on_real nur = (on_real)g->z_prr - on_sparse_dot(&f->scratch_h, f->x);
+      const on_real sr = on_ud_innovation_variance(&f->ud, f->n, &f->scratch_h, rr * rr,
+                                                   f->scratch_f, f->scratch_v);
+      if (isfinite((double)nur) && sr > ON_R(0.0)) q->w_rate = nur / (on_real)sqrt((double)sr);
+    }
   }
   const on_fde_config fc = {f->cfg.fde_window, f->cfg.fde_threshold, f->cfg.fde_readmit,
                             f->cfg.fde_min_exclude};
@@ -615,7 +634,8 @@ static int32_t integrity_prefit(on_filter* f, const int32_t* sel, int32_t num_se
   f->fault_flag = res.unexcluded;
   d->num_excluded = 0;
   for (int32_t i = 0; i < m; ++i)
-    if (f->fde.excluded[f->fde_meas[i].prn]) d->excluded_prn[d->num_excluded++] = f->fde_meas[i].prn;
+    if (f->fde.excluded[f->fde_meas[i].prn])
+      d->excluded_prn[d->num_excluded++] = f->fde_meas[i].prn;
   d->excluded_fault += d->num_excluded;
   return m;
 }
@@ -693,10 +713,19 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
   int32_t num_sel = 0;
   double gdop = 0.0;
   ON_PROFILE_MARK(ON_PROF_SELECTION);
-  st = on_select_best_gdop((const double(*)[3])u, m, f->cfg.num_select, sel, &num_sel, &gdop);
-  if (st != ON_OK) {
-    f->sol.status = (int32_t)st;
-    return st;
+  if (m == 0) {
+    f->sol.status = (int32_t)ON_ERR_TOO_FEW_SV;
+    return ON_ERR_TOO_FEW_SV;
+  }
+  if (m < 4) { /* tightly coupled: fewer than 4 still update the filter (GDOP undefined: 0) */
+    for (int32_t i = 0; i < m; ++i) sel[i] = i;
+    num_sel = m;
+  } else {
+    st = on_select_best_gdop((const double(*)[3])u, m, f->cfg.num_select, sel, &num_sel, &gdop);
+    if (st != ON_OK) {
+      f->sol.status = (int32_t)st;
+      return st;
+    }
   }
   if ((double)time_diff_us(f->ins.utime, f->epoch_utime) * 1e-6 > (double)f->cfg.max_coast_s) {
     f->diag.events[ON_EVT_GNSS_GAP]++; /* bridged in sub-steps; health degraded a while */
@@ -725,10 +754,10 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
     d->used_prn[k] = g->prn;
     if (f->fde.excluded[g->prn]) continue;
     const on_real q = test_of(f, tested, g->prn);
+    int32_t row = -1;
     if (g->flags & 1) {
-      const int32_t row = d->num_meas;
-      (void)on_update_scalar(f, g->prn, 0, g->u_ned, g->z_pr);
-      if (d->num_meas > row) {
+      (void)update_scalar_row(f, g->prn, 0, g->u_ned, g->z_pr, &row);
+      if (row >= 0) {
         d->meas_test[row] = q;
         ++pr_tried;
         pr_accepted += d->accepted[row];
@@ -736,9 +765,8 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
       }
     }
     if (g->flags & 2) {
-      const int32_t row = d->num_meas;
-      (void)on_update_scalar(f, g->prn, 1, g->u_ned, g->z_prr);
-      if (d->num_meas > row) d->meas_test[row] = q;
+      (void)update_scalar_row(f, g->prn, 1, g->u_ned, g->z_prr, &row);
+      if (row >= 0) d->meas_test[row] = q;
     }
   }
   after_updates(f, pr_tried, pr_gated, pr_accepted);

@@ -4,25 +4,42 @@
 
 void on_fde_init(on_fde_state* st) {
   for (int32_t p = 0; p <= ON_MAX_SV; ++p) {
-    st->count[p] = 0;
-    st->head[p] = 0;
+    for (int32_t c = 0; c < 2; ++c) {
+      st->count[c][p] = 0;
+      st->head[c][p] = 0;
+      for (int32_t k = 0; k < ON_FDE_WINDOW_MAX; ++k) st->w[c][p][k] = 0.0f;
+    }
     st->excluded[p] = 0u;
     st->seen[p] = 0u;
-    for (int32_t k = 0; k < ON_FDE_WINDOW_MAX; ++k) st->w[p][k] = 0.0f;
   }
 }
 
-/* Pushes w into the satellite's ring and returns sum(w) / sqrt(count). */
-static on_real window_statistic(on_fde_state* st, int32_t prn, int32_t window, on_real w) {
-  st->w[prn][st->head[prn]] = (float)w;
-  st->head[prn] = (int8_t)((st->head[prn] + 1) % window);
-  if (st->count[prn] < window) st->count[prn]++;
-  double sum = 0.0;
-  for (int32_t k = 0; k < st->count[prn]; ++k) sum += (double)st->w[prn][k];
-  return (on_real)(sum / sqrt((double)st->count[prn]));
+static on_real abs_r(on_real v) { return v < ON_R(0.0) ? -v : v; }
+
+/* Pushes w into ring c of the satellite and returns the step statistic: the largest
+ * |sum of the last j| / sqrt(j) over j = 1..count, signed; *full gets |sum of all| / sqrt(window)
+ * (0 until the ring is full). */
+static on_real window_statistic(on_fde_state* st, int32_t c, int32_t prn, int32_t window, on_real w,
+                                on_real* full) {
+  st->w[c][prn][st->head[c][prn]] = (float)w;
+  st->head[c][prn] = (int8_t)((st->head[c][prn] + 1) % window);
+  if (st->count[c][prn] < window) st->count[c][prn]++;
+  double sum = 0.0, best = 0.0;
+  int32_t slot = st->head[c][prn];
+  for (int32_t j = 1; j <= st->count[c][prn]; ++j) { /* newest first */
+    slot = (slot + window - 1) % window;
+    sum += (double)st->w[c][prn][slot];
+    const double q = sum / sqrt((double)j);
+    if (fabs(q) > fabs(best)) best = q;
+  }
+  *full = st->count[c][prn] == window ? (on_real)fabs(sum / sqrt((double)window)) : ON_R(1e30);
+  return (on_real)best;
 }
 
-static on_real abs_r(on_real v) { return v < ON_R(0.0) ? -v : v; }
+static void forget(on_fde_state* st, int32_t c, int32_t prn) {
+  st->count[c][prn] = 0;
+  st->head[c][prn] = 0;
+}
 
 on_status on_fde_epoch(on_fde_state* st, const on_fde_config* cfg, on_fde_meas* meas, int32_t m,
                        on_fde_result* out) {
@@ -30,7 +47,8 @@ on_status on_fde_epoch(on_fde_state* st, const on_fde_config* cfg, on_fde_meas* 
   if (m < 0 || m > ON_MAX_CHANNELS || cfg->window < 1 || cfg->window > ON_FDE_WINDOW_MAX)
     return ON_ERR_RANGE;
   for (int32_t i = 0; i < m; ++i)
-    if (meas[i].prn < 1 || meas[i].prn > ON_MAX_SV || !isfinite((double)meas[i].w))
+    if (meas[i].prn < 1 || meas[i].prn > ON_MAX_SV || !isfinite((double)meas[i].w) ||
+        isinf((double)meas[i].w_rate))
       return ON_ERR_RANGE;
   out->detected = 0;
   out->excluded_prn = 0;
@@ -41,15 +59,23 @@ on_status on_fde_epoch(on_fde_state* st, const on_fde_config* cfg, on_fde_meas* 
   for (int32_t i = 0; i < m; ++i) st->seen[meas[i].prn] = 1u;
   for (int32_t p = 1; p <= ON_MAX_SV; ++p)
     if (!st->seen[p]) {
-      st->count[p] = 0;
-      st->head[p] = 0;
+      forget(st, 0, p);
+      forget(st, 1, p);
       st->excluded[p] = 0u;
     }
   int32_t remaining = 0;
   for (int32_t i = 0; i < m; ++i) {
     const int32_t prn = meas[i].prn;
-    meas[i].q = window_statistic(st, prn, cfg->window, meas[i].w);
-    if (st->excluded[prn] && st->count[prn] == cfg->window && abs_r(meas[i].q) < cfg->readmit)
+    on_real full_pr = ON_R(0.0), full_rate = ON_R(0.0);
+    on_real q = window_statistic(st, 0, prn, cfg->window, meas[i].w, &full_pr);
+    if (isnan((double)meas[i].w_rate)) { /* no range rate: its sequence starts again */
+      forget(st, 1, prn);
+    } else {
+      const on_real qr = window_statistic(st, 1, prn, cfg->window, meas[i].w_rate, &full_rate);
+      if (abs_r(qr) > abs_r(q)) q = qr;
+    }
+    meas[i].q = q;
+    if (st->excluded[prn] && full_pr < cfg->readmit && full_rate < cfg->readmit)
       st->excluded[prn] = 0u; /* the fault has cleared over a full window */
     if (st->excluded[prn])
       out->num_excluded++;

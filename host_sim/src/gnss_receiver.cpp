@@ -12,7 +12,12 @@ GnssReceiver::GnssReceiver(const GpsParams& p, std::vector<GpsEphemeris> ephemer
       eph_(std::move(ephemerides)),
       rng_(rng),
       orbit_(p, rng_.fork(1)),
-      signal_(p, rng_.fork(2)) {}
+      signal_(p, rng_.fork(2)) {
+  // Each satellite's L1/L2 group delay T_GD (broadcast exactly; IS-GPS-200 20.3.3.3.3.2),
+  // normal with the configured spread, held to the 8-bit field's +-59.6 ns.
+  Rng tgd = rng_.fork(3);
+  for (GpsEphemeris& e : eph_) e.tgd = std::clamp(p_.tgd_sigma_s * tgd.normal(), -5.9e-8, 5.9e-8);
+}
 
 void GnssReceiver::gps_time(double t, int& week, double& tow) const {
   tow = p_.tow0_s + t;
@@ -101,11 +106,13 @@ MeasurementEpoch GnssReceiver::measure(double t, const UserKinematics& user, dou
     ch.range_rate = (rho_p - rho_m) / (2.0 * kDt);
     double tau_b = 0.0;
     ch.broadcast_range = range_at(e, week, tow, r_user, tau_b, nullptr, false);
-    ch.sv_clock_m = kSpeedOfLight * tx.clock_s;
+    // The L1 C/A signal leaves T_GD early relative to the L1/L2 clock af0.. describes:
+    // (dt_SV)_L1 = dt_SV - T_GD.
+    ch.sv_clock_m = kSpeedOfLight * (tx.clock_s - e.tgd);
     ch.sv_clock_rate_mps = kSpeedOfLight * tx.clock_rate;
     ch.err = signal_.sample(e.prn, elev);
-    ch.pr =
-        signal_.quantize_pr(rho + kSpeedOfLight * (clock_phase_s - tx.clock_s) + ch.err.pr_total());
+    ch.pr = signal_.quantize_pr(rho + kSpeedOfLight * clock_phase_s - ch.sv_clock_m +
+                                ch.err.pr_total());
     ch.prr = signal_.quantize_prr(ch.range_rate + kSpeedOfLight * (clock_freq_avg - tx.clock_rate) +
                                   ch.err.prr_total());
     m.channels.push_back(ch);

@@ -289,6 +289,7 @@ void read_gps(const Reader& root, GpsParams& g) {
   g.interval_s = r.number("interval_s", 0.1, 600.0);
   g.prr_window_s = r.number("prr_window_s", 0.0, 10.0);
   g.cn0_dbhz = r.number("cn0_dbhz", 20.0, 60.0);
+  g.tgd_sigma_s = r.number("tgd_sigma_ns", 0.0, 20.0) * 1e-9;
 
   const Reader e = r.table("ephemeris_error");
   read_switch(r, "ephemeris_error", g.ephem_error_enabled);
@@ -323,6 +324,55 @@ void read_gps(const Reader& root, GpsParams& g) {
   g.quant_prr_lsb_mps = q.number("prr_lsb_mps", 1e-6, 10.0);
 }
 
+// [[faults]]: kind, enabled, start_s, optional end_s, and the kind's own keys.
+void read_faults(const Reader& root, Scenario& s) {
+  if (!root.has("faults")) return;
+  for (const Reader& r : root.table_array("faults")) {
+    Fault f;
+    f.name = r.string("kind");
+    if (!parse_fault_kind(f.name, f.kind))
+      r.fail_key("kind",
+                 "unknown fault kind '" + f.name +
+                     "' (pr_step, pr_ramp, sv_clock_step, ephemeris_clock, ephemeris_orbit, "
+                     "outliers, gps_outage, few_satellites, ins_outage, clock_jump, "
+                     "ins_time_jump, duplicate, reorder)");
+    const bool enabled = r.boolean("enabled");
+    f.start_s = r.number("start_s", 0.0, 1e6);
+    if (r.has("end_s")) {
+      f.end_s = r.number("end_s", 0.0, 1e6);
+      if (f.end_s <= f.start_s) r.fail_key("end_s", "must be after start_s");
+    }
+    if (fault_has_satellite(f.kind)) f.prn = static_cast<int>(r.integer("prn", 0, 32));
+    switch (f.kind) {
+      case FaultKind::kPrStep:
+      case FaultKind::kSvClockStep:
+      case FaultKind::kEphemerisOrbit:
+        f.size = r.number("size_m", -1e6, 1e6);
+        break;
+      case FaultKind::kPrRamp:
+        f.rate_mps = r.number("rate_mps", -1e3, 1e3);
+        break;
+      case FaultKind::kEphemerisClock:
+      case FaultKind::kClockJump:
+        f.size = r.number("size_s", -1.0, 1.0);
+        break;
+      case FaultKind::kInsTimeJump:
+        f.size = r.number("size_s", -1e6, 1e6);
+        break;
+      case FaultKind::kOutliers:
+        f.size = r.number("size_m", 0.0, 1e6);
+        f.probability = r.number("probability", 0.0, 1.0);
+        break;
+      case FaultKind::kFewSatellites:
+        f.keep = static_cast<int>(r.integer("keep", 0, 12));
+        break;
+      default:
+        break;
+    }
+    if (enabled) s.faults.push_back(f);
+  }
+}
+
 }  // namespace
 
 Scenario load_scenario(const std::string& path_str) {
@@ -346,10 +396,12 @@ Scenario load_scenario(const std::string& path_str) {
   s.filter_config = fr.string("config");
   if (s.filter_config != "paper" && s.filter_config != "modified")
     fr.fail_key("config", "expected \"paper\" (20 states) or \"modified\" (21 states)");
+  if (fr.has("num_select")) s.filter_num_select = static_cast<int>(fr.integer("num_select", 4, 12));
   read_trajectory(root, s);
   read_oscillator(root, s.oscillator);
   read_ins(root, s.ins, s.baro);
   read_gps(root, s.gps);
+  read_faults(root, s);
 
   // The GPS interval must be a whole number of steps so epochs fall on the step grid.
   const double ratio = s.gps.interval_s / s.step_s;

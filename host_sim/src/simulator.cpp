@@ -9,7 +9,13 @@
 namespace oscnav::sim {
 namespace {
 // Independent random streams per model, so switching one source does not reshuffle others.
-enum StreamTag : uint64_t { kTagOscillator = 11, kTagBaro = 12, kTagIns = 13, kTagGnss = 14 };
+enum StreamTag : uint64_t {
+  kTagOscillator = 11,
+  kTagBaro = 12,
+  kTagIns = 13,
+  kTagGnss = 14,
+  kTagFaults = 15
+};
 
 void copy3(const Eigen::Vector3d& v, double* out) {
   for (int i = 0; i < 3; ++i) out[i] = v(i);
@@ -20,7 +26,8 @@ Simulator::Simulator(const Scenario& s)
     : sc_(s),
       traj_(s.trajectory),
       osc_(s.oscillator, s.step_s, Rng(s.seed).fork(kTagOscillator)),
-      baro_(s.baro, Rng(s.seed).fork(kTagBaro)) {
+      baro_(s.baro, Rng(s.seed).fork(kTagBaro)),
+      faults_(s.faults, Rng(s.seed).fork(kTagFaults)) {
   const TrajectorySample& s0 = traj_.current();
   const double baro0 = baro_.read(s0.pos.h, 0.0);
   ins_ = std::make_unique<PlatformIns>(s.ins, s0, baro0, s.step_s, Rng(s.seed).fork(kTagIns));
@@ -35,39 +42,61 @@ Simulator::Simulator(const Scenario& s)
   df_a_now_ = acceleration_df(traj_.current());
 }
 
+oscnav::gps_ephemeris_t Simulator::ephemeris_message(const GpsEphemeris& e, double t) {
+  oscnav::gps_ephemeris_t m{};
+  m.utime = utime_of(t);
+  m.seq = seq_eph_++;
+  m.prn = e.prn;
+  m.health = e.health;
+  m.week = e.week;
+  m.iode = e.iode;
+  m.toe = e.toe;
+  m.toc = e.toc;
+  m.sqrt_a = e.sqrt_a;
+  m.e = e.e;
+  m.i0 = e.i0;
+  m.omega0 = e.omega0;
+  m.omega = e.omega;
+  m.m0 = e.m0;
+  m.delta_n = e.delta_n;
+  m.idot = e.idot;
+  m.omega_dot = e.omega_dot;
+  m.cuc = e.cuc;
+  m.cus = e.cus;
+  m.crc = e.crc;
+  m.crs = e.crs;
+  m.cic = e.cic;
+  m.cis = e.cis;
+  m.af0 = e.af0;
+  m.af1 = e.af1;
+  m.af2 = e.af2;
+  m.tgd = e.tgd;
+  return m;
+}
+
 void Simulator::start(MessageSink& sink) {
-  for (const GpsEphemeris& e : rx_->ephemerides()) {
-    oscnav::gps_ephemeris_t m{};
-    m.utime = 0;
-    m.seq = seq_eph_++;
-    m.prn = e.prn;
-    m.health = e.health;
-    m.week = e.week;
-    m.iode = e.iode;
-    m.toe = e.toe;
-    m.toc = e.toc;
-    m.sqrt_a = e.sqrt_a;
-    m.e = e.e;
-    m.i0 = e.i0;
-    m.omega0 = e.omega0;
-    m.omega = e.omega;
-    m.m0 = e.m0;
-    m.delta_n = e.delta_n;
-    m.idot = e.idot;
-    m.omega_dot = e.omega_dot;
-    m.cuc = e.cuc;
-    m.cus = e.cus;
-    m.crc = e.crc;
-    m.crs = e.crs;
-    m.cic = e.cic;
-    m.cis = e.cis;
-    m.af0 = e.af0;
-    m.af1 = e.af1;
-    m.af2 = e.af2;
-    m.tgd = e.tgd;
-    sink.on_ephemeris(m);
-  }
+  for (const GpsEphemeris& e : rx_->ephemerides()) sink.on_ephemeris(ephemeris_message(e, 0.0));
   emit(sink, n_steps_ == 0);
+}
+
+// A broadcast-ephemeris fault starts (the erroneous set is broadcast, a new IODE) or ends
+// (the correct set again); the truth orbit and clock never change.
+void Simulator::emit_ephemeris_faults(MessageSink& sink, double t_prev, double t) {
+  for (const size_t i : faults_.ephemeris_transitions(t_prev, t)) {
+    const Fault& f = faults_.faults()[i];
+    if (f.prn == 0) continue;  // resolved at the first epoch; a t = 0 start needs a prn
+    for (const GpsEphemeris& e : rx_->ephemerides()) {
+      if (e.prn != f.prn) continue;
+      GpsEphemeris b = e;
+      b.iode = (e.iode + 1) % 256;
+      if (f.active(t)) {
+        if (f.kind == FaultKind::kEphemerisClock) b.af0 += f.size;
+        if (f.kind == FaultKind::kEphemerisOrbit)
+          b.sqrt_a = std::sqrt(e.sqrt_a * e.sqrt_a + f.size);
+      }
+      sink.on_ephemeris(ephemeris_message(b, t));
+    }
+  }
 }
 
 bool Simulator::step(MessageSink& sink) {
@@ -82,6 +111,7 @@ bool Simulator::step(MessageSink& sink) {
   ins_->step(after, baro);
   ++k_;
   phase_ring_[static_cast<size_t>(k_ % (window_steps_ + 1))] = osc_.phase();
+  emit_ephemeris_faults(sink, t0, t1);
   emit(sink, k_ == n_steps_);
   return k_ < n_steps_;
 }
@@ -105,10 +135,31 @@ double Simulator::mean_clock_freq() const {
   return (now - then) / (static_cast<double>(w) * sc_.step_s);
 }
 
+void Simulator::emit_ins(MessageSink& sink, bool final_step) {
+  const double t = time();
+  oscnav::ins_t m = make_ins();
+  if (faults_.drop_ins(t)) return;
+  if (faults_.reorder_ins(t) && !have_held_ins_ && !final_step) {
+    held_ins_ = m;  // sent after the next one
+    have_held_ins_ = true;
+    return;
+  }
+  sink.on_ins(m);
+  if (faults_.duplicate_ins(t)) sink.on_ins(m);
+  if (have_held_ins_) {
+    sink.on_ins(held_ins_);
+    have_held_ins_ = false;
+  }
+}
+
 void Simulator::emit(MessageSink& sink, bool final_step) {
-  sink.on_ins(make_ins());
+  emit_ins(sink, final_step);
   const bool epoch = (k_ % epoch_every_) == 0;
-  if (epoch) sink.on_measurement(make_measurement());
+  if (epoch) {
+    oscnav::gps_measurement_t m = make_measurement();
+    faults_.apply(time(), m);
+    if (!faults_.drop_measurement(time())) sink.on_measurement(m);
+  }
   if (epoch || (k_ % truth_every_) == 0 || final_step) sink.on_truth(make_truth());
   if ((k_ % truth_every_) == 0 || final_step) {
     oscnav::sim_status_t st{};
@@ -156,7 +207,7 @@ oscnav::truth_t Simulator::make_truth() {
   const InsErrorVector e = ins_->errors(s, ins_->indication().baro_alt - s.pos.h);
   for (int i = 0; i < 16; ++i) m.ins_error[i] = e(i);
   const OscVector& x = osc_.state();
-  m.clock_phase = x(kPhase);
+  m.clock_phase = x(kPhase) + faults_.clock_jump_s(time());
   m.clock_freq_total = osc_.freq_total();
   m.clock_df = x(kFreq);
   m.clock_x1f = x(kX1f);
@@ -175,7 +226,8 @@ oscnav::gps_measurement_t Simulator::make_measurement() {
   const TrajectorySample& s = traj_.current();
   const bool have_doppler = k_ > 0;  // the first Doppler count ends one window after start
   const MeasurementEpoch ep =
-      rx_->measure(time(), {s.pos, s.v_ned}, osc_.phase(), have_doppler ? mean_clock_freq() : 0.0);
+      rx_->measure(time(), {s.pos, s.v_ned}, osc_.phase() + faults_.clock_jump_s(time()),
+                   have_doppler ? mean_clock_freq() : 0.0);
   oscnav::gps_measurement_t m{};
   m.utime = utime_of(time());
   m.seq = seq_meas_++;

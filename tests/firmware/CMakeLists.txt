@@ -14,7 +14,7 @@ target_compile_definitions(firmware_tests PRIVATE OSCNAV_SOURCE_DIR="${PROJECT_S
 target_compile_options(firmware_tests PRIVATE -Wall -Wextra -Werror -Wno-dangling-else)
 gtest_discover_tests(firmware_tests DISCOVERY_TIMEOUT 60)
 target_sources(firmware_tests PRIVATE reference_test.cpp matched_model_test.cpp ud_test.cpp
-                                      select_test.cpp)
+                                      select_test.cpp fault_campaign_test.cpp recovery_test.cpp)
 
 # Float build of the firmware: the same tests in float arithmetic (tolerances scale with the
 # precision where they compare numbers).
@@ -22,7 +22,8 @@ add_library(fw_io_float STATIC fw_io.cpp)
 target_link_libraries(fw_io_float PUBLIC oscnav_sil_port_float)
 target_include_directories(fw_io_float PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(firmware_tests_float filter_api_test.cpp reference_test.cpp matched_model_test.cpp
-                                    ud_test.cpp select_test.cpp)
+                                    ud_test.cpp select_test.cpp fault_campaign_test.cpp
+                                    recovery_test.cpp)
 target_link_libraries(firmware_tests_float PRIVATE fw_io_float GTest::gtest_main)
 target_compile_definitions(firmware_tests_float PRIVATE OSCNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(firmware_tests_float PRIVATE -Wall -Wextra -Werror -Wno-dangling-else)

@@ -72,8 +72,8 @@ typedef struct {
   on_real fde_threshold; /* [-] detection threshold on |q| */
   on_real fde_readmit;   /* [-] re-admission threshold on |q|, < fde_threshold */
   int32_t fde_min_exclude; /* [-] satellites that must remain in use after an exclusion */
-  on_real pl_k_h;        /* [-] HPL fault-free multiplier of the major semi-axis */
-  on_real pl_k_v;        /* [-] VPL fault-free multiplier of the altitude sigma */
+  on_real pl_k_h;          /* [-] HPL fault-free multiplier of the major semi-axis */
+  on_real pl_k_v;          /* [-] VPL fault-free multiplier of the altitude sigma */
 } on_config;
 
 /* Fills the paper's configuration (Table 2 filter, 7.5 m / 0.15 m/s) or the modified one

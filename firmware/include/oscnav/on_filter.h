@@ -52,10 +52,10 @@ typedef struct {
   int32_t num_states;           /* [-] 20 or 21 */
   on_real state[ON_MAX_STATES]; /* filter order, state units */
   on_real sigma[ON_MAX_STATES]; /* 1-sigma, state units */
-  int32_t health;               /* [-] ON_HEALTH_GOOD, _DEGRADED (see flags), _INVALID (no fix yet) */
-  int32_t flags;                /* [-] ON_FLAG_* bits: why the health is what it is */
-  double hpl, vpl;              /* [m] horizontal / vertical protection level (on_integrity.h) */
-  int32_t status;               /* [-] last on_status of the filter */
+  int32_t health;  /* [-] ON_HEALTH_GOOD, _DEGRADED (see flags), _INVALID (no fix yet) */
+  int32_t flags;   /* [-] ON_FLAG_* bits: why the health is what it is */
+  double hpl, vpl; /* [m] horizontal / vertical protection level (on_integrity.h) */
+  int32_t status;  /* [-] last on_status of the filter */
 } on_solution;
 
 typedef struct {
@@ -74,9 +74,9 @@ typedef struct {
   on_real innovation[ON_MAX_MEAS];       /* [m or m/s] */
   on_real innovation_sigma[ON_MAX_MEAS]; /* [m or m/s] sqrt(h P h' + r) */
   int8_t accepted[ON_MAX_MEAS];
-  on_real meas_test[ON_MAX_MEAS]; /* [-] integrity statistic q of the satellite (PR rows) */
-  on_real nis; /* [-] sum nu^2/S over accepted measurements */
-  int32_t num_excluded;              /* [-] satellites of the used set excluded this epoch */
+  on_real meas_test[ON_MAX_MEAS];        /* [-] integrity statistic q of the satellite (PR rows) */
+  on_real nis;                           /* [-] sum nu^2/S over accepted measurements */
+  int32_t num_excluded;                  /* [-] satellites of the used set excluded this epoch */
   int32_t excluded_prn[ON_MAX_CHANNELS]; /* [-] their PRNs */
   int32_t num_used_prn;
   int32_t used_prn[ON_MAX_CHANNELS];
@@ -120,16 +120,16 @@ typedef struct {
   on_diagnostics diag;
   on_solution sol;
   /* Recovery policy (docs/firmware.md "Faults and recovery"). */
-  int64_t last_epoch_utime; /* [us] time of the last accepted epoch */
-  int64_t last_update_utime; /* [us] time of the last epoch with accepted PR updates */
-  int32_t have_epoch_time;  /* [-] last_epoch_utime is valid */
-  int32_t pending_reanchor; /* [-] re-anchor at the next epoch with enough satellites */
-  int32_t reanchor_level;   /* [-] 0..ON_REANCHOR_MAX_LEVEL: sigma inflation 4^level */
-  int32_t diverge_epochs;   /* [-] consecutive epochs with most PRs gated */
-  int32_t recover_epochs;   /* [-] good epochs still needed before health is good again */
-  int32_t jump_count;       /* [-] consecutive INS samples off the last accepted track */
+  int64_t last_epoch_utime;     /* [us] time of the last accepted epoch */
+  int64_t last_update_utime;    /* [us] time of the last epoch with accepted PR updates */
+  int32_t have_epoch_time;      /* [-] last_epoch_utime is valid */
+  int32_t pending_reanchor;     /* [-] re-anchor at the next epoch with enough satellites */
+  int32_t reanchor_level;       /* [-] 0..ON_REANCHOR_MAX_LEVEL: sigma inflation 4^level */
+  int32_t diverge_epochs;       /* [-] consecutive epochs with most PRs gated */
+  int32_t recover_epochs;       /* [-] good epochs still needed before health is good again */
+  int32_t jump_count;           /* [-] consecutive INS samples off the last accepted track */
   on_ins_sample jump_candidate; /* last sample rejected as a discontinuity */
-  int32_t fault_flag;       /* [-] 1 = the monitor has an unexcluded fault this epoch */
+  int32_t fault_flag;           /* [-] 1 = the monitor has an unexcluded fault this epoch */
   on_fde_state fde;
   on_fde_meas fde_meas[ON_MAX_CHANNELS]; /* epoch scratch: pre-fit tests of the used set */
 } on_filter;

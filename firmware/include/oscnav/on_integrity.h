@@ -2,21 +2,25 @@
  * gate, and horizontal / vertical protection levels.
  *
  * Detector (a local, per-satellite innovation test over several epochs): before any update of
- * an epoch, each used satellite's pre-fit pseudo-range innovation is normalised,
- * w = nu / sqrt(h P h' + r^2), and the last `window` values of that satellite give
- * q = sum(w) / sqrt(count), N(0, 1) for a fault-free satellite whose innovations are white
- * (Brown & Hwang 4th ed. 7.5 on innovation whiteness; Teunissen's local slippage test applied
- * per satellite over time). |q| > threshold flags the satellite. The marginal w ignores the
+ * an epoch, each used satellite's pre-fit pseudo-range and range-rate innovations are
+ * normalised, w = nu / sqrt(h P h' + r^2). For each of the two, the last `window` values of
+ * the satellite give the step test of unknown onset (a generalised likelihood ratio over the
+ * window, Willsky & Jones 1976; Teunissen's local slippage test applied per satellite over
+ * time): q = the largest |sum of the last j| / sqrt(j), j = 1..count, N(0, 1) for each j on a
+ * fault-free satellite whose innovations are white (Brown & Hwang 4th ed. 7.5). A step shows
+ * at j = 1 at once and grows as sqrt(j); a range-rate fault (a clock drift, a ramp) shows in
+ * the range-rate test before its pseudo-range error is large. The satellite's statistic is
+ * the larger |q| of the two; above threshold the satellite is flagged. The marginal w ignores the
  * correlation between innovations through h P h' (the common clock and position prior);
  * the tests measure the false-alarm rate this gives on fault-free missions.
  * Exclusion: with at least min_exclude satellites left after it, the flagged satellite with
- * the largest |q| is excluded (PR and PRR) until its |q| falls below readmit over a full
- * window; a second flagged satellite in the same epoch, or too few satellites to exclude
- * (the paper's best 4), is reported as an unexcluded fault (health degraded).
+ * the largest |q| is excluded (PR and PRR) until its full-window statistic (|sum| / sqrt(window)
+ * of both) falls below readmit; a second flagged satellite in the same epoch, or too few satellites
+ * to exclude (the paper's best 4), is reported as an unexcluded fault (health degraded).
  *
  * Protection levels (for the integrity risk the configuration's K factors stand for):
- *   HPL = K_h sigma_major + max_i |k_h,i| T sqrt(S_i),   VPL = K_v sigma_v + max_i |k_v,i| T sqrt(S_i)
- * sigma_major: the major semi-axis of the posterior horizontal covariance; k_.,i: the
+ *   HPL = K_h sigma_major + max_i |k_h,i| T sqrt(S_i),   VPL = K_v sigma_v + max_i |k_v,i| T
+ * sqrt(S_i) sigma_major: the major semi-axis of the posterior horizontal covariance; k_.,i: the
  * position rows of satellite i's pre-fit Kalman gain (position change per metre of its
  * innovation), T sqrt(S_i): the largest innovation the detector lets through in one epoch.
  * The fault term bounds one epoch's worth of an undetected fault, not the accumulated effect
@@ -29,35 +33,37 @@
 #define ON_FDE_WINDOW_MAX 4 /* [epochs] longest innovation window per satellite */
 
 typedef struct {
-  float w[ON_MAX_SV + 1][ON_FDE_WINDOW_MAX]; /* [-] normalised PR innovations, ring per PRN */
-  int8_t count[ON_MAX_SV + 1];               /* [-] valid entries of the ring */
-  int8_t head[ON_MAX_SV + 1];                /* [-] next slot of the ring */
-  uint8_t excluded[ON_MAX_SV + 1];           /* [-] 1 = excluded by the monitor */
-  uint8_t seen[ON_MAX_SV + 1];               /* [-] scratch: measured this epoch */
+  float w[2][ON_MAX_SV + 1][ON_FDE_WINDOW_MAX]; /* [-] normalised PR [0] and PRR [1]
+                                                   innovations, a ring per PRN */
+  int8_t count[2][ON_MAX_SV + 1];               /* [-] valid entries of each ring */
+  int8_t head[2][ON_MAX_SV + 1];                /* [-] next slot of each ring */
+  uint8_t excluded[ON_MAX_SV + 1];              /* [-] 1 = excluded by the monitor */
+  uint8_t seen[ON_MAX_SV + 1];                  /* [-] scratch: measured this epoch */
 } on_fde_state;
 
 /* One epoch's input to the monitor (the used set, pre-fit). */
 typedef struct {
-  int32_t prn;   /* [-] */
-  on_real w;     /* [-] normalised pre-fit PR innovation */
-  on_real s;     /* [m^2] pre-fit PR innovation variance h P h' + r^2 */
-  on_real k_h;   /* [m/m] horizontal norm of the position rows of the pre-fit gain */
-  on_real k_v;   /* [m/m] altitude row of the pre-fit gain */
-  on_real q;     /* [-] output: the windowed test statistic */
+  int32_t prn;    /* [-] */
+  on_real w;      /* [-] normalised pre-fit PR innovation */
+  on_real w_rate; /* [-] normalised pre-fit PRR innovation; NaN = no range rate this epoch */
+  on_real s;      /* [m^2] pre-fit PR innovation variance h P h' + r^2 */
+  on_real k_h;    /* [m/m] horizontal norm of the position rows of the pre-fit gain */
+  on_real k_v;    /* [m/m] altitude row of the pre-fit gain */
+  on_real q;      /* [-] output: the test statistic (signed, the larger |q| of PR and PRR) */
 } on_fde_meas;
 
 typedef struct {
-  int32_t detected;    /* [-] 1 = a (new) fault was flagged this epoch */
+  int32_t detected;     /* [-] 1 = a (new) fault was flagged this epoch */
   int32_t excluded_prn; /* [-] PRN excluded this epoch, 0 = none */
-  int32_t unexcluded;  /* [-] 1 = a flagged fault could not be excluded */
+  int32_t unexcluded;   /* [-] 1 = a flagged fault could not be excluded */
   int32_t num_excluded; /* [-] satellites of the set currently excluded */
 } on_fde_result;
 
 typedef struct {
-  int32_t window;       /* [epochs] 1..ON_FDE_WINDOW_MAX */
-  on_real threshold;    /* [-] |q| above which a satellite is flagged */
-  on_real readmit;      /* [-] |q| below which (over a full window) it is re-admitted */
-  int32_t min_exclude;  /* [-] satellites that must remain after an exclusion */
+  int32_t window;      /* [epochs] 1..ON_FDE_WINDOW_MAX */
+  on_real threshold;   /* [-] |q| above which a satellite is flagged */
+  on_real readmit;     /* [-] |q| below which (over a full window) it is re-admitted */
+  int32_t min_exclude; /* [-] satellites that must remain after an exclusion */
 } on_fde_config;
 
 void on_fde_init(on_fde_state* st);

@@ -74,10 +74,10 @@ enum { ON_HEALTH_GOOD = 0, ON_HEALTH_DEGRADED = 1, ON_HEALTH_INVALID = 2 };
 
 /* Why the health is not good (on_solution.flags bits). */
 enum {
-  ON_FLAG_COASTING = 1,      /* no accepted measurement update for > 30 s */
-  ON_FLAG_RECOVERING = 2,    /* after a gap, time jump or re-anchor, until ON_RECOVER_EPOCHS */
-  ON_FLAG_FAULT = 4,         /* a satellite fault detected and not excluded */
-  ON_FLAG_EXCLUDED = 8,      /* a satellite is excluded (informational: health stays good) */
+  ON_FLAG_COASTING = 1,       /* no accepted measurement update for > 30 s */
+  ON_FLAG_RECOVERING = 2,     /* after a gap, time jump or re-anchor, until ON_RECOVER_EPOCHS */
+  ON_FLAG_FAULT = 4,          /* a satellite fault detected and not excluded */
+  ON_FLAG_EXCLUDED = 8,       /* a satellite is excluded (informational: health stays good) */
   ON_FLAG_PL_UNAVAILABLE = 16 /* no protection level (no epoch yet) */
 };
 

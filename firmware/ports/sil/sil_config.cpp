@@ -19,6 +19,7 @@ on_config config_for(const sim::Scenario& s) {
   c.baro_tau = static_cast<on_real>(s.baro.tau_s);
   c.baro_k1 = static_cast<on_real>(s.ins.baro_k1);
   c.baro_k2 = static_cast<on_real>(s.ins.baro_k2);
+  c.num_select = s.filter_num_select;
   if (on_config_validate(&c) != ON_OK)
     throw std::runtime_error("filter configuration invalid for " + s.name);
   return c;

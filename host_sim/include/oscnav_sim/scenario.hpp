@@ -7,6 +7,8 @@
 #include <string>
 #include <vector>
 
+#include "oscnav_sim/faults.hpp"
+
 namespace oscnav::sim {
 
 // Raised for any problem in a scenario file; the message names the file and the key.
@@ -98,6 +100,7 @@ struct GpsParams {
   bool quantization_enabled = true;
   double quant_pr_lsb_m = 0.5, quant_prr_lsb_mps = 0.01;
   double cn0_dbhz = 45.0;
+  double tgd_sigma_s = 3e-9;  // [s] spread of the satellites' L1/L2 group delay T_GD (broadcast)
 };
 
 struct Scenario {
@@ -109,6 +112,8 @@ struct Scenario {
   double step_s = 0.02;                 // [s] truth / INS step (INS rate 1/step)
   double truth_rate_hz = 1.0;           // TRUTH and SIM_STATUS rate
   std::string filter_config = "paper";  // receiver filter for SIL runs: "paper" or "modified"
+  int filter_num_select = 4;            // satellites the receiver uses: 4 (paper) .. 12 (all)
+  std::vector<Fault> faults;            // [[faults]]: injected faults (reliability campaign)
   TrajectoryParams trajectory;
   OscillatorParams oscillator;
   InsParams ins;

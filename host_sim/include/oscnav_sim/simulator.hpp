@@ -13,6 +13,7 @@
 #include "oscnav/sim_status_t.hpp"
 #include "oscnav/truth_t.hpp"
 #include "oscnav_sim/baro.hpp"
+#include "oscnav_sim/faults.hpp"
 #include "oscnav_sim/gnss_receiver.hpp"
 #include "oscnav_sim/oscillator.hpp"
 #include "oscnav_sim/platform_ins.hpp"
@@ -49,7 +50,12 @@ class Simulator {
   oscnav::gps_measurement_t make_measurement();
   double mean_clock_freq() const;
   double acceleration_df(const TrajectorySample& s) const;  // oscillator g-sensitivity input
-  static int64_t utime_of(double t) { return static_cast<int64_t>(std::llround(t * 1e6)); }
+  int64_t utime_of(double t) const {
+    return static_cast<int64_t>(std::llround(t * 1e6)) + faults_.utime_offset_us(t);
+  }
+  oscnav::gps_ephemeris_t ephemeris_message(const GpsEphemeris& e, double t);
+  void emit_ins(MessageSink& sink, bool final_step);
+  void emit_ephemeris_faults(MessageSink& sink, double t_prev, double t);
 
   Scenario sc_;
   Trajectory traj_;
@@ -64,6 +70,9 @@ class Simulator {
   int64_t window_steps_ = 1;
   double df_a_now_ = 0.0;           // acceleration-induced frequency at the current step
   std::vector<double> phase_ring_;  // dphi over the last window_steps_ + 1 steps
+  FaultPlan faults_;
+  bool have_held_ins_ = false;  // reorder fault: an INS message held back to swap with the next
+  oscnav::ins_t held_ins_{};
   int64_t seq_ins_ = 0, seq_eph_ = 0, seq_meas_ = 0, seq_truth_ = 0, seq_status_ = 0;
 };
 
