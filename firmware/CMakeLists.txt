@@ -24,11 +24,13 @@ target_link_libraries(oscnav_fw_float PUBLIC m)
 set_target_properties(oscnav_fw oscnav_fw_float PROPERTIES C_EXTENSIONS OFF)
 
 # SIL port: LCM conversions and scenario-derived configuration (host only).
-add_library(oscnav_sil_port STATIC ports/sil/lcm_convert.cpp ports/sil/sil_config.cpp)
+add_library(oscnav_sil_port STATIC ports/sil/lcm_convert.cpp ports/sil/sil_config.cpp
+                                   ports/sil/input_guard.cpp)
 target_include_directories(oscnav_sil_port PUBLIC ports/sil)
 target_link_libraries(oscnav_sil_port PUBLIC oscnav_fw oscnav_sim oscnav_lcm_cpp)
 target_compile_options(oscnav_sil_port PRIVATE -Wall -Wextra -Werror)
-add_library(oscnav_sil_port_float STATIC ports/sil/lcm_convert.cpp ports/sil/sil_config.cpp)
+add_library(oscnav_sil_port_float STATIC ports/sil/lcm_convert.cpp ports/sil/sil_config.cpp
+                                         ports/sil/input_guard.cpp)
 target_include_directories(oscnav_sil_port_float PUBLIC ports/sil)
 target_link_libraries(oscnav_sil_port_float PUBLIC oscnav_fw_float oscnav_sim oscnav_lcm_cpp)
 

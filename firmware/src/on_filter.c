@@ -253,6 +253,13 @@ static int ins_continuous(const on_filter* f, const on_ins_sample* a, const on_i
   return ins_distance(a, b) <= (double)f->cfg.max_ins_speed * dt + 100.0;
 }
 
+#define ON_JUMP_CONFIRM 3 /* [-] consecutive consistent samples that confirm a discontinuity */
+
+/* Time checks and the discontinuity filter. A sample that breaks the track (a time jump
+ * beyond max_coast_s forward or max_ins_backstep back, or a position off the track) is
+ * refused unless ON_JUMP_CONFIRM consecutive samples agree with each other (a real INS reset
+ * or time-base jump): one bogus message can neither move the filter nor lock it out. The
+ * candidate bookkeeping is the only state a refused sample changes. */
 static on_status validate_ins(on_filter* f, const on_ins_sample* s, on_reject_reason* why,
                               on_ins_timing* timing) {
   const on_status st = check_ins_values(s, why);
@@ -261,35 +268,33 @@ static on_status validate_ins(on_filter* f, const on_ins_sample* s, on_reject_re
   if (!f->have_ins) return ON_OK;
   const int64_t dt_us = time_diff_us(s->utime, f->ins.utime);
   const double dt = (double)dt_us * 1e-6;
-  if (dt_us <= 0) {
-    if (-dt <= (double)f->cfg.max_ins_backstep) { /* duplicate or out of order: drop it */
-      *why = ON_REJ_TIME_BACKWARDS;
-      return ON_ERR_TIME_BACKWARDS;
+  if (dt_us <= 0 && -dt <= (double)f->cfg.max_ins_backstep) { /* duplicate or out of order */
+    *why = ON_REJ_TIME_BACKWARDS;
+    return ON_ERR_TIME_BACKWARDS;
+  }
+  const int time_jump = dt_us <= 0 || dt > (double)f->cfg.max_coast_s;
+  if (!time_jump) {
+    if (dt > (double)f->cfg.max_ins_gap) *timing = ON_INS_GAP;
+    if (ins_continuous(f, &f->ins, s, dt)) {
+      f->jump_count = 0;
+      return ON_OK;
     }
-    *timing = ON_INS_JUMP;
-    return ON_OK;
-  }
-  if (dt > (double)f->cfg.max_coast_s) {
-    *timing = ON_INS_JUMP;
-    return ON_OK;
-  }
-  if (dt > (double)f->cfg.max_ins_gap) *timing = ON_INS_GAP;
-  /* A position off the track: an outlier unless the next samples confirm it (INS reset). */
-  if (ins_continuous(f, &f->ins, s, dt)) {
-    f->jump_count = 0;
-    return ON_OK;
   }
   const double dt_c = (double)time_diff_us(s->utime, f->jump_candidate.utime) * 1e-6;
   const int confirms = f->jump_count > 0 && dt_c > 0.0 && dt_c <= (double)f->cfg.max_ins_gap &&
                        ins_continuous(f, &f->jump_candidate, s, dt_c);
   f->jump_count = confirms ? f->jump_count + 1 : 1;
   f->jump_candidate = *s;
-  if (f->jump_count < 3) {
-    *why = ON_REJ_INS_JUMP;
-    return ON_ERR_RANGE;
+  if (f->jump_count < ON_JUMP_CONFIRM) {
+    if (!time_jump) {
+      *why = ON_REJ_INS_JUMP;
+      return ON_ERR_RANGE;
+    }
+    *why = dt_us <= 0 ? ON_REJ_TIME_BACKWARDS : ON_REJ_TIME_GAP;
+    return dt_us <= 0 ? ON_ERR_TIME_BACKWARDS : ON_ERR_TIME_GAP;
   }
   f->jump_count = 0;
-  f->diag.events[ON_EVT_INS_RESET]++;
+  if (!time_jump) f->diag.events[ON_EVT_INS_RESET]++;
   *timing = ON_INS_JUMP;
   return ON_OK;
 }
@@ -316,7 +321,6 @@ static void restart_time(on_filter* f, const on_ins_sample* s) {
   f->have_epoch_time = 0;
   f->pending_reanchor = 1;
   f->recover_epochs = ON_RECOVER_EPOCHS;
-  f->diag.events[ON_EVT_TIME_JUMP]++;
 }
 
 on_status on_ins_sample_in(on_filter* f, const on_ins_sample* s) {
@@ -331,6 +335,9 @@ on_status on_ins_sample_in(on_filter* f, const on_ins_sample* s) {
   if (!f->have_ins) {
     f->epoch_utime = in.utime; /* P0 holds at the first INS sample */
   } else if (timing == ON_INS_JUMP) {
+    const int64_t dt_us = time_diff_us(in.utime, f->ins.utime);
+    if (dt_us <= 0 || (double)dt_us * 1e-6 > (double)f->cfg.max_coast_s)
+      f->diag.events[ON_EVT_TIME_JUMP]++;
     restart_time(f, &in);
   } else {
     if (timing == ON_INS_GAP) {

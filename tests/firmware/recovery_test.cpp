@@ -108,7 +108,7 @@ TEST_F(Recovery, ExtremeTimeTagsNoOverflowAndRecovery) {
     on_ins_sample s = f.ins;
     s.utime = t;
     const on_status st = on_ins_sample_in(&f, &s);
-    EXPECT_TRUE(st == ON_OK || st == ON_ERR_TIME_BACKWARDS || st == ON_ERR_RANGE) << st;
+    EXPECT_TRUE(st == ON_ERR_TIME_GAP || st == ON_ERR_TIME_BACKWARDS) << st;
     on_gnss_epoch e = world().tape[k].u.epoch;
     e.utime = t;
     const on_status se = on_gnss_epoch_in(&f, &e);
@@ -123,17 +123,25 @@ TEST_F(Recovery, ExtremeTimeTagsNoOverflowAndRecovery) {
 }
 
 // Finding (SIL): one INS message far in the future made every later genuine sample "time
-// backwards" for the rest of the run. Now: two time jumps, a re-anchor, navigation resumes.
+// backwards" for the rest of the run. Now a lone jump is refused (counted) and the genuine
+// samples go on as if nothing happened; a jump confirmed by 3 consistent samples is a real
+// time-base jump (re-anchored, TimeJumps in the fault campaign).
 TEST_F(Recovery, BogusFutureSampleDoesNotLockOut) {
   const size_t k = index_of_epoch(10);
   feed(0, k);
-  on_ins_sample s = f.ins;
-  s.utime += 3600LL * 1000000LL;
-  ASSERT_EQ(on_ins_sample_in(&f, &s), ON_OK);
+  for (const int64_t jump : {int64_t{3600} * 1000000, int64_t{-3600} * 1000000}) {
+    on_ins_sample s = f.ins;
+    s.utime += jump;
+    s.lat = 0.0;  // a garbage message: elsewhere in time and space
+    s.lon = 0.0;
+    EXPECT_NE(on_ins_sample_in(&f, &s), ON_OK);
+  }
+  EXPECT_EQ(f.diag.rejected[ON_REJ_TIME_GAP], 1);
+  EXPECT_EQ(f.diag.rejected[ON_REJ_TIME_BACKWARDS], 1);
   const int after = feed(k, world().tape.size());
-  EXPECT_GE(after, 35);
-  EXPECT_EQ(f.diag.events[ON_EVT_TIME_JUMP], 2);
-  EXPECT_GE(f.diag.events[ON_EVT_REANCHOR], 1);
+  EXPECT_GE(after, 38);
+  EXPECT_EQ(f.diag.events[ON_EVT_TIME_JUMP], 0);
+  EXPECT_EQ(f.diag.events[ON_EVT_REANCHOR], 0);
   EXPECT_EQ(f.sol.health, ON_HEALTH_GOOD);
 }
 

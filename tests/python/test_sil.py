@@ -72,7 +72,8 @@ def test_corrupted_input_on_every_channel_is_counted_and_survived(tmp_path):
         c = s[ch]
         assert c["undecodable"] >= 1, (ch, c)  # the truncated message
         assert c["wrong_fingerprint"] >= 2, (ch, c)  # random bytes and the truth_t
-        assert c["duplicate"] + c["out_of_order"] >= 1, (ch, c)
+        stale = c["duplicate"] + c["out_of_order"] + c["resync"] + c["seq_conflict"]
+        assert stale >= 1, (ch, c)  # seq 0 again, with other content
     assert s["INS"]["accepted"] == 24001  # every real sample still processed
     e = analysis.errors(lcmlog.read(tmp_path / "run.lcmlog"))
     assert np.max(e.horiz_pos) < 10.0

@@ -86,6 +86,9 @@ oscnav::nav_solution_t to_nav_solution(const on_solution& s, int64_t seq) {
     m.sigma[i] = static_cast<double>(s.sigma[i]);
   }
   m.health = s.health;
+  m.flags = s.flags;
+  m.hpl = s.hpl;
+  m.vpl = s.vpl;
   m.status = s.status;
   return m;
 }
@@ -115,6 +118,18 @@ oscnav::filter_diag_t to_filter_diag(const on_diagnostics& d, int64_t seq, int64
     if (r != ON_REJ_GATE_PR && r != ON_REJ_GATE_PRR) input += d.rejected[r];
   m.rejected_input = static_cast<int32_t>(input);
   m.status = d.status;
+  for (int k = 0; k < m.num_meas; ++k) m.meas_test[k] = static_cast<double>(d.meas_test[k]);
+  m.num_excluded = std::min<int32_t>(d.num_excluded, 12);
+  for (int k = 0; k < m.num_excluded; ++k) m.excluded_prn[k] = d.excluded_prn[k];
+  m.excluded_unhealthy = static_cast<int32_t>(d.excluded_unhealthy);
+  m.excluded_fault = static_cast<int32_t>(d.excluded_fault);
+  static_assert(static_cast<int>(ON_REJ_COUNT) == oscnav::filter_diag_t::NUM_REJECT_REASONS,
+                "FILTER_DIAG carries every rejection reason");
+  static_assert(static_cast<int>(ON_EVT_COUNT) == oscnav::filter_diag_t::NUM_EVENTS,
+                "FILTER_DIAG carries every event");
+  for (int r = 0; r < ON_REJ_COUNT; ++r)
+    m.rejected_by_reason[r] = static_cast<int32_t>(d.rejected[r]);
+  for (int k = 0; k < ON_EVT_COUNT; ++k) m.events[k] = static_cast<int32_t>(d.events[k]);
   return m;
 }
 

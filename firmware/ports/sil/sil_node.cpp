@@ -2,9 +2,11 @@
 //   oscnav_sil --scenario FILE [--url URL] [--can-rate-hz 10] [--idle-timeout-s 30] [--quiet]
 // Subscribes INS, GPS_EPHEM, GPS_MEAS (and SIM_STATUS to know when a run ends); publishes
 // NAV_SOLUTION per accepted INS sample, FILTER_DIAG per GNSS epoch and CAN_TX frames.
-// Undecodable, wrong-fingerprint, duplicate and out-of-order messages are counted, logged
-// and dropped; gaps in sequence numbers are counted. It exits 0 after SIM_STATUS done (or on
-// SIGINT/SIGTERM) and prints a one-line JSON summary on stderr: "[sil] summary {...}".
+// Every decode is guarded (no exception escapes); undecodable, wrong-fingerprint and duplicate
+// messages are counted, logged (rate-limited) and dropped; late, conflicting and jumped
+// sequence numbers are counted and passed on (input_guard.hpp), so no message can silence a
+// channel. It exits 0 after SIM_STATUS done (or on SIGINT/SIGTERM/SIGHUP) and prints a
+// one-line JSON summary on stderr: "[sil] summary {...}".
 // Exit codes: 0 ok, 2 bad arguments or scenario, 3 LCM failure, 4 idle timeout.
 #include <atomic>
 #include <chrono>
@@ -15,6 +17,7 @@
 #include <map>
 #include <string>
 
+#include "input_guard.hpp"
 #include "lcm_convert.hpp"
 #include "oscnav/sim_status_t.hpp"
 #include "sil_config.hpp"
@@ -24,24 +27,22 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
-struct ChannelStats {
-  int64_t received = 0, accepted = 0, undecodable = 0, wrong_fingerprint = 0, duplicate = 0,
-          out_of_order = 0, missing = 0, filter_rejected = 0;
-  int64_t last_seq = -1;
-};
+using oscnav::sil::ChannelStats;
 
 std::string json(const std::map<std::string, ChannelStats>& stats) {
   std::string s = "{";
   bool first = true;
   for (const auto& [ch, c] : stats) {
-    char buf[512];
+    char buf[768];
     std::snprintf(buf, sizeof buf,
                   "%s\"%s\": {\"received\": %lld, \"accepted\": %lld, \"undecodable\": %lld, "
                   "\"wrong_fingerprint\": %lld, \"duplicate\": %lld, \"out_of_order\": %lld, "
-                  "\"missing\": %lld, \"filter_rejected\": %lld}",
+                  "\"resync\": %lld, \"seq_conflict\": %lld, \"missing\": %lld, "
+                  "\"filter_rejected\": %lld}",
                   first ? "" : ", ", ch.c_str(), (long long)c.received, (long long)c.accepted,
                   (long long)c.undecodable, (long long)c.wrong_fingerprint, (long long)c.duplicate,
-                  (long long)c.out_of_order, (long long)c.missing, (long long)c.filter_rejected);
+                  (long long)c.out_of_order, (long long)c.resync, (long long)c.seq_conflict,
+                  (long long)c.missing, (long long)c.filter_rejected);
     s += buf;
     first = false;
   }
@@ -51,7 +52,7 @@ std::string json(const std::map<std::string, ChannelStats>& stats) {
 class SilNode {
  public:
   SilNode(lcm::LCM& lc, const on_config& cfg, double can_rate_hz, bool quiet)
-      : lc_(lc), quiet_(quiet) {
+      : lc_(lc), log_(quiet) {
     if (on_init(&filter_, &cfg, &ephemerides_) != ON_OK)
       throw std::runtime_error("on_init rejected the configuration");
     on_can_init(&can_);
@@ -68,46 +69,35 @@ class SilNode {
   std::chrono::steady_clock::time_point last_message() const { return last_message_; }
 
  private:
-  // Decodes with the expected type; classifies failures (fingerprint vs malformed).
+  // Decodes with the expected type; classifies and logs failures (nothing throws out).
   template <typename T>
   bool decode(const lcm::ReceiveBuffer* rb, const std::string& ch, T& msg) {
-    ChannelStats& st = stats_[ch];
-    if (msg.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0) return true;
-    int64_t fp = 0;
-    if (rb->data_size >= 8) {
-      const auto* b = static_cast<const uint8_t*>(rb->data);
-      for (int i = 0; i < 8; ++i) fp = (fp << 8) | b[i];
-    }
-    if (rb->data_size >= 8 && fp != T::getHash()) {
-      ++st.wrong_fingerprint;
-      log("%s: wrong fingerprint, message dropped", ch.c_str());
-    } else {
-      ++st.undecodable;
-      log("%s: undecodable message (%u bytes), dropped", ch.c_str(), rb->data_size);
-    }
+    bool wrong_type = false;
+    if (oscnav::sil::guarded_decode(rb->data, rb->data_size, msg, stats_[ch], wrong_type))
+      return true;
+    if (wrong_type)
+      log_("%s: wrong fingerprint, message dropped", ch.c_str());
+    else
+      log_("%s: undecodable message (%u bytes), dropped", ch.c_str(), rb->data_size);
     return false;
   }
-  bool sequence_ok(const std::string& ch, int64_t seq) {
+  bool sequence_ok(const lcm::ReceiveBuffer* rb, const std::string& ch, int64_t seq) {
     ChannelStats& st = stats_[ch];
-    if (st.last_seq >= 0) {
-      if (seq == st.last_seq) {
-        ++st.duplicate;
-        log("%s: duplicate seq %lld dropped", ch.c_str(), (long long)seq);
-        return false;
-      }
-      if (seq < st.last_seq) {
-        ++st.out_of_order;
-        log("%s: out-of-order seq %lld after %lld dropped", ch.c_str(), (long long)seq,
-            (long long)st.last_seq);
-        return false;
-      }
-      if (seq > st.last_seq + 1) {
-        st.missing += seq - st.last_seq - 1;
-        log("%s: %lld messages missing before seq %lld", ch.c_str(),
-            (long long)(seq - st.last_seq - 1), (long long)seq);
-      }
+    const ChannelStats before = st;
+    const auto v = windows_[ch].check(seq, oscnav::sil::content_hash(rb->data, rb->data_size), st);
+    if (v == oscnav::sil::SeqVerdict::kDropDuplicate) {
+      log_("%s: duplicate seq %lld dropped", ch.c_str(), (long long)seq);
+      return false;
     }
-    st.last_seq = seq;
+    if (st.resync != before.resync)
+      log_("%s: sequence jump to %lld, resynchronised", ch.c_str(), (long long)seq);
+    else if (st.out_of_order != before.out_of_order)
+      log_("%s: late seq %lld passed on", ch.c_str(), (long long)seq);
+    else if (st.seq_conflict != before.seq_conflict)
+      log_("%s: seq %lld seen before with other content, passed on", ch.c_str(), (long long)seq);
+    else if (st.missing > before.missing)
+      log_("%s: %lld messages missing before seq %lld", ch.c_str(),
+           (long long)(st.missing - before.missing), (long long)seq);
     return true;
   }
   void on_message(const lcm::ReceiveBuffer* rb, const std::string& ch) {
@@ -116,19 +106,24 @@ class SilNode {
     ++st.received;
     if (ch == "INS") {
       oscnav::ins_t m;
-      if (!decode(rb, ch, m) || !sequence_ok(ch, m.seq)) return;
+      if (!decode(rb, ch, m) || !sequence_ok(rb, ch, m.seq)) return;
       const on_ins_sample s = oscnav::sil::to_ins(m);
-      if (on_ins_sample_in(&filter_, &s) != ON_OK) {
+      const on_status status = on_ins_sample_in(&filter_, &s);
+      if (status != ON_OK) {
         ++st.filter_rejected;
+        log_("INS: sample at utime %lld refused by the firmware (status %d)", (long long)m.utime,
+             (int)status);
         return;
       }
       ++st.accepted;
       publish_solution();
     } else if (ch == "GPS_MEAS") {
       oscnav::gps_measurement_t m;
-      if (!decode(rb, ch, m) || !sequence_ok(ch, m.seq)) return;
+      if (!decode(rb, ch, m) || !sequence_ok(rb, ch, m.seq)) return;
       if (m.num_channels < 0 || m.num_channels > ON_MAX_CHANNELS) {
         ++st.undecodable;
+        log_("GPS_MEAS: num_channels %d out of 0..%d, dropped", (int)m.num_channels,
+             (int)ON_MAX_CHANNELS);
         return;
       }
       const on_gnss_epoch e = oscnav::sil::to_epoch(m);
@@ -136,27 +131,33 @@ class SilNode {
       const on_status status = on_gnss_epoch_in(&filter_, &e);
       const double us =
           std::chrono::duration<double, std::micro>(std::chrono::steady_clock::now() - t0).count();
-      if (status != ON_OK)
+      if (status != ON_OK) {
         ++st.filter_rejected;
-      else
+        log_("GPS_MEAS: epoch at utime %lld refused by the firmware (status %d)",
+             (long long)m.utime, (int)status);
+      } else {
         ++st.accepted;
+      }
       on_diagnostics d;
       on_get_diagnostics(&filter_, &d);
       d.status = status;
       if (status != ON_OK) d.utime = m.utime;
       oscnav::filter_diag_t out = oscnav::sil::to_filter_diag(d, seq_diag_++, d.epochs, us);
+      add_input_totals(out);
       lc_.publish("FILTER_DIAG", &out);
     } else if (ch == "GPS_EPHEM") {
       oscnav::gps_ephemeris_t m;
-      if (!decode(rb, ch, m) || !sequence_ok(ch, m.seq)) return;
+      if (!decode(rb, ch, m) || !sequence_ok(rb, ch, m.seq)) return;
       const on_ephemeris e = oscnav::sil::to_ephemeris(m);
-      if (on_load_ephemeris(&filter_, &e) != ON_OK)
+      if (on_load_ephemeris(&filter_, &e) != ON_OK) {
         ++st.filter_rejected;
-      else
+        log_("GPS_EPHEM: PRN %d refused by the firmware's ephemeris check", (int)m.prn);
+      } else {
         ++st.accepted;
+      }
     } else if (ch == "SIM_STATUS") {
       oscnav::sim_status_t m;
-      if (!decode(rb, ch, m) || !sequence_ok(ch, m.seq)) return;
+      if (!decode(rb, ch, m) || !sequence_ok(rb, ch, m.seq)) return;
       ++st.accepted;
       if (m.done) done_ = true;
     }
@@ -179,25 +180,33 @@ class SilNode {
         }
     }
   }
-  template <typename... A>
-  void log(const char* fmt, A... a) {
-    if (quiet_ || logged_ > 200) return;  // bounded log; the counters keep the full story
-    ++logged_;
-    std::fprintf(stderr, "[sil] ");
-    std::fprintf(stderr, fmt, a...);
-    std::fprintf(stderr, "\n");
+  void add_input_totals(oscnav::filter_diag_t& out) const {
+    for (const auto& [ch, c] : stats_) {
+      out.in_undecodable += static_cast<int32_t>(c.undecodable);
+      out.in_wrong_fingerprint += static_cast<int32_t>(c.wrong_fingerprint);
+      out.in_duplicate += static_cast<int32_t>(c.duplicate);
+      out.in_out_of_order += static_cast<int32_t>(c.out_of_order);
+      out.in_resync += static_cast<int32_t>(c.resync);
+      out.in_seq_conflict += static_cast<int32_t>(c.seq_conflict);
+      out.in_missing += static_cast<int32_t>(c.missing);
+    }
   }
 
+ public:
+  void flush_log() { log_.flush(); }
+  int64_t log_suppressed() const { return log_.suppressed_total(); }
+
+ private:
   lcm::LCM& lc_;
-  bool quiet_;
   on_filter filter_{};
   on_ephemeris_store ephemerides_{};  // the receiver's ephemeris store, shared by pointer
   on_can_encoder can_{};
   int64_t can_every_us_ = 0, next_can_us_ = 0;
   int64_t seq_nav_ = 0, seq_diag_ = 0, seq_can_ = 0;
-  int logged_ = 0;
+  oscnav::sil::RateLimitedLog log_;
   bool done_ = false;
   std::map<std::string, ChannelStats> stats_;
+  std::map<std::string, oscnav::sil::SequenceWindow> windows_;
   std::chrono::steady_clock::time_point last_message_ = std::chrono::steady_clock::now();
 };
 
@@ -253,6 +262,7 @@ int main(int argc, char** argv) {
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::signal(SIGHUP, on_signal);
   SilNode node(lc, cfg, can_rate, quiet);
   std::fprintf(stderr, "[sil] ready (%s filter, %d states)\n",
                cfg.kind == ON_FILTER_MODIFIED ? "modified" : "paper", on_config_num_states(&cfg));
@@ -262,6 +272,7 @@ int main(int argc, char** argv) {
       rc = 3;
       break;
     }
+    node.flush_log();  // a "suppressed" line per period, not only at exit
     const double idle =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - node.last_message())
             .count();
@@ -274,6 +285,9 @@ int main(int argc, char** argv) {
   // Drain what is already queued (bounded) so a done status does not cut off the last samples.
   for (int i = 0; i < 1000 && lc.handleTimeout(0) > 0; ++i) {
   }
+  node.flush_log();
+  std::fprintf(stderr, "[sil] log lines suppressed in all: %lld\n",
+               static_cast<long long>(node.log_suppressed()));
   std::fprintf(stderr, "[sil] summary %s\n", json(node.stats()).c_str());
   return rc;
 }
