@@ -1,12 +1,14 @@
 """Repository locations and the generated LCM Python types."""
 
+import os
 import sys
 from pathlib import Path
 
 ROOT = Path(__file__).resolve().parents[3]
 BUILD = ROOT / "build"
 SCENARIOS = ROOT / "scenarios"
-OUT = ROOT / "out"
+OUT = Path(os.environ.get("OSCNAV_OUT", ROOT / "out"))  # `make sil OUT=DIR` / --out-dir
+LIVE_PID = ROOT / "out" / "sil" / "live_netns.pid"  # where `make spy` looks, whatever OUT is
 HOST_SIM = BUILD / "host_sim" / "host_sim"
 SIL_NODE = BUILD / "firmware" / "oscnav_sil"
 RECORDER = BUILD / "firmware" / "oscnav_recorder"

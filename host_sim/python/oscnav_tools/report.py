@@ -7,9 +7,8 @@ import json
 
 import numpy as np
 
-from . import analysis, figures, lcmlog, paths
+from . import analysis, faults, figures, lcmlog, paths
 
-REPORT = paths.OUT / "report"
 PHASE_ORDER = ["calibration", "maneuver", "turns", "straight_level"]
 CALIBRATION_END_S = 60.0  # [s] end of the stationary clock calibration (paper Fig. 7)
 
@@ -287,8 +286,10 @@ def print_table(summ: dict) -> None:
         print("  ".join(str(c).ljust(w) for c, w in zip(r, widths, strict=True)))
 
 
-def build(names, runs, sweep, check_log, turn_sweep=None) -> str:
+def build(names, runs, sweep, check_log, turn_sweep=None, fault_rows=None) -> str:
     turn_sweep = turn_sweep or []
+    fault_rows = fault_rows or {}
+    REPORT = paths.OUT / "report"  # noqa: N806 (follows --out-dir)
     REPORT.mkdir(parents=True, exist_ok=True)
     errs, summ = {}, {}
     for n in names:
@@ -316,6 +317,8 @@ def build(names, runs, sweep, check_log, turn_sweep=None) -> str:
         dfa = analysis.C * np.array([m.clock_df_a for m in tr])
         budget = np.concatenate([[0.0], np.cumsum(0.5 * (dfa[1:] + dfa[:-1]) * np.diff(t))])
     stmts = statements(errs, sweep, budget, turn_sweep)
+    if fault_rows:
+        faults.pl_figure(fault_rows, REPORT / "faults_pl.png")
     (REPORT / "summary.json").write_text(
         json.dumps(
             {
@@ -323,11 +326,19 @@ def build(names, runs, sweep, check_log, turn_sweep=None) -> str:
                 "paper_statements": stmts,
                 "kg_sweep": sweep,
                 "turn_sweep": turn_sweep,
+                "faults": {
+                    n: {k: v for k, v in r.items() if not k.startswith("_")}
+                    for n, r in fault_rows.items()
+                },
             },
             indent=1,
         )
     )
-    (REPORT / "index.html").write_text(_html(names, summ, stmts, sweep, turn_sweep))
+    page = _html(names, summ, stmts, sweep, turn_sweep)
+    if fault_rows:
+        section = faults.html_section(fault_rows, "faults_pl.png")
+        page = page.replace("</body></html>", section + "</body></html>")
+    (REPORT / "index.html").write_text(page)
     print_table(summ)
     print(
         f"dropped messages: 0 in every run ({sum(sum(s['messages'].values()) for s in summ.values())} logged)"

@@ -6,12 +6,24 @@ in lockstep by default (host_sim waits for each NAV_SOLUTION), verifies by seque
 that nothing was dropped, stops every process (on success, failure and Ctrl-C alike), then
 analyses the log. Logs go to out/sil/<scenario>/run.lcmlog, the report to out/report/.
 
-  python -m oscnav_tools.sil [--scenario NAME ...] [--realtime] [--no-sweep]
+  python -m oscnav_tools.sil [--scenario NAME ...] [--realtime] [--no-sweep] [--no-faults]
+                             [--out-dir DIR]
+
+A scenario is a name under scenarios/ (e.g. `baseline`, `faults/clock_jump`); anything that
+resolves outside scenarios/ is refused. The full suite also runs the fault campaign
+(scenarios/faults/) for the report's "faults and integrity" section unless --no-faults.
+SIGINT, SIGTERM and SIGHUP stop every process of the run and remove its namespace and pid file;
+so does the death of the parent (make). A full disk or an unwritable output directory gives
+one message and exit status 1. Exit status: 0 ok, 1 a run failed, 2 bad arguments, 130
+interrupted.
 """
 
 import argparse
+import ctypes
+import errno
 import json
 import os
+import re
 import shutil
 import signal
 import subprocess
@@ -19,14 +31,28 @@ import sys
 import time
 from pathlib import Path
 
-from . import paths
+from . import faults, paths
 
 NETNS_SETUP = ["ip link set lo up", "ip route add 224.0.0.0/4 dev lo"]
-SPY_PID = paths.OUT / "sil" / "live_netns.pid"
+SPY_PID = paths.LIVE_PID
+DISK_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM, errno.ENOENT}
 
 
 class RunError(RuntimeError):
     pass
+
+
+class OutputError(RuntimeError):
+    """The output directory cannot be written (full disk, read-only, no permission)."""
+
+
+def _die_with_parent() -> None:
+    """Linux: SIGTERM to this process when its parent (make) dies, so `kill make` stops the
+    chain too (prctl PR_SET_PDEATHSIG)."""
+    try:
+        ctypes.CDLL("libc.so.6", use_errno=True).prctl(1, signal.SIGTERM)
+    except OSError:
+        pass
 
 
 # ---------------------------------------------------------------- inside the namespace
@@ -67,7 +93,9 @@ def _raise_interrupt(*_):
     raise KeyboardInterrupt
 
 
-def run_inner(scenario: Path, out: Path, realtime: bool, url: str, inject: bool = False) -> int:
+def run_inner(
+    scenario: Path, out: Path, realtime: bool, url: str, inject: str | None = None
+) -> int:
     """Runs logger + SIL + host_sim; writes out/run.json. Must run inside the namespace."""
     for cmd in NETNS_SETUP:
         subprocess.run(cmd.split(), check=True)
@@ -106,7 +134,8 @@ def run_inner(scenario: Path, out: Path, realtime: bool, url: str, inject: bool 
         _wait_for(sil_err_path, "[sil] ready", procs["sil"], 10.0)
         if inject:  # corrupted / wrong-type / stale messages on every input channel (tests)
             procs["injector"] = subprocess.Popen(
-                [sys.executable, "-m", "oscnav_tools.inject", "--url", url],
+                [sys.executable, "-m", "oscnav_tools.inject", "--url", url]
+                + (["--attack"] if inject == "attack" else []),
                 stderr=(out / "inject.err").open("w"),
             )
         deadline = time.monotonic() + 5.0
@@ -150,14 +179,48 @@ def run_inner(scenario: Path, out: Path, realtime: bool, url: str, inject: bool 
 
 
 # ---------------------------------------------------------------- outside
+def _stop_group(proc) -> None:
+    """Stops the inner run's whole process group (logger, SIL node, host_sim) and waits."""
+    try:
+        os.killpg(proc.pid, signal.SIGTERM)
+    except ProcessLookupError:
+        return
+    try:
+        proc.wait(timeout=10)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGKILL)
+        proc.wait()
+    deadline = time.monotonic() + 5.0
+    while time.monotonic() < deadline:  # the group's other members exit after the leader
+        try:
+            os.killpg(proc.pid, 0)
+        except ProcessLookupError:
+            return
+        time.sleep(0.05)
+    try:
+        os.killpg(proc.pid, signal.SIGKILL)
+    except ProcessLookupError:
+        pass
+
+
 def run_scenario(
     scenario: Path,
     out: Path,
     realtime: bool = False,
     url: str = paths.DEFAULT_URL,
-    inject: bool = False,
+    inject: bool | str = False,
+    expect_input_faults: bool = False,
 ) -> dict:
-    """Runs one scenario in a fresh network namespace; raises RunError with a clear message."""
+    """Runs one scenario in a fresh network namespace; raises RunError with a clear message.
+    expect_input_faults: the scenario injects faults, so the SIL node's input counters may
+    move (duplicates, late samples, refused samples) without that being a failure."""
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+        probe = out / ".write_test"
+        probe.write_bytes(b"\0" * 65536)  # a full disk fails here, before any process starts
+        probe.unlink()
+    except OSError as e:
+        raise OutputError(f"cannot write the output directory {out}: {e.strerror}") from e
     if shutil.which("unshare") is None or shutil.which("ip") is None:
         raise RunError("unshare (util-linux) and ip (iproute2) are needed; run `make deps`")
     cmd = (
@@ -176,7 +239,7 @@ def run_scenario(
             url,
         ]
         + (["--realtime"] if realtime else [])
-        + (["--inject"] if inject else [])
+        + (["--inject", "attack" if inject == "attack" else "basic"] if inject else [])
     )
     env = dict(
         os.environ,
@@ -184,16 +247,25 @@ def run_scenario(
             [str(paths.ROOT / "host_sim" / "python"), os.environ.get("PYTHONPATH", "")]
         ),
     )
-    proc = subprocess.Popen(cmd, env=env, start_new_session=True)
+    # The inner run's own stderr is a few lines at most (its processes write to files).
+    proc = subprocess.Popen(cmd, env=env, start_new_session=True, stderr=subprocess.PIPE, text=True)
+    parent = os.getppid()
     try:
-        rc = proc.wait()
+        while True:
+            try:
+                rc = proc.wait(timeout=0.5)
+                break
+            except subprocess.TimeoutExpired:
+                if os.getppid() != parent:  # make died without a signal reaching us
+                    raise KeyboardInterrupt from None
     except KeyboardInterrupt:
-        os.killpg(proc.pid, signal.SIGTERM)
-        try:
-            proc.wait(timeout=10)
-        except subprocess.TimeoutExpired:
-            os.killpg(proc.pid, signal.SIGKILL)
+        _stop_group(proc)
         raise
+    inner_err = proc.stderr.read() if proc.stderr else ""
+    if rc == 3:
+        raise OutputError(inner_err.strip().splitlines()[-1] if inner_err.strip() else str(out))
+    if inner_err:
+        sys.stderr.write(inner_err)
     run = json.loads((out / "run.json").read_text()) if (out / "run.json").exists() else {}
     if rc != 0 or not run:
         raise RunError(f"{scenario.stem}: the SIL run failed (rc {rc}); see {out}/*.err")
@@ -208,7 +280,7 @@ def run_scenario(
         )
     for ch, c in (run.get("sil_summary") or {}).items():
         bad = {k: v for k, v in c.items() if k not in ("received", "accepted") and v}
-        if bad and not inject:
+        if bad and not inject and not expect_input_faults:
             problems.append(f"SIL node input {ch}: {bad}")
     if problems:
         raise RunError(f"{scenario.stem}: " + "; ".join(problems))
@@ -232,55 +304,124 @@ def main(argv=None) -> int:
     ap.add_argument("--scenario", action="append", help="scenario name (default: the paper suite)")
     ap.add_argument("--realtime", action="store_true", help="pace at wall-clock rate (for lcm-spy)")
     ap.add_argument("--no-sweep", action="store_true", help="skip the K_g and turn-length sweeps")
+    ap.add_argument("--no-faults", action="store_true", help="skip the fault campaign")
+    ap.add_argument("--out-dir", help="output root instead of out/ (logs, report)")
     ap.add_argument("--url", default=paths.DEFAULT_URL)
     ap.add_argument("--inner", help=argparse.SUPPRESS)
     ap.add_argument("--out", help=argparse.SUPPRESS)
-    ap.add_argument("--inject", action="store_true", help=argparse.SUPPRESS)
+    ap.add_argument("--inject", choices=["basic", "attack"], help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.inner:
-        return run_inner(Path(args.inner), Path(args.out), args.realtime, args.url, args.inject)
+        for sig in (signal.SIGTERM, signal.SIGHUP):
+            signal.signal(sig, _raise_interrupt)
+        try:
+            return run_inner(Path(args.inner), Path(args.out), args.realtime, args.url, args.inject)
+        except OSError as e:
+            print(
+                f"sil (inner): cannot write {e.filename or args.out}: {e.strerror}", file=sys.stderr
+            )
+            return 3
 
+    if args.out_dir:
+        paths.OUT = Path(args.out_dir).resolve()
     from . import report  # noqa: PLC0415 (matplotlib import only where needed)
 
     names = args.scenario or paths.SUITE
     for n in names:
-        if not (paths.SCENARIOS / f"{n}.toml").exists():
+        if scenario_path(n) is None:
             avail = " ".join(sorted(p.stem for p in paths.SCENARIOS.glob("*.toml")))
-            print(f"make sil: no scenario '{n}' (available: {avail})", file=sys.stderr)
+            print(
+                f"make sil: no scenario '{n}' under scenarios/ (available: {avail}; "
+                "the fault campaign: faults/<name>)",
+                file=sys.stderr,
+            )
             return 2
+    with_faults = not args.scenario and not args.no_faults and not args.realtime
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, _raise_interrupt)
+    _die_with_parent()
+    runs, failed, done = {}, [], 0
+    total = len(names) + (len(faults.fault_names()) if with_faults else 0)
     try:
-        runs = {}
         for i, n in enumerate(names, 1):
             print(
                 f"[sil] ({i}/{len(names)}) {n}: running {'real-time' if args.realtime else 'lockstep'}",
                 flush=True,
             )
-            out = paths.OUT / "sil" / n
-            runs[n] = run_scenario(paths.SCENARIOS / f"{n}.toml", out, args.realtime, args.url)
+            try:
+                runs[n] = run_scenario(
+                    scenario_path(n),
+                    paths.OUT / "sil" / n,
+                    args.realtime,
+                    args.url,
+                    expect_input_faults=n.startswith("faults/"),
+                )
+            except RunError as e:
+                print(f"make sil: error: {e}", file=sys.stderr)
+                failed.append(n)
+                continue
+            finally:
+                done += 1
             print(
                 f"[sil] ({i}/{len(names)}) {n}: done in {runs[n]['wall_s']:.1f} s "
                 f"(simulation {runs[n]['sim_wall_s']:.2f} s)",
                 flush=True,
             )
+        ok = [n for n in names if n in runs and not n.startswith("faults/")]
         sweep = (
-            []
-            if args.no_sweep or "acceleration" not in names
-            else report.run_kg_sweep(run_scenario)
+            [] if args.no_sweep or "acceleration" not in ok else report.run_kg_sweep(run_scenario)
         )
         turns = (
-            []
-            if args.no_sweep or "acceleration" not in names
-            else report.run_turn_sweep(run_scenario)
+            [] if args.no_sweep or "acceleration" not in ok else report.run_turn_sweep(run_scenario)
         )
-        path = report.build(names, runs, sweep, check_log, turns)
+        fault_rows = {}
+        if with_faults:
+            fault_rows = faults.run_campaign(run_scenario, progress=lambda m: print(m, flush=True))
+            done += len(fault_rows)
+        path = report.build(ok, runs, sweep, check_log, turns, fault_rows) if ok else None
+    except OutputError as e:
+        print(
+            f"make sil: error: {e}; {done - len(failed)} of {total} runs completed, "
+            f"{len(failed)} failed, {total - done} not run",
+            file=sys.stderr,
+        )
+        return 1
+    except OSError as e:
+        if e.errno not in DISK_ERRNOS:
+            raise
+        print(
+            f"make sil: error: cannot write {e.filename or paths.OUT}: {e.strerror}; "
+            f"{done - len(failed)} of {total} runs completed, {len(failed)} failed, "
+            f"{total - done} not run",
+            file=sys.stderr,
+        )
+        return 1
     except RunError as e:
         print(f"make sil: error: {e}", file=sys.stderr)
         return 1
     except KeyboardInterrupt:
         print("make sil: interrupted; every process was stopped", file=sys.stderr)
         return 130
+    if failed:
+        print(
+            f"make sil: {len(failed)} of {total} runs failed: {' '.join(failed)}", file=sys.stderr
+        )
+        return 1
     print(f"[sil] report: {path}")
     return 0
+
+
+SCENARIO_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_-]*(/[A-Za-z0-9_][A-Za-z0-9_-]*)?$")
+
+
+def scenario_path(name: str) -> Path | None:
+    """scenarios/<name>.toml if the name is a plain scenario name inside scenarios/."""
+    if not SCENARIO_NAME.match(name):
+        return None
+    p = (paths.SCENARIOS / f"{name}.toml").resolve()
+    if not p.is_file() or not p.is_relative_to(paths.SCENARIOS.resolve()):
+        return None
+    return p
 
 
 if __name__ == "__main__":

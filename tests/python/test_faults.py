@@ -1,0 +1,111 @@
+"""Fault campaign through the real chain (truth simulator -> LCM -> SIL node -> log), for a
+representative subset of scenarios/faults/ (the in-process path in
+tests/firmware/fault_campaign_test.cpp covers every fault), plus the SIL node's own findings:
+a message that crashed it, sequence numbers that silenced a channel, and a reject flood."""
+
+import numpy as np
+import pytest
+from conftest import ROOT
+from netns import run_in_netns  # noqa: F401  (same namespace rules as the other system tests)
+from oscnav_tools import analysis, faults, lcmlog, sil
+
+FAULTS = ROOT / "scenarios" / "faults"
+BASELINE = ROOT / "scenarios" / "baseline.toml"
+
+
+def _require_netns():
+    import subprocess
+
+    if subprocess.run(["unshare", "-n", "true"], capture_output=True).returncode != 0:
+        pytest.skip(
+            "SKIPPED LOUDLY: cannot create a network namespace (needs root or CAP_SYS_ADMIN)"
+        )
+
+
+def _run(name, tmp_path):
+    _require_netns()
+    out = tmp_path / name
+    run = sil.run_scenario(FAULTS / f"{name}.toml", out, expect_input_faults=True)
+    assert run["host_sim_rc"] == 0 and run["sil_rc"] == 0, run
+    log = lcmlog.read(out / "run.lcmlog")
+    return run, log, faults.metrics(log, FAULTS / f"{name}.toml")
+
+
+def test_pr_step_all_in_view_excluded_over_lcm(tmp_path):
+    run, log, m = _run("pr_step_all_in_view", tmp_path)
+    assert m["solution_finite"]
+    assert m["detection_delay_s"] is not None and m["detection_delay_s"] <= 20.0, m
+    assert m["events"]["fault_excluded"] >= 1, m["events"]
+    assert m["peak_error_sigma"] <= 3.0, m
+    assert m["recovery_s"] is not None and m["recovery_s"] <= 30.0, m
+    assert m["hpl_bounds_fraction"] == 1.0 and m["vpl_bounds_fraction"] == 1.0, m
+    excluded = {p for d in log.messages["FILTER_DIAG"] for p in d.excluded_prn[: d.num_excluded]}
+    assert len(excluded) == 1, excluded  # one satellite, the faulty one
+    # The flags reach the NAV_SOLUTION: bit 8 (a satellite excluded) while it is out.
+    assert any(n.flags & 8 for n in log.messages["NAV_SOLUTION"])
+
+
+def test_long_ins_gap_reanchors_and_navigation_resumes(tmp_path):
+    run, log, m = _run("ins_gap_long", tmp_path)
+    assert m["solution_finite"]
+    assert m["events"]["time_jump"] == 1 and m["events"]["reanchor"] == 1, m["events"]
+    nav = log.messages["NAV_SOLUTION"]
+    assert nav[-1].utime == 480_000_000, "NAV_SOLUTION must run to the end of the mission"
+    degraded = [n for n in nav if 290e6 <= n.utime < 320e6 and n.health == 1]
+    assert degraded, "health degraded while recovering"
+    assert nav[-1].health == 0
+    assert m["recovery_s"] is not None and m["recovery_s"] <= 60.0, m
+    # The refused first samples after the gap are counted, not silent.
+    assert run["sil_summary"]["INS"]["filter_rejected"] == 2
+
+
+def test_receiver_clock_jump_recovered(tmp_path):
+    run, log, m = _run("clock_jump", tmp_path)
+    assert m["solution_finite"]
+    assert m["events"]["divergence"] == 1 and m["events"]["reanchor"] == 1, m["events"]
+    e = analysis.errors(log)
+    late = e.t > 300.0
+    assert np.all(np.abs(e.clock[late]) <= 3.0 * e.sig_clock[late])
+    assert log.messages["NAV_SOLUTION"][-1].health == 0
+
+
+def test_duplicated_and_reordered_messages_counted(tmp_path):
+    run, log, m = _run("duplicate_reorder", tmp_path)
+    ins = run["sil_summary"]["INS"]
+    assert ins["duplicate"] == 1000, ins  # 20 s at 50 Hz, each sent twice: all dropped
+    assert ins["out_of_order"] == 500, ins  # 20 s swapped in pairs: the late half passed on
+    assert ins["filter_rejected"] == 500, ins  # ... and refused by the firmware's time check
+    assert m["input"]["in_duplicate"] == 1000 and m["input"]["in_out_of_order"] == 500
+    assert m["peak_error_sigma"] <= 3.0
+    assert log.messages["NAV_SOLUTION"][-1].health == 0
+
+
+def test_sil_node_survives_crash_and_lockout_messages(tmp_path):
+    """Findings: one 28-byte SIM_STATUS crashed the node (uncaught std::length_error); a huge
+    sequence number silenced INS for the rest of the run; a future sequence number made the
+    genuine message of that number a dropped duplicate. A reject flood is rate-limited."""
+    _require_netns()
+    run = sil.run_scenario(BASELINE, tmp_path, inject="attack")
+    assert run["sil_rc"] == 0, run  # no SIGABRT
+    assert run["host_sim_rc"] == 0 and run.get("injector_rc") == 0, run
+    s = run["sil_summary"]
+    assert s["SIM_STATUS"]["undecodable"] == 1, s["SIM_STATUS"]
+    ins = s["INS"]
+    assert ins["resync"] == 1, ins  # the huge number: passed on, the window stays
+    assert ins["seq_conflict"] == 1, ins  # the genuine message with the forged number
+    assert ins["duplicate"] == 0, ins
+    # Every message reached the firmware (none dropped by the node): the stale copy with the
+    # huge number is refused by the firmware's time check, and so are at most the 3 genuine
+    # samples that arrive after the forged one 60 ms ahead (how many depends on the race
+    # between the injector and the simulator).
+    assert ins["received"] == 24001 + 2, ins
+    assert ins["accepted"] + ins["filter_rejected"] == ins["received"], ins
+    assert ins["accepted"] >= 24001 - 3, ins
+    log = lcmlog.read(tmp_path / "run.lcmlog")
+    assert log.messages["NAV_SOLUTION"][-1].utime == 480_000_000
+    eph = s["GPS_EPHEM"]
+    assert eph["undecodable"] + eph["wrong_fingerprint"] == 300, eph
+    err = (tmp_path / "sil.err").read_text()
+    assert err.count("[sil] GPS_EPHEM:") <= 25, "the reject log is rate-limited"
+    assert "similar lines suppressed" in err
+    assert "log lines suppressed in all: " in err
