@@ -7,8 +7,12 @@ PY        := $(VENV)/bin/python
 BUILD     := build
 BUILD_TYPE ?= Release
 LCM_DIR   := $(CURDIR)/$(VENV)/lib/python3.11/site-packages/lib/lcm/cmake
-SCENARIO_SET := $(SCENARIO)
-SCENARIO  ?= baseline
+# User variables reach programs as environment values and quoted arguments, never as shell
+# text: `make sil SCENARIO='x;cmd'` is a scenario name the tool refuses, not a command.
+unexport SCENARIO REALTIME OUT
+export OSCNAV_SCENARIO := $(value SCENARIO)
+export OSCNAV_REALTIME := $(value REALTIME)
+export OSCNAV_OUT_DIR := $(value OUT)
 PYPATH    := $(CURDIR)/$(BUILD)/lcm_types/python/oscnav_lcm:$(CURDIR)/host_sim/python
 export PYTHONPATH := $(PYPATH)
 
@@ -33,15 +37,15 @@ test: build firmware
 	@bash tools/run_tests.sh
 
 sim: build
-	@mkdir -p out/sim
-	@test -f scenarios/$(SCENARIO).toml || { echo "make sim: no scenario 'scenarios/$(SCENARIO).toml'"; \
-	  echo "available: $$(ls scenarios | sed 's/\.toml//' | tr '\n' ' ')"; exit 2; }
-	$(BUILD)/host_sim/host_sim --scenario scenarios/$(SCENARIO).toml --mode log --log out/sim/$(SCENARIO).lcmlog
+	@bash tools/sim.sh
 
-# The paper suite through the SIL chain (or SCENARIO=<name>; REALTIME=1 paces at wall clock).
+# The paper suite through the SIL chain (or SCENARIO=<name>; REALTIME=1 paces at wall clock;
+# OUT=DIR writes logs and report under DIR instead of out/).
 sil: build
-	@PYTHONPATH=$(CURDIR)/host_sim/python $(PY) -m oscnav_tools.sil \
-	  $(if $(SCENARIO_SET),--scenario $(SCENARIO)) $(if $(REALTIME),--realtime)
+	@exec env PYTHONPATH=$(CURDIR)/host_sim/python $(PY) -m oscnav_tools.sil \
+	  $${OSCNAV_SCENARIO:+--scenario "$$OSCNAV_SCENARIO"} $${OSCNAV_REALTIME:+--realtime} \
+	  $${OSCNAV_OUT_DIR:+--out-dir "$$OSCNAV_OUT_DIR"}
+
 
 # Live monitoring: lcm-spy with the generated types jar (every channel decodes).
 spy: build

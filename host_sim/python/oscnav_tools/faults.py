@@ -140,16 +140,36 @@ def metrics(log, scenario: Path) -> dict:
     }
 
 
-def run_campaign(run_scenario, names=None, out_root=None, progress=print) -> dict:
-    """Runs each fault scenario through the SIL chain; returns {name: metrics}."""
+def run_campaign(
+    run_scenario,
+    names=None,
+    out_root=None,
+    progress=print,
+    done=None,
+    failed=None,
+    recoverable=(),
+) -> dict:
+    """Runs each fault scenario through the SIL chain; returns {name: metrics}. done / failed
+    (a dict and a list of the caller's) receive each run's outcome as it happens; a run that
+    raises one of `recoverable` is reported and counted, and the campaign goes on."""
     names = names or fault_names()
     out_root = Path(out_root or paths.OUT / "sil" / "faults")
+    done = {} if done is None else done
+    failed = [] if failed is None else failed
     rows = {}
     for i, n in enumerate(names, 1):
         progress(f"[sil] faults ({i}/{len(names)}) {n}")
         out = out_root / n
         scenario = FAULTS_DIR / f"{n}.toml"
-        run_scenario(scenario, out, expect_input_faults=True)
+        try:
+            done[f"faults/{n}"] = run_scenario(scenario, out, expect_input_faults=True)
+        except recoverable as e:
+            progress(f"make sil: error: {e}")
+            failed.append(f"faults/{n}")
+            continue
+        except Exception:
+            failed.append(f"faults/{n}")
+            raise
         rows[n] = metrics(lcmlog.read(out / "run.lcmlog"), scenario)
     return rows
 

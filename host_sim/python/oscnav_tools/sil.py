@@ -269,6 +269,11 @@ def run_scenario(
     run = json.loads((out / "run.json").read_text()) if (out / "run.json").exists() else {}
     if rc != 0 or not run:
         raise RunError(f"{scenario.stem}: the SIL run failed (rc {rc}); see {out}/*.err")
+    if run.get("logger_rc") == 3:  # oscnav_recorder: log writes failed (a full disk)
+        raise OutputError(
+            f"cannot write the run log {out / 'run.lcmlog'}: "
+            + ((out / "logger.err").read_text(errors="replace").strip() or "write failures")
+        )
     problems = []
     if run.get("host_sim_rc") != 0:
         problems.append(
@@ -340,7 +345,7 @@ def main(argv=None) -> int:
     for sig in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(sig, _raise_interrupt)
     _die_with_parent()
-    runs, failed, done = {}, [], 0
+    runs, failed = {}, []
     total = len(names) + (len(faults.fault_names()) if with_faults else 0)
     try:
         for i, n in enumerate(names, 1):
@@ -360,8 +365,9 @@ def main(argv=None) -> int:
                 print(f"make sil: error: {e}", file=sys.stderr)
                 failed.append(n)
                 continue
-            finally:
-                done += 1
+            except OutputError:
+                failed.append(n)
+                raise
             print(
                 f"[sil] ({i}/{len(names)}) {n}: done in {runs[n]['wall_s']:.1f} s "
                 f"(simulation {runs[n]['sim_wall_s']:.2f} s)",
@@ -376,23 +382,22 @@ def main(argv=None) -> int:
         )
         fault_rows = {}
         if with_faults:
-            fault_rows = faults.run_campaign(run_scenario, progress=lambda m: print(m, flush=True))
-            done += len(fault_rows)
+            fault_rows = faults.run_campaign(
+                run_scenario,
+                progress=lambda m: print(m, flush=True),
+                done=runs,
+                failed=failed,
+                recoverable=(RunError,),
+            )
         path = report.build(ok, runs, sweep, check_log, turns, fault_rows) if ok else None
-    except OutputError as e:
-        print(
-            f"make sil: error: {e}; {done - len(failed)} of {total} runs completed, "
-            f"{len(failed)} failed, {total - done} not run",
-            file=sys.stderr,
-        )
-        return 1
-    except OSError as e:
-        if e.errno not in DISK_ERRNOS:
+    except (OutputError, OSError) as e:
+        if isinstance(e, OSError) and e.errno not in DISK_ERRNOS:
             raise
+        what = str(e) if isinstance(e, OutputError) else f"cannot write {e.filename}: {e.strerror}"
+        completed = len(runs)
         print(
-            f"make sil: error: cannot write {e.filename or paths.OUT}: {e.strerror}; "
-            f"{done - len(failed)} of {total} runs completed, {len(failed)} failed, "
-            f"{total - done} not run",
+            f"make sil: error: {what}; {completed} of {total} runs completed, {len(failed)} "
+            f"failed, {total - completed - len(failed)} not run",
             file=sys.stderr,
         )
         return 1
