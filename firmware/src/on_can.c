@@ -85,6 +85,13 @@ on_status on_can_encode(on_can_encoder* enc, const on_solution* s, const on_diag
                65535));
   put(fr[5].data, 5, 1, quantize((double)dg->gdop, 0.1, 0, 255));
   finish(enc, 5, ON_CAN_ID_STATUS, &fr[5]);
+  /* 0x106: HPL [0.1 m] uint16 @0, VPL [0.1 m] uint16 @16, flags uint8 @32 (ON_FLAG_*),
+   * excluded satellites uint8 @40; a protection level beyond 6553.5 m (or none) saturates */
+  put(fr[6].data, 0, 2, quantize(s->hpl, 0.1, 0, 65535));
+  put(fr[6].data, 2, 2, quantize(s->vpl, 0.1, 0, 65535));
+  put(fr[6].data, 4, 1, quantize((double)s->flags, 1.0, 0, 255));
+  put(fr[6].data, 5, 1, quantize((double)dg->num_excluded, 1.0, 0, 12));
+  finish(enc, 6, ON_CAN_ID_INTEGRITY, &fr[6]);
   *num_frames = ON_CAN_NUM_FRAMES;
   return ON_OK;
 }

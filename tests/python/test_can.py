@@ -48,7 +48,11 @@ def test_every_frame_decodes_and_matches_the_solution(baseline_run):
             assert sig["ClockDrift"] == pytest.approx(n.clock_drift, abs=0.00051)
         elif f.id == 0x105:
             assert sig["Health"] == n.health and sig["Status"] == n.status
-    assert set(last_counter) == {0x100, 0x101, 0x102, 0x103, 0x104, 0x105}
+        elif f.id == 0x106:
+            assert sig["Hpl"] == pytest.approx(min(n.hpl, 6553.5), abs=0.051)
+            assert sig["Vpl"] == pytest.approx(min(n.vpl, 6553.5), abs=0.051)
+            assert sig["HealthFlags"] == n.flags
+    assert set(last_counter) == {0x100, 0x101, 0x102, 0x103, 0x104, 0x105, 0x106}
 
 
 def test_bridge_forwards_to_a_virtual_bus_and_logs_asc_and_blf(baseline_run, tmp_path):

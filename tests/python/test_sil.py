@@ -32,7 +32,7 @@ def test_baseline_lockstep_nothing_dropped_and_processes_exit(baseline_run):
     assert run["host_sim_rc"] == 0 and run["sil_rc"] == 0 and run["logger_rc"] == 0
     counts = sil.check_log(log, "baseline")  # raises on any sequence gap
     assert counts["INS"] == 24001 and counts["NAV_SOLUTION"] == 24001
-    assert counts["FILTER_DIAG"] == 49 and counts["CAN_TX"] == 6 * (480 * 10 + 1)  # 10 Hz, 6 frames
+    assert counts["FILTER_DIAG"] == 49 and counts["CAN_TX"] == 7 * (480 * 10 + 1)  # 10 Hz, 7 frames
     assert run["sil_summary"]["INS"]["accepted"] == 24001
     _no_leftovers()
 

@@ -14,7 +14,8 @@
 #define ON_CAN_ID_ATT 0x103u     /* roll, pitch, yaw */
 #define ON_CAN_ID_CLOCK 0x104u   /* clock bias, drift */
 #define ON_CAN_ID_STATUS 0x105u  /* health, status, satellites, gate rejections, GDOP */
-#define ON_CAN_NUM_FRAMES 6
+#define ON_CAN_ID_INTEGRITY 0x106u /* HPL, VPL, health flags, excluded satellites */
+#define ON_CAN_NUM_FRAMES 7
 
 typedef struct {
   uint32_t id;     /* [-] 11-bit identifier */
@@ -28,7 +29,7 @@ typedef struct {
 
 void on_can_init(on_can_encoder* enc);
 uint8_t on_can_crc8(uint32_t id, const uint8_t* data, int32_t len);
-/* Encodes the six frames of a solution. Out-of-range values saturate. */
+/* Encodes the seven frames of a solution. Out-of-range values saturate. */
 on_status on_can_encode(on_can_encoder* enc, const on_solution* sol, const on_diagnostics* diag,
                         on_can_frame* frames, int32_t max_frames, int32_t* num_frames);
 
