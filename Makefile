@@ -16,7 +16,7 @@ export OSCNAV_OUT_DIR := $(value OUT)
 PYPATH    := $(CURDIR)/$(BUILD)/lcm_types/python/oscnav_lcm:$(CURDIR)/host_sim/python
 export PYTHONPATH := $(PYPATH)
 
-.PHONY: deps build firmware pil test sim sil spy bench clean format lint
+.PHONY: deps build firmware pil test sim sil spy bench fuzz clean format lint
 
 deps:
 	@bash tools/deps.sh
@@ -51,6 +51,12 @@ sil: build
 spy: build
 	@bash tools/spy.sh
 
+# libFuzzer campaigns: each target FUZZ_SECONDS (default 120) under ASan/UBSan.
+unexport FUZZ_SECONDS
+export OSCNAV_FUZZ_SECONDS := $(value FUZZ_SECONDS)
+fuzz: build
+	@bash tools/fuzz.sh "$${OSCNAV_FUZZ_SECONDS:-120}"
+
 bench: build firmware
 	@bash tools/run_bench.sh
 
@@ -63,4 +69,4 @@ lint: deps
 	@clang-format --dry-run --Werror $$(git ls-files '*.cpp' '*.hpp' '*.c' '*.h')
 
 clean:
-	rm -rf $(BUILD) build-asan out
+	rm -rf $(BUILD) build-asan build-fuzz out

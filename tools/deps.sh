@@ -9,7 +9,7 @@ DEB_PACKAGES=(
   cmake ninja-build g++ make pkg-config
   libeigen3-dev libtomlplusplus-dev libgtest-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
-  cppcheck clang-format
+  cppcheck clang-format clang-14 libclang-rt-14-dev
   default-jdk-headless iproute2 util-linux procps
   python3 python3-venv
 )

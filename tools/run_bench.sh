@@ -15,5 +15,7 @@ echo "== firmware memory (targets: state <= 16 KiB RAM, core <= 64 KiB flash, st
 cat build/firmware/m7/size.txt build/firmware/m7/stack.txt
 build/tests/firmware/fw_bench --memory
 build/tests/firmware/fw_bench_float --memory
+echo "== fuzzing throughput (libFuzzer + ASan/UBSan, 10 s per target)"
+bash tools/fuzz.sh --bench
 echo "== software in the loop (lockstep wall time, messages/s, real-time latency)"
 PYTHONPATH=host_sim/python .venv/bin/python -m oscnav_tools.sil_bench

@@ -20,5 +20,7 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktra
 build-asan/tests/firmware/firmware_tests --gtest_brief=1
 build-asan/tests/firmware/firmware_tests_float --gtest_brief=1
 build-asan/tests/host_sim/host_sim_tests --gtest_brief=1
+echo "== fuzzing, briefly (libFuzzer + ASan/UBSan, 8 s per target; make fuzz runs longer)"
+bash tools/fuzz.sh --brief
 echo "== pytest"
 .venv/bin/python -m pytest -q tests/python

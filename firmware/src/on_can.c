@@ -81,8 +81,8 @@ on_status on_can_encode(on_can_encoder* enc, const on_solution* s, const on_diag
   put(fr[5].data, 1, 1, quantize((double)s->status, 1.0, -128, 127));
   put(fr[5].data, 2, 1, dg->num_used_prn);
   put(fr[5].data, 3, 2,
-      quantize((double)(dg->rejected[ON_REJ_GATE_PR] + dg->rejected[ON_REJ_GATE_PRR]), 1.0, 0,
-               65535));
+      quantize((double)dg->rejected[ON_REJ_GATE_PR] + (double)dg->rejected[ON_REJ_GATE_PRR], 1.0, 0,
+               65535)); /* summed in double: counters from a caller may be anything */
   put(fr[5].data, 5, 1, quantize((double)dg->gdop, 0.1, 0, 255));
   finish(enc, 5, ON_CAN_ID_STATUS, &fr[5]);
   /* 0x106: HPL [0.1 m] uint16 @0, VPL [0.1 m] uint16 @16, flags uint8 @32 (ON_FLAG_*),

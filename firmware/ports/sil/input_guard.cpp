@@ -2,6 +2,18 @@
 
 namespace oscnav::sil {
 
+// sim_status_t: fingerprint, utime, seq (8 bytes each), then the scenario string as an int32
+// length (including the terminating NUL) and its bytes. The length must be 1..the bytes left.
+template <>
+bool structurally_sane<oscnav::sim_status_t>(const void* data, size_t size) {
+  constexpr size_t kStringAt = 24;
+  if (size < kStringAt + 4) return true;  // too short: the decoder itself refuses it
+  const auto* b = static_cast<const uint8_t*>(data) + kStringAt;
+  const uint32_t u = (uint32_t{b[0]} << 24) | (uint32_t{b[1]} << 16) | (uint32_t{b[2]} << 8) | b[3];
+  const int64_t len = static_cast<int32_t>(u);
+  return len >= 1 && static_cast<uint64_t>(len) <= size - kStringAt - 4;
+}
+
 uint64_t content_hash(const void* data, size_t size) {
   uint64_t h = 1469598103934665603ULL;
   const auto* b = static_cast<const uint8_t*>(data);

@@ -8,6 +8,8 @@
 #include <cstdio>
 #include <string>
 
+#include "oscnav/sim_status_t.hpp"
+
 namespace oscnav::sil {
 
 // Counters of one input channel (all cumulative).
@@ -58,15 +60,27 @@ class SequenceWindow {
 // FNV-1a over a message's bytes (content identity for the duplicate test).
 uint64_t content_hash(const void* data, size_t size);
 
+// Structural checks the generated decoder does not make safely: a type with variable-length
+// fields gets a specialisation (input_guard.cpp). Default: nothing to check.
+template <typename T>
+bool structurally_sane(const void*, size_t) {
+  return true;
+}
+template <>
+bool structurally_sane<oscnav::sim_status_t>(const void* data, size_t size);
+
 // Decodes into msg; returns false (never throws) for any failure, classified into st.
 // LCM's generated C++ decoders throw std::length_error / std::bad_alloc on absurd array or
-// string lengths: those count as undecodable.
+// string lengths, and compute `length - 1` in a signed int for a string length of INT32_MIN
+// (undefined behaviour, found by tests/fuzz/fuzz_sil_decode): string lengths are checked
+// first (structurally_sane), and every failure counts as undecodable.
 template <typename T>
 bool guarded_decode(const void* data, size_t size, T& msg, ChannelStats& st, bool& wrong_type) {
   wrong_type = false;
   bool ok = false;
   try {
-    ok = size <= INT32_MAX && msg.decode(data, 0, static_cast<int>(size)) >= 0;
+    ok = size <= INT32_MAX && structurally_sane<T>(data, size) &&
+         msg.decode(data, 0, static_cast<int>(size)) >= 0;
   } catch (...) {
     ok = false;
   }
