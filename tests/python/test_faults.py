@@ -109,3 +109,29 @@ def test_sil_node_survives_crash_and_lockout_messages(tmp_path):
     assert err.count("[sil] GPS_EPHEM:") <= 25, "the reject log is rate-limited"
     assert "similar lines suppressed" in err
     assert "log lines suppressed in all: " in err
+
+
+def test_soak_ten_missions_one_node_one_logger(tmp_path):
+    """10 missions back to back through one SIL node and one logger: resident memory flat
+    within 10 % (after the first mission, which includes the start-up allocations), no
+    message lost, the node's counters consistent with what was logged."""
+    _require_netns()
+    from oscnav_tools import soak
+
+    n = 10
+    r = soak.run(BASELINE, tmp_path, missions=n)
+    assert r["sim_rc"] == [0] * n and r["sil_rc"] == 0 and r["logger_rc"] == 0, r
+    for who in ("sil", "logger"):
+        rss = r["rss_kb"][who]
+        print(who, "RSS kB per mission:", rss)
+        assert max(rss[1:]) <= 1.10 * rss[1], (who, rss)
+    logged = r["logged"]
+    assert logged["INS"] == n * 24001 and logged["NAV_SOLUTION"] == n * 24001, logged
+    assert logged["GPS_MEAS"] == n * 49 and logged["FILTER_DIAG"] == n * 49, logged
+    assert logged["CAN_TX"] == n * 7 * (480 * 10 + 1), logged
+    assert r["output_sequence_problems"] == {}, r["output_sequence_problems"]
+    s = r["sil_summary"]
+    assert s["INS"]["received"] == s["INS"]["accepted"] == n * 24001, s["INS"]
+    assert s["GPS_MEAS"]["accepted"] == n * 49 and s["SIM_STATUS"]["accepted"] == n * 481, s
+    for ch, c in s.items():
+        assert c["missing"] == c["undecodable"] == c["duplicate"] == c["filter_rejected"] == 0, ch

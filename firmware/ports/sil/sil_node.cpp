@@ -1,5 +1,7 @@
 // oscnav_sil: the firmware core in an LCM main loop (software in the loop).
-//   oscnav_sil --scenario FILE [--url URL] [--can-rate-hz 10] [--idle-timeout-s 30] [--quiet]
+//   oscnav_sil --scenario FILE [--url URL] [--can-rate-hz 10] [--idle-timeout-s 30]
+//              [--missions N] [--quiet]
+// --missions N: serve N missions back to back (soak), a fresh receiver for each.
 // Subscribes INS, GPS_EPHEM, GPS_MEAS (and SIM_STATUS to know when a run ends); publishes
 // NAV_SOLUTION per accepted INS sample, FILTER_DIAG per GNSS epoch and CAN_TX frames.
 // Every decode is guarded (no exception escapes); undecodable, wrong-fingerprint and duplicate
@@ -51,8 +53,8 @@ std::string json(const std::map<std::string, ChannelStats>& stats) {
 
 class SilNode {
  public:
-  SilNode(lcm::LCM& lc, const on_config& cfg, double can_rate_hz, bool quiet)
-      : lc_(lc), log_(quiet) {
+  SilNode(lcm::LCM& lc, const on_config& cfg, double can_rate_hz, bool quiet, int missions)
+      : lc_(lc), log_(quiet), cfg_(cfg), missions_(missions) {
     if (on_init(&filter_, &cfg, &ephemerides_) != ON_OK)
       throw std::runtime_error("on_init rejected the configuration");
     on_can_init(&can_);
@@ -159,8 +161,35 @@ class SilNode {
       oscnav::sim_status_t m;
       if (!decode(rb, ch, m) || !sequence_ok(rb, ch, m.seq)) return;
       ++st.accepted;
-      if (m.done) done_ = true;
+      if (m.done) end_mission();
     }
+  }
+  // The end of a mission (SIM_STATUS done): a summary line with the node's resident memory;
+  // after the last one the node exits, otherwise the next mission starts with a fresh receiver
+  // (filter and ephemeris store) and fresh sequence windows (its publisher starts at 0).
+  void end_mission() {
+    ++missions_done_;
+    std::fprintf(stderr, "[sil] mission %d done: rss_kb %ld summary %s\n", missions_done_,
+                 resident_kb(), json(stats_).c_str());
+    if (missions_done_ >= missions_) {
+      done_ = true;
+      return;
+    }
+    on_ephemeris_store_clear(&ephemerides_);
+    if (on_init(&filter_, &cfg_, &ephemerides_) != ON_OK)
+      throw std::runtime_error("on_init rejected the configuration");
+    windows_.clear();
+    next_can_us_ = 0;
+  }
+  static long resident_kb() {
+    FILE* f = std::fopen("/proc/self/status", "r");
+    if (!f) return -1;
+    char line[256];
+    long kb = -1;
+    while (std::fgets(line, sizeof line, f))
+      if (std::sscanf(line, "VmRSS: %ld", &kb) == 1) break;
+    std::fclose(f);
+    return kb;
   }
   void publish_solution() {
     on_solution s;
@@ -204,6 +233,8 @@ class SilNode {
   int64_t can_every_us_ = 0, next_can_us_ = 0;
   int64_t seq_nav_ = 0, seq_diag_ = 0, seq_can_ = 0;
   oscnav::sil::RateLimitedLog log_;
+  on_config cfg_;
+  int missions_ = 1, missions_done_ = 0;
   bool done_ = false;
   std::map<std::string, ChannelStats> stats_;
   std::map<std::string, oscnav::sil::SequenceWindow> windows_;
@@ -215,6 +246,7 @@ class SilNode {
 int main(int argc, char** argv) {
   std::string scenario, url = "udpm://239.255.76.67:7667?ttl=0";
   double can_rate = 10.0, idle_timeout = 30.0;
+  int missions = 1;
   bool quiet = false;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
@@ -233,13 +265,19 @@ int main(int argc, char** argv) {
       can_rate = std::atof(next().c_str());
     else if (a == "--idle-timeout-s")
       idle_timeout = std::atof(next().c_str());
-    else if (a == "--quiet")
+    else if (a == "--missions") {
+      missions = std::atoi(next().c_str());
+      if (missions < 1 || missions > 100000) {
+        std::fprintf(stderr, "oscnav_sil: --missions must be 1..100000\n");
+        return 2;
+      }
+    } else if (a == "--quiet")
       quiet = true;
     else {
       std::fprintf(
           stderr,
           "oscnav_sil: unknown argument '%s'\nusage: oscnav_sil --scenario FILE [--url URL] "
-          "[--can-rate-hz HZ] [--idle-timeout-s S] [--quiet]\n",
+          "[--can-rate-hz HZ] [--idle-timeout-s S] [--missions N] [--quiet]\n",
           a.c_str());
       return 2;
     }
@@ -263,7 +301,7 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   std::signal(SIGHUP, on_signal);
-  SilNode node(lc, cfg, can_rate, quiet);
+  SilNode node(lc, cfg, can_rate, quiet, missions);
   std::fprintf(stderr, "[sil] ready (%s filter, %d states)\n",
                cfg.kind == ON_FILTER_MODIFIED ? "modified" : "paper", on_config_num_states(&cfg));
   int rc = 0;

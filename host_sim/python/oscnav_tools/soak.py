@@ -1,0 +1,130 @@
+"""Soak: N missions back to back through one SIL node and one logger (lockstep), in a private
+network namespace. Reports the resident memory of the node and the logger after each mission,
+the messages logged per channel, and whether the node's counters add up.
+
+  python -m oscnav_tools.soak [--missions 10] [--scenario baseline] [--out DIR]
+"""
+
+import argparse
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from . import lcmlog, paths
+from .sil import NETNS_SETUP, _terminate, _wait_for
+
+
+def _rss_kb(pid: int) -> int:
+    for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+        if line.startswith("VmRSS:"):
+            return int(line.split()[1])
+    return -1
+
+
+def run_inner(scenario: Path, out: Path, missions: int, url: str) -> int:
+    for cmd in NETNS_SETUP:
+        subprocess.run(cmd.split(), check=True)
+    out.mkdir(parents=True, exist_ok=True)
+    log = out / "soak.lcmlog"
+    log.unlink(missing_ok=True)
+    big = url + ("&" if "?" in url else "?") + "recv_buf_size=4194304"
+    procs, result = {}, {"missions": missions, "rss_kb": {"sil": [], "logger": []}, "sim_rc": []}
+    try:
+        procs["logger"] = subprocess.Popen(
+            [str(paths.RECORDER), "--url", big, str(log)],
+            stdout=(out / "logger.err").open("w"),
+            stderr=subprocess.STDOUT,
+        )
+        sil_err = out / "sil.err"
+        procs["sil"] = subprocess.Popen(
+            [str(paths.SIL_NODE), "--scenario", str(scenario), "--url", big, "--quiet"]
+            + ["--missions", str(missions)],
+            stderr=sil_err.open("w"),
+        )
+        _wait_for(sil_err, "[sil] ready", procs["sil"], 10.0)
+        time.sleep(0.3)
+        for k in range(missions):
+            rc = subprocess.run(
+                [str(paths.HOST_SIM), "--scenario", str(scenario), "--url", url, "--quiet"]
+                + ["--mode", "fast", "--lockstep"],
+                stderr=(out / f"host_sim_{k}.err").open("w"),
+            ).returncode
+            result["sim_rc"].append(rc)
+            _wait_for(sil_err, f"[sil] mission {k + 1} done", procs["sil"], 30.0)
+            # The node reports its own resident memory at the end of each mission (it exits
+            # after the last one); the logger is read from outside.
+            line = [
+                ln
+                for ln in sil_err.read_text().splitlines()
+                if ln.startswith(f"[sil] mission {k + 1} done: rss_kb ")
+            ][0]
+            result["rss_kb"]["sil"].append(int(line.split("rss_kb ")[1].split()[0]))
+            result["rss_kb"]["logger"].append(_rss_kb(procs["logger"].pid))
+            print(
+                f"[soak] mission {k + 1}/{missions}: SIL node {result['rss_kb']['sil'][-1]} kB, "
+                f"logger {result['rss_kb']['logger'][-1]} kB",
+                file=sys.stderr,
+                flush=True,
+            )
+        result["sil_rc"] = procs["sil"].wait(timeout=30)
+        time.sleep(0.3)
+    finally:
+        _terminate(procs)
+        result["logger_rc"] = procs["logger"].returncode if "logger" in procs else None
+        text = (out / "sil.err").read_text() if (out / "sil.err").exists() else ""
+        summary = [ln for ln in text.splitlines() if ln.startswith("[sil] summary ")]
+        result["sil_summary"] = (
+            json.loads(summary[-1][len("[sil] summary ") :]) if summary else None
+        )
+        (out / "soak.json").write_text(json.dumps(result, indent=1))
+    return 0
+
+
+def run(scenario: Path, out: Path, missions: int = 10, url: str = paths.DEFAULT_URL) -> dict:
+    """Runs the soak in a fresh network namespace; returns its result with the log counts."""
+    cmd = ["unshare", "-n", "--", sys.executable, "-m", "oscnav_tools.soak", "--inner"]
+    cmd += ["--scenario-file", str(scenario), "--out", str(out), "--missions", str(missions)]
+    env = dict(
+        os.environ,
+        PYTHONPATH=os.pathsep.join(
+            [str(paths.ROOT / "host_sim" / "python"), os.environ.get("PYTHONPATH", "")]
+        ),
+    )
+    subprocess.run(cmd, check=True, timeout=60 + 30 * missions, env=env)
+    result = json.loads((out / "soak.json").read_text())
+    log = lcmlog.read(out / "soak.lcmlog")
+    result["logged"] = {ch: len(m) for ch, m in log.messages.items()}
+    result["output_sequence_problems"] = {
+        ch: p
+        for ch, p in log.sequence_problems().items()
+        if ch in ("NAV_SOLUTION", "FILTER_DIAG", "CAN_TX")  # one publisher for the whole soak
+    }
+    return result
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__)
+    ap.add_argument("--missions", type=int, default=10)
+    ap.add_argument("--scenario", default="baseline")
+    ap.add_argument("--scenario-file", help=argparse.SUPPRESS)
+    ap.add_argument("--out", default=str(paths.OUT / "soak"))
+    ap.add_argument("--inner", action="store_true", help=argparse.SUPPRESS)
+    args = ap.parse_args(argv)
+    scenario = Path(args.scenario_file or paths.SCENARIOS / f"{args.scenario}.toml")
+    if args.inner:
+        return run_inner(scenario, Path(args.out), args.missions, paths.DEFAULT_URL)
+    r = run(scenario, Path(args.out), args.missions)
+    sil_rss = r["rss_kb"]["sil"]
+    print(
+        f"soak: {args.missions} missions, SIL node RSS {sil_rss[0]} -> {sil_rss[-1]} kB "
+        f"(max {max(sil_rss)}), logger {r['rss_kb']['logger'][0]} -> {r['rss_kb']['logger'][-1]} kB, "
+        f"logged {r['logged']}"
+    )
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
