@@ -6,7 +6,7 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/m7_qemu.sh
-for sc in baseline modified_benign; do
+for sc in baseline modified_benign baseline_all_in_view; do
   d=$(m7_run_scenario build/firmware/m7/oscnav_pil.elf "$sc" out/bench/pil)
   echo "-- $sc"
   grep "PIL bench" "$d/console.txt" | sed 's/^PIL bench: /  M7 /'
@@ -17,6 +17,8 @@ sys.path.insert(0, "tests/python")
 from test_firmware import OUTPUT_DTYPE
 o = np.fromfile(sys.argv[1], dtype=OUTPUT_DTYPE)
 full = o["cycles"][1:]
+acc = o["accepted"][1:]
+print(f"  accepted scalar measurements per epoch: mean {np.mean(acc):.1f} (min {acc.min()}, max {acc.max()})")
 ins = o["ins_cycles"][1:]
 per_s = (np.median(full) + 50 * 10 * np.median(ins)) / 10.0  # 1 epoch + 500 INS samples per 10 s
 print(f"  M7 full on_gnss_epoch_in (geometry + selection + filter): median {np.median(full):.0f}, "

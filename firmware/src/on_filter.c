@@ -754,7 +754,9 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
   d->num_used_prn = num_sel;
   d->gdop = (on_real)gdop;
   if (f->pending_reanchor) reanchor(f, sel, num_sel);
+  ON_PROFILE_MARK(ON_PROF_INTEGRITY);
   const int32_t tested = integrity_prefit(f, sel, num_sel);
+  ON_PROFILE_MARK(ON_PROF_UPDATES);
   int32_t pr_tried = 0, pr_gated = 0, pr_accepted = 0;
   for (int32_t k = 0; k < num_sel; ++k) {
     const on_geometry* g = &geo[sel[k]];

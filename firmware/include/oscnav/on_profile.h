@@ -22,6 +22,7 @@ typedef enum {
   ON_PROF_TU_COPY,     /* UD time update: dynamic rows back into U */
   ON_PROF_TU_NOISE,    /* UD time update: Agee-Turner process noise */
   ON_PROF_STATE_PROP,  /* x <- Phi x and the epoch bookkeeping */
+  ON_PROF_INTEGRITY,   /* integrity monitor: pre-fit tests, exclusion (protection levels: output) */
   ON_PROF_UPDATES,     /* the scalar PR / PRR updates */
   ON_PROF_OUTPUT,      /* sigma and the corrected solution */
   ON_PROF_NUM_PHASES
