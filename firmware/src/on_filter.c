@@ -238,7 +238,7 @@ static on_status check_ins_values(const on_ins_sample* s, on_reject_reason* why)
 
 /* Horizontal and vertical distance [m] between two INS positions (flat-Earth, enough to tell
  * a discontinuity from motion). */
-static double ins_distance(const on_ins_sample* a, const on_ins_sample* b) {
+static double ins_distance(const on_ins_fix* a, const on_ins_sample* b) {
   on_local_earth le;
   on_local_earth_at(a->lat, a->h, &le);
   const double dn = (b->lat - a->lat) * le.rm;
@@ -248,7 +248,7 @@ static double ins_distance(const on_ins_sample* a, const on_ins_sample* b) {
 }
 
 /* 1 if b is reachable from a in dt [s] at the configured INS speed limit (+ 100 m). */
-static int ins_continuous(const on_filter* f, const on_ins_sample* a, const on_ins_sample* b,
+static int ins_continuous(const on_filter* f, const on_ins_fix* a, const on_ins_sample* b,
                           double dt) {
   return ins_distance(a, b) <= (double)f->cfg.max_ins_speed * dt + 100.0;
 }
@@ -275,7 +275,8 @@ static on_status validate_ins(on_filter* f, const on_ins_sample* s, on_reject_re
   const int time_jump = dt_us <= 0 || dt > (double)f->cfg.max_coast_s;
   if (!time_jump) {
     if (dt > (double)f->cfg.max_ins_gap) *timing = ON_INS_GAP;
-    if (ins_continuous(f, &f->ins, s, dt)) {
+    const on_ins_fix last = {f->ins.utime, f->ins.lat, f->ins.lon, f->ins.h};
+    if (ins_continuous(f, &last, s, dt)) {
       f->jump_count = 0;
       return ON_OK;
     }
@@ -284,7 +285,10 @@ static on_status validate_ins(on_filter* f, const on_ins_sample* s, on_reject_re
   const int confirms = f->jump_count > 0 && dt_c > 0.0 && dt_c <= (double)f->cfg.max_ins_gap &&
                        ins_continuous(f, &f->jump_candidate, s, dt_c);
   f->jump_count = confirms ? f->jump_count + 1 : 1;
-  f->jump_candidate = *s;
+  f->jump_candidate.utime = s->utime;
+  f->jump_candidate.lat = s->lat;
+  f->jump_candidate.lon = s->lon;
+  f->jump_candidate.h = s->h;
   if (f->jump_count < ON_JUMP_CONFIRM) {
     if (!time_jump) {
       *why = ON_REJ_INS_JUMP;
@@ -514,7 +518,7 @@ static on_status update_scalar_row(on_filter* f, int32_t prn, int32_t type, cons
   d->innovation[k] = nu;
   d->innovation_sigma[k] = (on_real)sqrt((double)s);
   d->accepted[k] = 0;
-  d->meas_test[k] = ON_R(0.0);
+  d->meas_test[k] = 0.0f;
   if (!isfinite((double)nu) || !(s > ON_R(0.0))) {
     d->rejected[ON_REJ_NUMERIC]++;
     return ON_ERR_NUMERIC;
@@ -594,7 +598,7 @@ static void reanchor(on_filter* f, const int32_t* sel, int32_t num_sel) {
 
 /* Pre-fit integrity test of the used set (on_integrity.h): normalised PR innovations and the
  * position rows of each satellite's gain, then detection and exclusion. Returns the number of
- * tested satellites (the entries of f->fde_meas). */
+ * tested satellites (the entries of f->work.fde). */
 static int32_t integrity_prefit(on_filter* f, const int32_t* sel, int32_t num_sel) {
   int32_t m = 0;
   for (int32_t k = 0; k < num_sel; ++k) {
@@ -613,7 +617,7 @@ static int32_t integrity_prefit(on_filter* f, const int32_t* sel, int32_t num_se
       for (int32_t j = r_i; j < f->n; ++j) acc += f->ud.u[r_i][j] * f->scratch_v[j];
       kr[r_i] = acc / sv;
     }
-    on_fde_meas* q = &f->fde_meas[m++];
+    on_fde_meas* q = &f->work.fde[m++];
     q->prn = g->prn;
     q->s = sv;
     q->w = nu / (on_real)sqrt((double)sv);
@@ -633,7 +637,7 @@ static int32_t integrity_prefit(on_filter* f, const int32_t* sel, int32_t num_se
   const on_fde_config fc = {f->cfg.fde_window, f->cfg.fde_threshold, f->cfg.fde_readmit,
                             f->cfg.fde_min_exclude};
   on_fde_result res;
-  if (on_fde_epoch(&f->fde, &fc, f->fde_meas, m, &res) != ON_OK) return 0;
+  if (on_fde_epoch(&f->fde, &fc, f->work.fde, m, &res) != ON_OK) return 0;
   on_diagnostics* d = &f->diag;
   if (res.detected) d->events[ON_EVT_FAULT_DETECTED]++;
   if (res.excluded_prn) d->events[ON_EVT_FAULT_EXCLUDED]++;
@@ -641,15 +645,15 @@ static int32_t integrity_prefit(on_filter* f, const int32_t* sel, int32_t num_se
   f->fault_flag = res.unexcluded;
   d->num_excluded = 0;
   for (int32_t i = 0; i < m; ++i)
-    if (f->fde.excluded[f->fde_meas[i].prn])
-      d->excluded_prn[d->num_excluded++] = f->fde_meas[i].prn;
+    if (on_fde_excluded(&f->fde, f->work.fde[i].prn))
+      d->excluded_prn[d->num_excluded++] = f->work.fde[i].prn;
   d->excluded_fault += d->num_excluded;
   return m;
 }
 
 static on_real test_of(const on_filter* f, int32_t m, int32_t prn) {
   for (int32_t i = 0; i < m; ++i)
-    if (f->fde_meas[i].prn == prn) return f->fde_meas[i].q;
+    if (f->work.fde[i].prn == prn) return f->work.fde[i].q;
   return ON_R(0.0);
 }
 
@@ -659,7 +663,7 @@ static void protection_levels(on_filter* f, int32_t m) {
   for (int32_t k = 1; k < f->n; ++k) p_ne += ud->u[0][k] * ud->d[k] * ud->u[1][k];
   on_protection_levels(on_ud_variance(ud, f->n, ON_S_RN), p_ne, on_ud_variance(ud, f->n, ON_S_RE),
                        on_ud_variance(ud, f->n, ON_S_H), f->cfg.pl_k_h, f->cfg.pl_k_v,
-                       f->cfg.fde_threshold, f->fde_meas, m, &f->fde, &f->sol.hpl, &f->sol.vpl);
+                       f->cfg.fde_threshold, f->work.fde, m, &f->fde, &f->sol.hpl, &f->sol.vpl);
 }
 
 /* Divergence watch and the recovery count after an epoch's updates. */
@@ -691,8 +695,8 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
    * skipped). The store is caller-owned and may be written by other modules, so each entry is
    * checked again here, not only in on_load_ephemeris. */
   ON_PROFILE_MARK(ON_PROF_GEOMETRY);
-  on_geometry* geo = f->geo; /* per-epoch scratch lives in the filter (keeps the stack small) */
-  double(*u)[3] = f->los;
+  on_geometry* geo = f->geo;   /* per-epoch scratch lives in the filter (keeps the stack small) */
+  double(*u)[3] = f->work.los; /* selection input: dead once the propagation starts */
   int32_t m = 0;
   for (int32_t i = 0; i < e->num_channels; ++i) {
     const on_channel* c = &e->ch[i];
@@ -761,13 +765,13 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
   for (int32_t k = 0; k < num_sel; ++k) {
     const on_geometry* g = &geo[sel[k]];
     d->used_prn[k] = g->prn;
-    if (f->fde.excluded[g->prn]) continue;
+    if (on_fde_excluded(&f->fde, g->prn)) continue;
     const on_real q = test_of(f, tested, g->prn);
     int32_t row = -1;
     if (g->flags & 1) {
       (void)update_scalar_row(f, g->prn, 0, g->u_ned, g->z_pr, &row);
       if (row >= 0) {
-        d->meas_test[row] = q;
+        d->meas_test[row] = (float)q;
         ++pr_tried;
         pr_accepted += d->accepted[row];
         pr_gated += !d->accepted[row];
@@ -775,7 +779,7 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
     }
     if (g->flags & 2) {
       (void)update_scalar_row(f, g->prn, 1, g->u_ned, g->z_prr, &row);
-      if (row >= 0) d->meas_test[row] = q;
+      if (row >= 0) d->meas_test[row] = (float)q;
     }
   }
   after_updates(f, pr_tried, pr_gated, pr_accepted);

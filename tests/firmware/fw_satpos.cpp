@@ -61,8 +61,15 @@ int ephemeris_mode(const char* eph_path, const char* times_path, const char* out
     on_sat_state s{};
     const on_status chk = on_ephemeris_check(&e);
     const on_status st = on_sat_state_at(&e, static_cast<int32_t>(times[k + 1]), times[k + 2], &s);
-    const double row[10] = {static_cast<double>(r), s.pos[0], s.pos[1], s.pos[2], s.vel[0],
-                            s.vel[1], s.vel[2], s.clock, s.clock_rate,
+    const double row[10] = {static_cast<double>(r),
+                            s.pos[0],
+                            s.pos[1],
+                            s.pos[2],
+                            s.vel[0],
+                            s.vel[1],
+                            s.vel[2],
+                            s.clock,
+                            s.clock_rate,
                             static_cast<double>(st != ON_OK ? st : chk)};
     std::fwrite(row, sizeof(double), 10, out);
   }

@@ -34,6 +34,11 @@ def test_baseline_lockstep_nothing_dropped_and_processes_exit(baseline_run):
     assert counts["INS"] == 24001 and counts["NAV_SOLUTION"] == 24001
     assert counts["FILTER_DIAG"] == 49 and counts["CAN_TX"] == 7 * (480 * 10 + 1)  # 10 Hz, 7 frames
     assert run["sil_summary"]["INS"]["accepted"] == 24001
+    # A clean run rejects no input (the almanac's unhealthy satellite is counted apart), so
+    # rejected_input can serve as an alarm; nothing is excluded either.
+    last = log.messages["FILTER_DIAG"][-1]
+    assert last.rejected_input == 0 and last.excluded_unhealthy > 0, last.rejected_by_reason
+    assert last.excluded_fault == 0 and sum(last.events) == 0, list(last.events)
     _no_leftovers()
 
 

@@ -8,12 +8,12 @@
 #include "oscnav/on_filter.h"
 #include "oscnav/on_types.h"
 
-#define ON_CAN_ID_POS_LAT 0x100u /* latitude, altitude */
-#define ON_CAN_ID_POS_LON 0x101u /* longitude, position sigmas */
-#define ON_CAN_ID_VEL 0x102u     /* NED velocity */
-#define ON_CAN_ID_ATT 0x103u     /* roll, pitch, yaw */
-#define ON_CAN_ID_CLOCK 0x104u   /* clock bias, drift */
-#define ON_CAN_ID_STATUS 0x105u  /* health, status, satellites, gate rejections, GDOP */
+#define ON_CAN_ID_POS_LAT 0x100u   /* latitude, altitude */
+#define ON_CAN_ID_POS_LON 0x101u   /* longitude, position sigmas */
+#define ON_CAN_ID_VEL 0x102u       /* NED velocity */
+#define ON_CAN_ID_ATT 0x103u       /* roll, pitch, yaw */
+#define ON_CAN_ID_CLOCK 0x104u     /* clock bias, drift */
+#define ON_CAN_ID_STATUS 0x105u    /* health, status, satellites, gate rejections, GDOP */
 #define ON_CAN_ID_INTEGRITY 0x106u /* HPL, VPL, health flags, excluded satellites */
 #define ON_CAN_NUM_FRAMES 7
 

@@ -62,7 +62,7 @@ typedef struct {
   int64_t epochs;                 /* [-] accepted GNSS epochs */
   int64_t ins_samples;            /* [-] accepted INS samples */
   int64_t rejected[ON_REJ_COUNT]; /* [-] cumulative rejections per reason */
-  int64_t events[ON_EVT_COUNT];   /* [-] cumulative recovery and integrity events */
+  int32_t events[ON_EVT_COUNT];   /* [-] cumulative recovery and integrity events */
   int64_t excluded_unhealthy;     /* [-] cumulative channels skipped: satellite unhealthy */
   int64_t excluded_fault;         /* [-] cumulative satellite-epochs excluded by the monitor */
   int64_t utime;                  /* [us] time of the last epoch */
@@ -93,6 +93,12 @@ typedef struct {
   int32_t flags;
 } on_geometry;
 
+/* Where and when an INS sample was (the discontinuity filter's memory). */
+typedef struct {
+  int64_t utime;      /* [us] */
+  double lat, lon, h; /* [rad, rad, m] */
+} on_ins_fix;
+
 typedef struct {
   on_config cfg;
   int32_t n; /* [-] number of states */
@@ -105,9 +111,11 @@ typedef struct {
   on_ud ud;
   on_model_discrete model;
   on_clock_cache clock;
-  union { /* scratch of one propagation: discretisation first, then the UD time update */
+  union { /* epoch scratch: discretisation, then the UD time update, then the integrity tests */
     on_model_scratch model;
     on_ud_workspace ud;
+    double los[ON_MAX_CHANNELS][3];   /* usable channels' lines of sight (selection input) */
+    on_fde_meas fde[ON_MAX_CHANNELS]; /* pre-fit tests of the used set (after propagation) */
   } work;
   on_ins_sample ins;   /* last accepted INS sample */
   int64_t epoch_utime; /* [us] time of the last epoch (covariance time) */
@@ -116,22 +124,20 @@ typedef struct {
   on_sparse_row scratch_h; /* measurement row of the current scalar update */
   on_real scratch_f[ON_MAX_STATES], scratch_v[ON_MAX_STATES], scratch_k[ON_MAX_STATES];
   on_geometry geo[ON_MAX_CHANNELS]; /* epoch scratch: usable channels' geometry */
-  double los[ON_MAX_CHANNELS][3];   /* epoch scratch: their lines of sight (selection input) */
   on_diagnostics diag;
   on_solution sol;
   /* Recovery policy (docs/firmware.md "Faults and recovery"). */
-  int64_t last_epoch_utime;     /* [us] time of the last accepted epoch */
-  int64_t last_update_utime;    /* [us] time of the last epoch with accepted PR updates */
-  int32_t have_epoch_time;      /* [-] last_epoch_utime is valid */
-  int32_t pending_reanchor;     /* [-] re-anchor at the next epoch with enough satellites */
-  int32_t reanchor_level;       /* [-] 0..ON_REANCHOR_MAX_LEVEL: sigma inflation 4^level */
-  int32_t diverge_epochs;       /* [-] consecutive epochs with most PRs gated */
-  int32_t recover_epochs;       /* [-] good epochs still needed before health is good again */
-  int32_t jump_count;           /* [-] consecutive INS samples off the last accepted track */
-  on_ins_sample jump_candidate; /* last sample rejected as a discontinuity */
-  int32_t fault_flag;           /* [-] 1 = the monitor has an unexcluded fault this epoch */
+  int64_t last_epoch_utime;  /* [us] time of the last accepted epoch */
+  int64_t last_update_utime; /* [us] time of the last epoch with accepted PR updates */
+  int32_t have_epoch_time;   /* [-] last_epoch_utime is valid */
+  int32_t pending_reanchor;  /* [-] re-anchor at the next epoch with enough satellites */
+  int32_t reanchor_level;    /* [-] 0..ON_REANCHOR_MAX_LEVEL: sigma inflation 4^level */
+  int32_t diverge_epochs;    /* [-] consecutive epochs with most PRs gated */
+  int32_t recover_epochs;    /* [-] good epochs still needed before health is good again */
+  int32_t jump_count;        /* [-] consecutive INS samples off the last accepted track */
+  on_ins_fix jump_candidate; /* last sample refused as a discontinuity */
+  int32_t fault_flag;        /* [-] 1 = the monitor has an unexcluded fault this epoch */
   on_fde_state fde;
-  on_fde_meas fde_meas[ON_MAX_CHANNELS]; /* epoch scratch: pre-fit tests of the used set */
 } on_filter;
 
 /* eph must outlive the filter and be zero-initialised or cleared (on_ephemeris_store_clear)

@@ -32,13 +32,15 @@
 
 #define ON_FDE_WINDOW_MAX 4 /* [epochs] longest innovation window per satellite */
 
+/* History of the satellites in use, one slot per channel (a satellite keeps its slot while it
+ * is measured every epoch; a slot whose satellite was not measured is freed). */
 typedef struct {
-  float w[2][ON_MAX_SV + 1][ON_FDE_WINDOW_MAX]; /* [-] normalised PR [0] and PRR [1]
-                                                   innovations, a ring per PRN */
-  int8_t count[2][ON_MAX_SV + 1];               /* [-] valid entries of each ring */
-  int8_t head[2][ON_MAX_SV + 1];                /* [-] next slot of each ring */
-  uint8_t excluded[ON_MAX_SV + 1];              /* [-] 1 = excluded by the monitor */
-  uint8_t seen[ON_MAX_SV + 1];                  /* [-] scratch: measured this epoch */
+  int32_t prn[ON_MAX_CHANNELS];                   /* [-] satellite of the slot, 0 = free */
+  float w[ON_MAX_CHANNELS][2][ON_FDE_WINDOW_MAX]; /* [-] normalised PR [0] and PRR [1]
+                                                     innovations, a ring per slot */
+  int8_t count[ON_MAX_CHANNELS][2];               /* [-] valid entries of each ring */
+  int8_t head[ON_MAX_CHANNELS][2];                /* [-] next entry of each ring */
+  uint8_t excluded[ON_MAX_CHANNELS];              /* [-] 1 = the slot's satellite is excluded */
 } on_fde_state;
 
 /* One epoch's input to the monitor (the used set, pre-fit). */
@@ -67,6 +69,8 @@ typedef struct {
 } on_fde_config;
 
 void on_fde_init(on_fde_state* st);
+/* 1 if the monitor currently excludes the satellite. */
+int32_t on_fde_excluded(const on_fde_state* st, int32_t prn);
 /* Runs the test over the m satellites of an epoch (m <= ON_MAX_CHANNELS); satellites not in
  * the list lose their history. Returns ON_ERR_RANGE for a PRN out of 1..32 (nothing changed). */
 on_status on_fde_epoch(on_fde_state* st, const on_fde_config* cfg, on_fde_meas* meas, int32_t m,

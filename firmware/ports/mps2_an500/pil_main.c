@@ -48,7 +48,7 @@ void on_profile_mark(on_profile_phase phase) {
 static const char* const prof_names[] = {
     "other",     "epoch check", "geometry",   "selection", "model clock", "model F",
     "model Phi", "model noise", "TU checks",  "TU Phi U",  "TU MWGS",     "TU bias rescale",
-    "TU copy",   "TU noise",    "state prop", "integrity", "updates",   "output"};
+    "TU copy",   "TU noise",    "state prop", "integrity", "updates",     "output"};
 _Static_assert(sizeof prof_names / sizeof prof_names[0] == ON_PROF_NUM_PHASES,
                "one name per profile phase");
 static void prof_epoch_begin(void) {
