@@ -104,6 +104,13 @@ def metrics(log, scenario: Path) -> dict:
     valid = (t >= 10.0) & (hpl > 0)
     herr = e.horiz_pos
     verr = np.abs(e.pos[:, 2])
+    # A protection level is a promise only while the receiver raises no alarm: the same
+    # fractions over the epochs with health good.
+    good = valid & (health == 0)
+
+    def frac(err, pl, sel):
+        return float(np.mean(err[sel] <= pl[sel])) if np.any(sel) else None
+
     last = diag[-1] if diag else None
     return {
         "fault": kind,
@@ -112,8 +119,11 @@ def metrics(log, scenario: Path) -> dict:
         "detection_delay_s": detection,
         "peak_error_sigma": peak,
         "recovery_s": recovery,
-        "hpl_bounds_fraction": float(np.mean(herr[valid] <= hpl[valid])) if np.any(valid) else None,
-        "vpl_bounds_fraction": float(np.mean(verr[valid] <= vpl[valid])) if np.any(valid) else None,
+        "hpl_bounds_fraction": frac(herr, hpl, valid),
+        "vpl_bounds_fraction": frac(verr, vpl, valid),
+        "hpl_bounds_fraction_health_good": frac(herr, hpl, good),
+        "vpl_bounds_fraction_health_good": frac(verr, vpl, good),
+        "epochs_health_not_good": int(np.sum(valid & (health != 0))),
         "max_herr_over_hpl": float(np.max(herr[valid] / hpl[valid])) if np.any(valid) else None,
         "mean_hpl_m": float(np.mean(hpl[valid])) if np.any(valid) else None,
         "solution_finite": bool(
@@ -178,6 +188,10 @@ def _fmt(v, spec="{:.1f}"):
     return "&mdash;" if v is None else spec.format(v)
 
 
+def _pct(v):
+    return "&mdash;" if v is None else f"{100 * v:.1f} %"
+
+
 def html_section(rows: dict, figure: str | None = None) -> str:
     parts = [
         "<h2>Faults and integrity</h2><p>Each fault of the truth simulator's campaign "
@@ -185,9 +199,12 @@ def html_section(rows: dict, figure: str | None = None) -> str:
         "time the receiver shows the fault (health, exclusion, counters). Peak: the largest "
         "navigation error in sigma from the fault start to 60 s after its end. Recovery: from "
         "the fault end until every navigation error stays inside 3 sigma with health good. "
-        "PL: the fraction of epochs in which the protection level bounds the true error.</p>",
+        "PL: the fraction of epochs in which the protection level bounds the true error, over "
+        "all epochs and over the epochs without an alarm (health good): a protection level is "
+        "a promise only while the receiver raises no alarm.</p>",
         "<table><tr><th>scenario</th><th>fault</th><th>window [s]</th><th>detection [s]</th>"
         "<th>peak [sigma]</th><th>recovery [s]</th><th>HPL bounds</th><th>VPL bounds</th>"
+        "<th>HPL / VPL bound, health good</th><th>epochs degraded</th>"
         "<th>mean HPL [m]</th><th>events</th></tr>",
     ]
     for n, r in rows.items():
@@ -197,8 +214,9 @@ def html_section(rows: dict, figure: str | None = None) -> str:
             f"<tr><td>{n}</td><td>{r['fault']}</td><td>{r['start_s']:.0f}&ndash;{end}</td>"
             f"<td>{_fmt(r['detection_delay_s'], '{:.0f}')}</td><td>{r['peak_error_sigma']:.2f}</td>"
             f"<td>{_fmt(r['recovery_s'], '{:.0f}')}</td>"
-            f"<td>{_fmt(r['hpl_bounds_fraction'] and 100 * r['hpl_bounds_fraction'], '{:.1f} %')}</td>"
-            f"<td>{_fmt(r['vpl_bounds_fraction'] and 100 * r['vpl_bounds_fraction'], '{:.1f} %')}</td>"
+            f"<td>{_pct(r['hpl_bounds_fraction'])}</td><td>{_pct(r['vpl_bounds_fraction'])}</td>"
+            f"<td>{_pct(r['hpl_bounds_fraction_health_good'])} / "
+            f"{_pct(r['vpl_bounds_fraction_health_good'])}</td><td>{r['epochs_health_not_good']}</td>"
             f"<td>{_fmt(r['mean_hpl_m'])}</td><td>{ev}</td></tr>"
         )
     parts.append("</table>")
