@@ -14,7 +14,8 @@ target_compile_definitions(firmware_tests PRIVATE OSCNAV_SOURCE_DIR="${PROJECT_S
 target_compile_options(firmware_tests PRIVATE -Wall -Wextra -Werror -Wno-dangling-else)
 gtest_discover_tests(firmware_tests DISCOVERY_TIMEOUT 60)
 target_sources(firmware_tests PRIVATE reference_test.cpp matched_model_test.cpp ud_test.cpp
-                                      select_test.cpp fault_campaign_test.cpp recovery_test.cpp)
+                                      select_test.cpp fault_campaign_test.cpp recovery_test.cpp
+                                      input_guard_test.cpp)
 
 # Float build of the firmware: the same tests in float arithmetic (tolerances scale with the
 # precision where they compare numbers).

@@ -90,3 +90,30 @@ TEST(Scenario, BadPhaseAndModelAreNamed) {
                 .find("oscillator.acceleration.model"),
             std::string::npos);
 }
+
+TEST(Scenario, FaultCampaignLoadsAndFaultsAreChecked) {
+  int n = 0;
+  for (const auto& entry : fs::directory_iterator(source_path("scenarios/faults"))) {
+    SCOPED_TRACE(entry.path().string());
+    const auto s = load_scenario(entry.path().string());
+    EXPECT_FALSE(s.faults.empty());
+    ++n;
+  }
+  EXPECT_GE(n, 13);
+  const std::string unknown =
+      load_error("[[faults]]\nkind = \"gremlin\"\nenabled = true\nstart_s = 1.0\n");
+  EXPECT_NE(unknown.find("faults[0].kind"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("gremlin"), std::string::npos) << unknown;
+  const std::string order = load_error(
+      "[[faults]]\nkind = \"gps_outage\"\nenabled = true\nstart_s = 100.0\nend_s = 50.0\n");
+  EXPECT_NE(order.find("end_s"), std::string::npos) << order;
+  const std::string size =
+      load_error("[[faults]]\nkind = \"pr_step\"\nenabled = true\nstart_s = 100.0\nprn = 5\n");
+  EXPECT_NE(size.find("size_m"), std::string::npos) << size;
+  const std::string prn = load_error(
+      "[[faults]]\nkind = \"pr_step\"\nenabled = true\nstart_s = 1.0\nprn = 40\nsize_m = 3.0\n");
+  EXPECT_NE(prn.find("prn"), std::string::npos) << prn;
+  const std::string extra = load_error(
+      "[[faults]]\nkind = \"gps_outage\"\nenabled = true\nstart_s = 1.0\nsize_m = 3.0\n");
+  EXPECT_NE(extra.find("unknown key 'faults[0].size_m'"), std::string::npos) << extra;
+}
