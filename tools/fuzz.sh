@@ -27,6 +27,7 @@ if [ ! -f build-fuzz/build.ninja ]; then
     -DOSCNAV_FUZZ=ON -Dlcm_DIR="$LCM_DIR" > /dev/null
 fi
 TARGETS=(fuzz_firmware_api fuzz_sil_decode fuzz_can)
+mkdir -p out/fuzz
 cmake --build build-fuzz --target "${TARGETS[@]}" > out/fuzz-build.log 2>&1 || {
   tail -30 out/fuzz-build.log >&2
   echo "fuzz: build failed (out/fuzz-build.log)" >&2
