@@ -9,8 +9,9 @@ BUILD_TYPE ?= Release
 LCM_DIR   := $(CURDIR)/$(VENV)/lib/python3.11/site-packages/lib/lcm/cmake
 # User variables reach programs as environment values and quoted arguments, never as shell
 # text: `make sil SCENARIO='x;cmd'` is a scenario name the tool refuses, not a command.
-unexport SCENARIO REALTIME OUT
+unexport SCENARIO RECEIVER REALTIME OUT
 export OSCNAV_SCENARIO := $(value SCENARIO)
+export OSCNAV_RECEIVER := $(value RECEIVER)
 export OSCNAV_REALTIME := $(value REALTIME)
 export OSCNAV_OUT_DIR := $(value OUT)
 PYPATH    := $(CURDIR)/$(BUILD)/lcm_types/python/oscnav_lcm:$(CURDIR)/host_sim/python
@@ -39,11 +40,13 @@ test: build firmware
 sim: build
 	@bash tools/sim.sh
 
-# The paper suite through the SIL chain (or SCENARIO=<name>; REALTIME=1 paces at wall clock;
-# OUT=DIR writes logs and report under DIR instead of out/).
+# The paper suite through the SIL chain (suite.toml: scenario/receiver pairs), or any pair with
+# SCENARIO=<name> [RECEIVER=<name>]; REALTIME=1 paces at wall clock; OUT=DIR writes logs and
+# report under DIR instead of out/.
 sil: build
 	@exec env PYTHONPATH=$(CURDIR)/host_sim/python $(PY) -m oscnav_tools.sil \
-	  $${OSCNAV_SCENARIO:+--scenario "$$OSCNAV_SCENARIO"} $${OSCNAV_REALTIME:+--realtime} \
+	  $${OSCNAV_SCENARIO:+--scenario "$$OSCNAV_SCENARIO"} \
+	  $${OSCNAV_RECEIVER:+--receiver "$$OSCNAV_RECEIVER"} $${OSCNAV_REALTIME:+--realtime} \
 	  $${OSCNAV_OUT_DIR:+--out-dir "$$OSCNAV_OUT_DIR"}
 
 

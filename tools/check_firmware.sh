@@ -1,16 +1,27 @@
 #!/usr/bin/env bash
-# Static checks of the firmware core and ports: cppcheck (double and float builds) and the
-# core's walls (no heap, no stdio, no LCM, nothing from host_sim).
+# Static checks of the firmware core and ports: the walls first (the core uses no heap, no
+# stdio, no LCM and nothing of host_sim; the ports include nothing of host_sim: the firmware
+# side shares only the message contract with the truth world), then cppcheck (double, float
+# and trace-point builds).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-CPPCHECK=(cppcheck --error-exitcode=1 --enable=warning,style,performance,portability --std=c11
-          --inline-suppr --quiet -I firmware/include)
-"${CPPCHECK[@]}" firmware/src firmware/ports/mps2_an500
-"${CPPCHECK[@]}" -DOSCNAV_USE_FLOAT firmware/src
-"${CPPCHECK[@]}" -DON_PROFILE firmware/src firmware/ports/mps2_an500
 if grep -rnE '\b(malloc|calloc|realloc|free)\s*\(|#include\s*[<"](stdio\.h|stdlib\.h|string\.h|lcm/|.*host_sim|oscnav_sim)' \
      firmware/src firmware/include; then
   echo "check_firmware: the core must not use the heap, stdio, LCM or host_sim (above)" >&2
   exit 1
 fi
-echo "check_firmware: cppcheck clean (double, float, trace-point build), core walls hold"
+if grep -rnE '#include\s*[<"](oscnav_sim/|[^">]*host_sim/)' firmware/ports; then
+  echo "check_firmware: firmware/ports must not include the truth simulator (above); the SIL port" \
+       "reads its receiver file itself and shares only the LCM contract" >&2
+  exit 1
+fi
+if grep -nE '\boscnav_sim\b' firmware/CMakeLists.txt; then
+  echo "check_firmware: firmware/CMakeLists.txt must not name oscnav_sim (above)" >&2
+  exit 1
+fi
+CPPCHECK=(cppcheck --error-exitcode=1 --enable=warning,style,performance,portability --std=c11
+          --inline-suppr --quiet -I firmware/include)
+"${CPPCHECK[@]}" firmware/src firmware/ports/mps2_an500
+"${CPPCHECK[@]}" -DOSCNAV_USE_FLOAT firmware/src
+"${CPPCHECK[@]}" -DON_PROFILE firmware/src firmware/ports/mps2_an500
+echo "check_firmware: core and port walls hold, cppcheck clean (double, float, trace-point build)"

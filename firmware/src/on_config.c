@@ -9,14 +9,43 @@ int32_t on_config_num_states(const on_config* cfg) {
   return cfg->kind == ON_FILTER_MODIFIED ? ON_S_WARMUP + 1 : ON_S_WARMUP;
 }
 
-on_status on_config_clock(on_config* cfg, double h0, double h_2, double b1, double b2,
-                          double q1_frac, double q2_frac) {
+/* The flicker-FM shaping filter the receiver assumes (paper Table 1 states x1f, x2f):
+ * x2f' = -b2 x2f + w2, x1f' = -b1 (x1f - x2f) + w1, fitted so the Allan deviation of x1f is
+ * sqrt(2 ln 2 h_-1) within +-5 % over tau_min .. 100 tau_min (least max-deviation fit, Allan
+ * variance from the PSD integral). Time constants scale with tau_min, spectral levels with
+ * h_-1 / tau_min. Fit constants (a design method, not physics): */
+#define ON_FLICKER_FAST_TC 1.00925    /* [-] 1 / (b1 tau_min) */
+#define ON_FLICKER_SLOW_TC 28.5772    /* [-] 1 / (b2 tau_min) */
+#define ON_FLICKER_Q_RATIO 28.4727    /* [-] q1 / q2 */
+#define ON_FLICKER_AVAR_PER_Q2 5.4896 /* [-] band Allan variance / (q2 tau_min) */
+#define ON_TWO_LN2 1.38629436111989   /* [-] 2 ln 2 */
+#define ON_PI_D 3.14159265358979323846
+
+on_status on_config_flicker_fit(double h_1, double tau_min_s, double* b1, double* b2, double* q1,
+                                double* q2) {
+  if (!b1 || !b2 || !q1 || !q2) return ON_ERR_NULL;
+  if (!(h_1 >= 0.0) || !(tau_min_s > 0.0) || !isfinite(h_1) || !isfinite(tau_min_s))
+    return ON_ERR_CONFIG;
+  *b1 = 1.0 / (ON_FLICKER_FAST_TC * tau_min_s);
+  *b2 = 1.0 / (ON_FLICKER_SLOW_TC * tau_min_s);
+  *q2 = ON_TWO_LN2 * h_1 / (ON_FLICKER_AVAR_PER_Q2 * tau_min_s);
+  *q1 = ON_FLICKER_Q_RATIO * *q2;
+  return ON_OK;
+}
+
+on_status on_config_clock(on_config* cfg, double h0, double h_1, double h_2,
+                          double flicker_tau_min_s, double extra_q_d) {
   if (!cfg) return ON_ERR_NULL;
+  double b1 = 0.0, b2 = 0.0, q1_frac = 0.0, q2_frac = 0.0;
+  const on_status st = on_config_flicker_fit(h_1, flicker_tau_min_s, &b1, &b2, &q1_frac, &q2_frac);
+  if (st != ON_OK) return st;
+  if (!(h0 >= 0.0) || !(h_2 >= 0.0) || !(extra_q_d >= 0.0) || !isfinite(h0) || !isfinite(h_2) ||
+      !isfinite(extra_q_d))
+    return ON_ERR_CONFIG;
   const double c2 = ON_C * ON_C;
-  const double two_pi_sq = 2.0 * 3.14159265358979323846 * 3.14159265358979323846;
-  cfg->q_b = (on_real)(c2 * h0 / 2.0);
-  const double extra = cfg->kind == ON_FILTER_MODIFIED ? 1.83e-3 : 0.0; /* [paper] (m/s)^2/s */
-  cfg->q_d = (on_real)(c2 * two_pi_sq * h_2 + extra);
+  const double two_pi_sq = 2.0 * ON_PI_D * ON_PI_D;
+  cfg->q_b = (on_real)(c2 * h0 / 2.0); /* white FM on the phase (Brown & Hwang 9.3) */
+  cfg->q_d = (on_real)(c2 * two_pi_sq * h_2 + extra_q_d); /* random-walk FM */
   cfg->flicker_b1 = (on_real)b1;
   cfg->flicker_b2 = (on_real)b2;
   cfg->q_x1f = (on_real)(c2 * q1_frac);
@@ -68,11 +97,10 @@ on_status on_config_default(on_config* cfg, on_filter_kind kind) {
   cfg->fde_min_exclude = 5;
   cfg->pl_k_h = (on_real)5.68;
   cfg->pl_k_v = (on_real)5.33;
-  /* Ovenized crystal defaults (h0, h-2) and the host_sim flicker design for h-1 = 2e-21,
-   * tau_min = 10 s; scenario-driven callers override with on_config_clock(). */
-  return on_config_clock(cfg, 8e-20, 4e-23, 1.0 / 10.0925, 1.0 / 285.772,
-                         28.4727 * 1.38629436111989 * 2e-21 / (5.48960 * 10.0),
-                         1.38629436111989 * 2e-21 / (5.48960 * 10.0));
+  /* Ovenized crystal (Brown & Hwang, 3rd ed.) and a 10..1000 s flicker band, [assumed]; a
+   * receiver file overrides them (firmware/ports/sil/receiver_file.cpp). */
+  return on_config_clock(cfg, 8e-20, 2e-21, 4e-23, 10.0,
+                         kind == ON_FILTER_MODIFIED ? ON_MODIFIED_EXTRA_Q_D : 0.0);
 }
 
 static int positive(on_real v) { return isfinite((double)v) && v > ON_R(0.0); }

@@ -392,11 +392,6 @@ Scenario load_scenario(const std::string& path_str) {
   s.seed = static_cast<uint64_t>(sc.integer("seed", 0, INT64_MAX));
   s.step_s = sc.number("step_s", 1e-4, 1.0);
   s.truth_rate_hz = sc.number("truth_rate_hz", 0.01, 100.0);
-  const Reader fr = root.table("filter");
-  s.filter_config = fr.string("config");
-  if (s.filter_config != "paper" && s.filter_config != "modified")
-    fr.fail_key("config", "expected \"paper\" (20 states) or \"modified\" (21 states)");
-  if (fr.has("num_select")) s.filter_num_select = static_cast<int>(fr.integer("num_select", 4, 12));
   read_trajectory(root, s);
   read_oscillator(root, s.oscillator);
   read_ins(root, s.ins, s.baro);

@@ -1,7 +1,9 @@
 # Firmware tests: host unit tests (gtest + CTest), the Eigen reference filter, and the
 # log replay / PIL tape tools.
 add_library(fw_io STATIC fw_io.cpp)
-target_link_libraries(fw_io PUBLIC oscnav_sil_port)
+# Tests are the one place that links both sides: the truth world and the SIL port.
+target_link_libraries(fw_io PUBLIC oscnav_sil_port oscnav_sim)
+target_compile_definitions(fw_io PUBLIC OSCNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(fw_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 
 add_executable(fw_replay fw_replay.cpp)
@@ -15,12 +17,13 @@ target_compile_options(firmware_tests PRIVATE -Wall -Wextra -Werror -Wno-danglin
 gtest_discover_tests(firmware_tests DISCOVERY_TIMEOUT 60)
 target_sources(firmware_tests PRIVATE reference_test.cpp matched_model_test.cpp ud_test.cpp
                                       select_test.cpp fault_campaign_test.cpp recovery_test.cpp
-                                      input_guard_test.cpp)
+                                      input_guard_test.cpp receiver_test.cpp)
 
 # Float build of the firmware: the same tests in float arithmetic (tolerances scale with the
 # precision where they compare numbers).
 add_library(fw_io_float STATIC fw_io.cpp)
-target_link_libraries(fw_io_float PUBLIC oscnav_sil_port_float)
+target_link_libraries(fw_io_float PUBLIC oscnav_sil_port_float oscnav_sim)
+target_compile_definitions(fw_io_float PUBLIC OSCNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_include_directories(fw_io_float PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 add_executable(firmware_tests_float filter_api_test.cpp reference_test.cpp matched_model_test.cpp
                                     ud_test.cpp select_test.cpp fault_campaign_test.cpp

@@ -40,11 +40,11 @@ struct Mission {
   bool all_finite = true;
 };
 
-sim::Scenario baseline(int num_select = 4) {
-  sim::Scenario s = sim::load_scenario(OSCNAV_SOURCE_DIR "/scenarios/baseline.toml");
-  s.filter_num_select = num_select;
-  return s;
+sim::Scenario baseline() {
+  return sim::load_scenario(OSCNAV_SOURCE_DIR "/scenarios/baseline.toml");
 }
+const char* const kBest4 = "paper";            // receivers/paper.toml: best-GDOP 4
+const char* const kAllInView = "all_in_view";  // receivers/all_in_view.toml: up to 12
 
 sim::Fault fault(sim::FaultKind k, double start, double end = INFINITY) {
   sim::Fault f;
@@ -54,8 +54,8 @@ sim::Fault fault(sim::FaultKind k, double start, double end = INFINITY) {
   return f;
 }
 
-// Runs the scenario through the firmware (as the SIL node does, without LCM).
-Mission run(const sim::Scenario& sc) {
+// Runs the scenario through the firmware with a receiver (as the SIL node does, without LCM).
+Mission run(const sim::Scenario& sc, const char* receiver) {
   sim::Simulator simulator(sc);
   fwtest::CaptureSink sink;
   simulator.start(sink);
@@ -67,7 +67,7 @@ Mission run(const sim::Scenario& sc) {
   static on_filter f;
   static on_ephemeris_store eph;
   on_ephemeris_store_clear(&eph);
-  const on_config cfg = fwtest::config_for(sc);
+  const on_config cfg = fwtest::receiver_config(receiver);
   EXPECT_EQ(on_init(&f, &cfg, &eph), ON_OK);
   Mission out;
   for (const pil_record& r : w.tape) {
@@ -191,7 +191,7 @@ void expect_recovers(const Mission& m, double t_end, double within_s, const char
 
 // The clean mission, all in view: no fault flagged, the protection level bounds the error.
 TEST(FaultCampaign, CleanAllInViewFlagsNothing) {
-  const Mission m = run(baseline(12));
+  const Mission m = run(baseline(), kAllInView);
   EXPECT_TRUE(m.all_finite);
   EXPECT_EQ(m.diag.events[ON_EVT_FAULT_EXCLUDED], 0);
   EXPECT_EQ(m.diag.events[ON_EVT_FAULT_UNEXCLUDED], 0);
@@ -208,12 +208,12 @@ TEST(FaultCampaign, CleanAllInViewFlagsNothing) {
 // satellite is re-admitted.
 TEST(FaultCampaign, PseudorangeStepAllInViewExcludedWithinThreeEpochs) {
   for (const double size : {30.0, 40.0}) {
-    sim::Scenario sc = baseline(12);
+    sim::Scenario sc = baseline();
     sim::Fault f = fault(sim::FaultKind::kPrStep, 200.0, 350.0);
     f.size = size;
     sc.faults = {f};
     const int prn = resolved_prn(sc);
-    const Mission m = run(sc);
+    const Mission m = run(sc, kAllInView);
     EXPECT_TRUE(m.all_finite);
     const int k = epochs_to_exclusion(m, 200.0, prn);
     std::printf("%.0f m step on PRN %d: excluded at epoch %d of the fault\n", size, prn, k);
@@ -242,11 +242,11 @@ TEST(FaultCampaign, PseudorangeStepAllInViewExcludedWithinThreeEpochs) {
 
 // With the paper's best 4 no exclusion is possible: the detector fires and health says so.
 TEST(FaultCampaign, PseudorangeStepBestFourDegradesHealth) {
-  sim::Scenario sc = baseline(4);
+  sim::Scenario sc = baseline();
   sim::Fault f = fault(sim::FaultKind::kPrStep, 200.0, 350.0);
   f.size = 35.0;
   sc.faults = {f};
-  const Mission m = run(sc);
+  const Mission m = run(sc, kBest4);
   EXPECT_TRUE(m.all_finite);
   EXPECT_GT(m.diag.events[ON_EVT_FAULT_UNEXCLUDED], 0) << "the detector never fired";
   EXPECT_EQ(m.diag.events[ON_EVT_FAULT_EXCLUDED], 0) << "best 4: nothing to exclude";
@@ -259,13 +259,13 @@ TEST(FaultCampaign, PseudorangeStepBestFourDegradesHealth) {
 
 // Finding: a 1e-7 s error in a broadcast af0 (30 m) was accepted silently.
 TEST(FaultCampaign, BroadcastClockErrorExcluded) {
-  sim::Scenario sc = baseline(12);
+  sim::Scenario sc = baseline();
   sim::Fault f = fault(sim::FaultKind::kEphemerisClock, 200.0, 350.0);
   f.size = 1e-7;
   sc.faults = {f};
   const int prn = resolved_prn(sc);
   sc.faults[0].prn = prn;  // a broadcast fault needs its satellite before the first epoch
-  const Mission m = run(sc);
+  const Mission m = run(sc, kAllInView);
   EXPECT_TRUE(m.all_finite);
   const int k = epochs_to_exclusion(m, 200.0, prn);
   EXPECT_GE(k, 1);
@@ -274,12 +274,12 @@ TEST(FaultCampaign, BroadcastClockErrorExcluded) {
 }
 
 TEST(FaultCampaign, BroadcastOrbitErrorExcluded) {
-  sim::Scenario sc = baseline(12);
+  sim::Scenario sc = baseline();
   sim::Fault f = fault(sim::FaultKind::kEphemerisOrbit, 200.0, 350.0);
   f.size = 40.0;  // [m] in radius: ~ 40 m in range for the highest satellite
   sc.faults = {f};
   sc.faults[0].prn = resolved_prn(sc);
-  const Mission m = run(sc);
+  const Mission m = run(sc, kAllInView);
   EXPECT_TRUE(m.all_finite);
   const int k = epochs_to_exclusion(m, 200.0, sc.faults[0].prn);
   EXPECT_GE(k, 1);
@@ -288,12 +288,12 @@ TEST(FaultCampaign, BroadcastOrbitErrorExcluded) {
 }
 
 TEST(FaultCampaign, SatelliteClockStepGatedAndExcluded) {
-  sim::Scenario sc = baseline(12);
+  sim::Scenario sc = baseline();
   sim::Fault f = fault(sim::FaultKind::kSvClockStep, 200.0, 300.0);
   f.size = 300.0;
   sc.faults = {f};
   const int prn = resolved_prn(sc);
-  const Mission m = run(sc);
+  const Mission m = run(sc, kAllInView);
   EXPECT_TRUE(m.all_finite);
   const int k = epochs_to_exclusion(m, 200.0, prn);
   EXPECT_GE(k, 1);
@@ -302,12 +302,12 @@ TEST(FaultCampaign, SatelliteClockStepGatedAndExcluded) {
 }
 
 TEST(FaultCampaign, PseudorangeRampExcludedBeforeFiftyMetres) {
-  sim::Scenario sc = baseline(12);
+  sim::Scenario sc = baseline();
   sim::Fault f = fault(sim::FaultKind::kPrRamp, 200.0, 300.0);
   f.rate_mps = 0.5;
   sc.faults = {f};
   const int prn = resolved_prn(sc);
-  const Mission m = run(sc);
+  const Mission m = run(sc, kAllInView);
   EXPECT_TRUE(m.all_finite);
   const int k = epochs_to_exclusion(m, 200.0, prn);
   EXPECT_GE(k, 1);
@@ -318,12 +318,12 @@ TEST(FaultCampaign, PseudorangeRampExcludedBeforeFiftyMetres) {
 }
 
 TEST(FaultCampaign, OutliersGatedAndCounted) {
-  sim::Scenario sc = baseline(12);
+  sim::Scenario sc = baseline();
   sim::Fault f = fault(sim::FaultKind::kOutliers, 100.0, 400.0);
   f.size = 150.0;
   f.probability = 0.05;
   sc.faults = {f};
-  const Mission m = run(sc);
+  const Mission m = run(sc, kAllInView);
   EXPECT_TRUE(m.all_finite);
   EXPECT_GT(m.diag.rejected[ON_REJ_GATE_PR], 3) << "150 m outliers must be gated";
   int outside = 0;
@@ -332,9 +332,9 @@ TEST(FaultCampaign, OutliersGatedAndCounted) {
 }
 
 TEST(FaultCampaign, GpsOutageCoastsThenRecovers) {
-  sim::Scenario sc = baseline(4);
+  sim::Scenario sc = baseline();
   sc.faults = {fault(sim::FaultKind::kGpsOutage, 200.0, 290.0)};
-  const Mission m = run(sc);
+  const Mission m = run(sc, kBest4);
   EXPECT_TRUE(m.all_finite);
   EXPECT_EQ(m.diag.events[ON_EVT_GNSS_GAP], 1) << "one epoch after a 90 s outage";
   const auto first_after = between(m, 290.0, 300.0);
@@ -345,11 +345,11 @@ TEST(FaultCampaign, GpsOutageCoastsThenRecovers) {
 }
 
 TEST(FaultCampaign, FewerThanFourSatellitesStillUpdate) {
-  sim::Scenario sc = baseline(4);
+  sim::Scenario sc = baseline();
   sim::Fault f = fault(sim::FaultKind::kFewSatellites, 200.0, 260.0);
   f.keep = 3;
   sc.faults = {f};
-  const Mission m = run(sc);
+  const Mission m = run(sc, kBest4);
   EXPECT_TRUE(m.all_finite);
   for (const auto* e : between(m, 200.0, 260.0)) EXPECT_EQ(e->status, ON_OK) << e->t;
   expect_recovers(m, 260.0, 30.0, "3 satellites");
@@ -357,9 +357,9 @@ TEST(FaultCampaign, FewerThanFourSatellitesStillUpdate) {
 
 // Finding: an INS gap longer than 0.5 s ended navigation for good.
 TEST(FaultCampaign, ShortInsGapBridged) {
-  sim::Scenario sc = baseline(4);
+  sim::Scenario sc = baseline();
   sc.faults = {fault(sim::FaultKind::kInsOutage, 200.0, 203.0)};
-  const Mission m = run(sc);
+  const Mission m = run(sc, kBest4);
   EXPECT_TRUE(m.all_finite);
   EXPECT_EQ(m.diag.events[ON_EVT_INS_GAP], 1);
   EXPECT_EQ(m.diag.events[ON_EVT_REANCHOR], 0);
@@ -369,9 +369,9 @@ TEST(FaultCampaign, ShortInsGapBridged) {
 }
 
 TEST(FaultCampaign, LongInsGapReanchors) {
-  sim::Scenario sc = baseline(4);
+  sim::Scenario sc = baseline();
   sc.faults = {fault(sim::FaultKind::kInsOutage, 200.0, 290.0)};
-  const Mission m = run(sc);
+  const Mission m = run(sc, kBest4);
   EXPECT_TRUE(m.all_finite);
   EXPECT_EQ(m.diag.events[ON_EVT_TIME_JUMP], 1);
   EXPECT_EQ(m.diag.events[ON_EVT_REANCHOR], 1);
@@ -383,11 +383,11 @@ TEST(FaultCampaign, LongInsGapReanchors) {
 // the INS time base re-anchor and navigation resumes.
 TEST(FaultCampaign, InsTimeJumpsReanchor) {
   for (const double jump : {120.0, -120.0, 3000.0}) {
-    sim::Scenario sc = baseline(4);
+    sim::Scenario sc = baseline();
     sim::Fault f = fault(sim::FaultKind::kInsTimeJump, 200.0);
     f.size = jump;
     sc.faults = {f};
-    const Mission m = run(sc);
+    const Mission m = run(sc, kBest4);
     EXPECT_TRUE(m.all_finite) << jump;
     EXPECT_EQ(m.diag.events[ON_EVT_TIME_JUMP], 1) << jump;
     EXPECT_EQ(m.diag.events[ON_EVT_REANCHOR], 1) << jump;
@@ -399,11 +399,11 @@ TEST(FaultCampaign, InsTimeJumpsReanchor) {
 // A receiver clock jump of 1 ms (300 km in every pseudo-range): every PR is gated, the
 // divergence watch re-anchors the clock from the data, and the clock is consistent again.
 TEST(FaultCampaign, ReceiverClockJumpRecovered) {
-  sim::Scenario sc = baseline(4);
+  sim::Scenario sc = baseline();
   sim::Fault f = fault(sim::FaultKind::kClockJump, 200.0);
   f.size = 1e-3;
   sc.faults = {f};
-  const Mission m = run(sc);
+  const Mission m = run(sc, kBest4);
   EXPECT_TRUE(m.all_finite);
   EXPECT_EQ(m.diag.events[ON_EVT_DIVERGENCE], 1);
   EXPECT_EQ(m.diag.events[ON_EVT_REANCHOR], 1);
@@ -415,9 +415,9 @@ TEST(FaultCampaign, ReceiverClockJumpRecovered) {
 
 TEST(FaultCampaign, DuplicatedAndReorderedInsCountedHarmless) {
   for (const auto kind : {sim::FaultKind::kDuplicate, sim::FaultKind::kReorder}) {
-    sim::Scenario sc = baseline(4);
+    sim::Scenario sc = baseline();
     sc.faults = {fault(kind, 200.0, 220.0)};
-    const Mission m = run(sc);
+    const Mission m = run(sc, kBest4);
     EXPECT_TRUE(m.all_finite);
     // 20 s at 50 Hz: every duplicate (1000), or every second sample (500), is refused as out
     // of order.
@@ -439,9 +439,9 @@ TEST(FaultCampaign, ProtectionLevelBoundsTheErrorOverAnEnsemble) {
   double hpl_sum = 0.0, herr_sum = 0.0;
   for (const int sel : {4, 12})
     for (uint64_t seed = 1; seed <= 40; ++seed) {
-      sim::Scenario sc = baseline(sel);
+      sim::Scenario sc = baseline();
       sc.seed = 7000 + seed;
-      const Mission m = run(sc);
+      const Mission m = run(sc, sel == 12 ? kAllInView : kBest4);
       EXPECT_TRUE(m.all_finite);
       flagged += m.diag.events[ON_EVT_FAULT_DETECTED];
       excluded += m.diag.events[ON_EVT_FAULT_EXCLUDED];

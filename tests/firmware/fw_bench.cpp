@@ -36,9 +36,8 @@ int main(int argc, char** argv) {
   const char* scenario = argc > 1 ? argv[1] : OSCNAV_SOURCE_DIR "/scenarios/baseline.toml";
   for (const char* kind : {"paper", "modified"}) {
     sim::Scenario sc = sim::load_scenario(scenario);
-    sc.filter_config = kind;
     const fwtest::Replay w = fwtest::simulate(sc);
-    const on_config cfg = fwtest::config_for(sc);
+    const on_config cfg = fwtest::receiver_config(kind);
     static on_filter f, copy;
     static on_ephemeris_store eph;
     on_ephemeris_store_clear(&eph);

@@ -1,14 +1,34 @@
 #include "fw_io.hpp"
 
+#include <toml++/toml.h>
+
 #include <cmath>
+#include <filesystem>
 #include <lcm/lcm-cpp.hpp>
 #include <stdexcept>
 
-#include "sil_config.hpp"
-
 namespace oscnav::fwtest {
 
-on_config config_for(const sim::Scenario& s) { return sil::config_for(s); }
+std::string paired_receiver(const sim::Scenario& s) {
+  namespace fs = std::filesystem;
+  const fs::path root = fs::path(OSCNAV_SOURCE_DIR) / "scenarios";
+  fs::path rel =
+      fs::weakly_canonical(fs::path(s.source_path)).lexically_relative(fs::weakly_canonical(root));
+  const std::string name = rel.replace_extension("").generic_string();
+  const toml::table suite = toml::parse_file((root.parent_path() / "suite.toml").string());
+  for (const char* list : {"run", "faults"})
+    if (const toml::array* runs = suite[list].as_array())
+      for (const auto& r : *runs)
+        if (r.as_table() && (*r.as_table())["scenario"].value_or(std::string()) == name)
+          return (*r.as_table())["receiver"].value_or(std::string("paper"));
+  return "paper";
+}
+
+on_config receiver_config(const std::string& name) {
+  return sil::load_receiver(std::string(OSCNAV_SOURCE_DIR) + "/receivers/" + name + ".toml").config;
+}
+
+on_config config_for(const sim::Scenario& s) { return receiver_config(paired_receiver(s)); }
 
 void truth_state(const oscnav::truth_t& t, int32_t n, double* out) {
   constexpr double c = 299792458.0;

@@ -16,11 +16,16 @@ extern "C" {
 #include "oscnav/truth_t.hpp"
 #include "oscnav_sim/scenario.hpp"
 #include "oscnav_sim/simulator.hpp"
-#include "sil_config.hpp"
+#include "receiver_file.hpp"
 
 namespace oscnav::fwtest {
 
-// Filter configuration for a scenario (the SIL node's, firmware/ports/sil/sil_config.cpp).
+// The receiver a scenario is paired with in the paper suite (suite.toml, by the
+// scenario's path under scenarios/), else "paper".
+std::string paired_receiver(const sim::Scenario& s);
+// The configuration of receivers/<name>.toml, as the SIL node loads it.
+on_config receiver_config(const std::string& name);
+// receiver_config(paired_receiver(s)): the configuration the suite flies a scenario with.
 on_config config_for(const sim::Scenario& s);
 using sil::to_ephemeris;
 using sil::to_epoch;

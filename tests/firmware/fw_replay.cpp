@@ -1,5 +1,6 @@
 // fw_replay: runs the firmware filter (host build) on a truth-simulator log.
-//   fw_replay SCENARIO LOG OUT_PREFIX
+//   fw_replay SCENARIO LOG OUT_PREFIX [RECEIVER_FILE]
+// (the receiver: the scenario's pair in suite.toml unless a file is given)
 // writes OUT_PREFIX.tape (PIL input), OUT_PREFIX.host.bin (pil_output per epoch) and
 // OUT_PREFIX.errors.bin (rows: utime, status, n, then n x [estimate, sigma, truth]).
 #include <algorithm>
@@ -12,8 +13,8 @@
 using namespace oscnav;
 
 int main(int argc, char** argv) {
-  if (argc != 4) {
-    std::fprintf(stderr, "usage: fw_replay SCENARIO LOG OUT_PREFIX\n");
+  if (argc != 4 && argc != 5) {
+    std::fprintf(stderr, "usage: fw_replay SCENARIO LOG OUT_PREFIX [RECEIVER_FILE]\n");
     return 2;
   }
   try {
@@ -21,7 +22,7 @@ int main(int argc, char** argv) {
     fwtest::Replay rp = fwtest::read_log(argv[2]);
     pil_record cfg_rec{};
     cfg_rec.kind = PIL_CONFIG;
-    cfg_rec.u.config = fwtest::config_for(sc);
+    cfg_rec.u.config = argc == 5 ? sil::load_receiver(argv[4]).config : fwtest::config_for(sc);
     rp.tape.insert(rp.tape.begin(), cfg_rec);
     pil_record end{};
     end.kind = PIL_END;

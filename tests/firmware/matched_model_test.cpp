@@ -26,9 +26,8 @@ struct McResult {
 
 McResult run_monte_carlo(const char* kind, int runs) {
   sim::Scenario sc = sim::load_scenario(OSCNAV_SOURCE_DIR "/scenarios/baseline.toml");
-  sc.filter_config = kind;
   static const fwtest::Replay w = fwtest::simulate(sc);  // real INS dynamics (turns, climbs)
-  const on_config cfg = fwtest::config_for(sc);
+  const on_config cfg = fwtest::receiver_config(kind);
   static on_filter f;
   static on_ephemeris_store eph;
   const double kPi = 3.14159265358979323846;

@@ -17,9 +17,8 @@ TEST(Reference, FirmwareAgreesWithJosephFormEigenFilterEpochByEpoch) {
   for (const char* kind : {"paper", "modified"}) {
     SCOPED_TRACE(kind);
     sim::Scenario sc = sim::load_scenario(OSCNAV_SOURCE_DIR "/scenarios/baseline.toml");
-    sc.filter_config = kind;
     const fwtest::Replay w = fwtest::simulate(sc);
-    const on_config cfg = fwtest::config_for(sc);
+    const on_config cfg = fwtest::receiver_config(kind);
     static on_filter f;
     static on_ephemeris_store eph;
     on_ephemeris_store_clear(&eph);

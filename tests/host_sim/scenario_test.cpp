@@ -117,3 +117,9 @@ TEST(Scenario, FaultCampaignLoadsAndFaultsAreChecked) {
       "[[faults]]\nkind = \"gps_outage\"\nenabled = true\nstart_s = 1.0\nsize_m = 3.0\n");
   EXPECT_NE(extra.find("unknown key 'faults[0].size_m'"), std::string::npos) << extra;
 }
+
+TEST(Scenario, ReceiverSettingsAreNotPartOfTheWorld) {
+  // The receiver lives in receivers/*.toml; a scenario's [filter] table is refused.
+  const std::string m = load_error("[filter]\nconfig = \"paper\"\n");
+  EXPECT_NE(m.find("unknown key 'filter.config'"), std::string::npos) << m;
+}

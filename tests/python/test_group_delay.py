@@ -23,10 +23,9 @@ def test_no_per_satellite_bias_left_with_nonzero_tgd(tmp_path):
     sc = tmp_path / "tgd.toml"
     sc.write_text(
         f'[scenario]\nbase = "{ROOT / "scenarios" / "baseline_uncorrelated.toml"}"\n'
-        'name = "tgd_15ns"\n[gps]\ntgd_sigma_ns = 15.0\n[filter]\nconfig = "paper"\n'
-        "num_select = 12\n"
+        'name = "tgd_15ns"\n[gps]\ntgd_sigma_ns = 15.0\n'
     )
-    run = sil.run_scenario(sc, tmp_path / "run")
+    run = sil.run_scenario(sc, tmp_path / "run", receiver=ROOT / "receivers" / "all_in_view.toml")
     assert run["sil_rc"] == 0
     log = lcmlog.read(tmp_path / "run" / "run.lcmlog")
     tgd = {m.prn: m.tgd for m in log.messages["GPS_EPHEM"]}

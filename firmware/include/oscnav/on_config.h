@@ -76,14 +76,26 @@ typedef struct {
   on_real pl_k_v;          /* [-] VPL fault-free multiplier of the altitude sigma */
 } on_config;
 
+#define ON_MODIFIED_EXTRA_Q_D \
+  1.83e-3 /* [(m/s)^2/s] the modified filter's extra frequency noise [paper] */
+
 /* Fills the paper's configuration (Table 2 filter, 7.5 m / 0.15 m/s) or the modified one
- * (adds warm-up state, initial sigma 3.05 m/s, extra frequency noise 1.83e-3 (m/s)^2/s).
- * Clock and INS noise levels are the caller's (scenario) numbers; see on_config_clock(). */
+ * (adds warm-up state, initial sigma 3.05 m/s, extra frequency noise ON_MODIFIED_EXTRA_Q_D),
+ * with an ovenized crystal's clock model; a receiver's own numbers come from its receiver
+ * file (the SIL port) or the caller. */
 on_status on_config_default(on_config* cfg, on_filter_kind kind);
 
-/* Sets the clock model from oscillator power-law coefficients and the flicker design. */
-on_status on_config_clock(on_config* cfg, double h0, double h_2, double flicker_b1,
-                          double flicker_b2, double q_x1f_frac, double q_x2f_frac);
+/* The clock model the filter assumes, from the oscillator's power-law coefficients
+ * S_y(f) = h0 + h_1 / f + h_2 / f^2 [s, -, 1/s], the lower edge of the two-decade flicker fit
+ * band [s], and extra random-walk frequency noise [(m/s)^2/s] (the modified filter's). */
+on_status on_config_clock(on_config* cfg, double h0, double h_1, double h_2,
+                          double flicker_tau_min_s, double extra_q_d);
+
+/* The flicker shaping-filter fit alone (poles b1, b2 [1/s], drives q1, q2 [fractional
+ * frequency^2 / s]); the truth simulator has its own (host_sim flicker.hpp), and a test
+ * checks that the two agree. */
+on_status on_config_flicker_fit(double h_1, double tau_min_s, double* b1, double* b2, double* q1,
+                                double* q2);
 
 on_status on_config_validate(const on_config* cfg);
 

@@ -1,6 +1,8 @@
 // oscnav_sil: the firmware core in an LCM main loop (software in the loop).
-//   oscnav_sil --scenario FILE [--url URL] [--can-rate-hz 10] [--idle-timeout-s 30]
+//   oscnav_sil --receiver FILE [--url URL] [--can-rate-hz 10] [--idle-timeout-s 30]
 //              [--missions N] [--quiet]
+// FILE: a receiver parameter file (receivers/*.toml); the node knows nothing of the truth
+// world but the messages it receives.
 // --missions N: serve N missions back to back (soak), a fresh receiver for each.
 // Subscribes INS, GPS_EPHEM, GPS_MEAS (and SIM_STATUS to know when a run ends); publishes
 // NAV_SOLUTION per accepted INS sample, FILTER_DIAG per GNSS epoch and CAN_TX frames.
@@ -9,7 +11,7 @@
 // sequence numbers are counted and passed on (input_guard.hpp), so no message can silence a
 // channel. It exits 0 after SIM_STATUS done (or on SIGINT/SIGTERM/SIGHUP) and prints a
 // one-line JSON summary on stderr: "[sil] summary {...}".
-// Exit codes: 0 ok, 2 bad arguments or scenario, 3 LCM failure, 4 idle timeout.
+// Exit codes: 0 ok, 2 bad arguments or receiver file, 3 LCM failure, 4 idle timeout.
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -22,7 +24,7 @@
 #include "input_guard.hpp"
 #include "lcm_convert.hpp"
 #include "oscnav/sim_status_t.hpp"
-#include "sil_config.hpp"
+#include "receiver_file.hpp"
 
 namespace {
 
@@ -244,7 +246,7 @@ class SilNode {
 }  // namespace
 
 int main(int argc, char** argv) {
-  std::string scenario, url = "udpm://239.255.76.67:7667?ttl=0";
+  std::string receiver, url = "udpm://239.255.76.67:7667?ttl=0";
   double can_rate = 10.0, idle_timeout = 30.0;
   int missions = 1;
   bool quiet = false;
@@ -257,8 +259,8 @@ int main(int argc, char** argv) {
       }
       return argv[++i];
     };
-    if (a == "--scenario")
-      scenario = next();
+    if (a == "--receiver")
+      receiver = next();
     else if (a == "--url")
       url = next();
     else if (a == "--can-rate-hz")
@@ -276,21 +278,24 @@ int main(int argc, char** argv) {
     else {
       std::fprintf(
           stderr,
-          "oscnav_sil: unknown argument '%s'\nusage: oscnav_sil --scenario FILE [--url URL] "
+          "oscnav_sil: unknown argument '%s'\nusage: oscnav_sil --receiver FILE [--url URL] "
           "[--can-rate-hz HZ] [--idle-timeout-s S] [--missions N] [--quiet]\n",
           a.c_str());
       return 2;
     }
   }
-  if (scenario.empty()) {
-    std::fprintf(stderr, "oscnav_sil: --scenario is required (the filter tuning comes from it)\n");
+  if (receiver.empty()) {
+    std::fprintf(stderr, "oscnav_sil: --receiver is required (a receivers/*.toml file)\n");
     return 2;
   }
   on_config cfg;
+  std::string receiver_name;
   try {
-    cfg = oscnav::sil::config_for(oscnav::sim::load_scenario(scenario));
+    const oscnav::sil::Receiver r = oscnav::sil::load_receiver(receiver);
+    cfg = r.config;
+    receiver_name = r.name;
   } catch (const std::exception& e) {
-    std::fprintf(stderr, "oscnav_sil: scenario error: %s\n", e.what());
+    std::fprintf(stderr, "oscnav_sil: receiver file error: %s\n", e.what());
     return 2;
   }
   lcm::LCM lc(url);
@@ -302,8 +307,10 @@ int main(int argc, char** argv) {
   std::signal(SIGTERM, on_signal);
   std::signal(SIGHUP, on_signal);
   SilNode node(lc, cfg, can_rate, quiet, missions);
-  std::fprintf(stderr, "[sil] ready (%s filter, %d states)\n",
-               cfg.kind == ON_FILTER_MODIFIED ? "modified" : "paper", on_config_num_states(&cfg));
+  std::fprintf(stderr, "[sil] ready (receiver %s: %s filter, %d states, %s)\n",
+               receiver_name.c_str(), cfg.kind == ON_FILTER_MODIFIED ? "modified" : "paper",
+               on_config_num_states(&cfg),
+               cfg.num_select >= ON_MAX_CHANNELS ? "all in view" : "best-GDOP subset");
   int rc = 0;
   while (!g_stop && !node.done()) {
     if (lc.handleTimeout(100) < 0) {

@@ -109,11 +109,9 @@ struct Scenario {
   std::string source_path;
   double duration_s = 480.0;
   uint64_t seed = 1;
-  double step_s = 0.02;                 // [s] truth / INS step (INS rate 1/step)
-  double truth_rate_hz = 1.0;           // TRUTH and SIM_STATUS rate
-  std::string filter_config = "paper";  // receiver filter for SIL runs: "paper" or "modified"
-  int filter_num_select = 4;            // satellites the receiver uses: 4 (paper) .. 12 (all)
-  std::vector<Fault> faults;            // [[faults]]: injected faults (reliability campaign)
+  double step_s = 0.02;        // [s] truth / INS step (INS rate 1/step)
+  double truth_rate_hz = 1.0;  // TRUTH and SIM_STATUS rate
+  std::vector<Fault> faults;   // [[faults]]: injected faults (reliability campaign)
   TrajectoryParams trajectory;
   OscillatorParams oscillator;
   InsParams ins;

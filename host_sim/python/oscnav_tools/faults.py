@@ -38,7 +38,8 @@ EVENTS = [
 
 
 def fault_names() -> list:
-    return sorted(p.stem for p in FAULTS_DIR.glob("*.toml"))
+    """The fault campaign's scenarios (suite.toml [[faults]]), without the faults/ prefix."""
+    return [s.split("/", 1)[1] for s, _ in paths.suite_pairs("faults")]
 
 
 def fault_window(scenario: Path) -> tuple:
@@ -171,8 +172,11 @@ def run_campaign(
         progress(f"[sil] faults ({i}/{len(names)}) {n}")
         out = out_root / n
         scenario = FAULTS_DIR / f"{n}.toml"
+        receiver = paths.RECEIVERS / f"{paths.paired_receiver(f'faults/{n}')}.toml"
         try:
-            done[f"faults/{n}"] = run_scenario(scenario, out, expect_input_faults=True)
+            done[f"faults/{n}"] = run_scenario(
+                scenario, out, expect_input_faults=True, receiver=receiver
+            )
         except recoverable as e:
             progress(f"make sil: error: {e}")
             failed.append(f"faults/{n}")
@@ -181,6 +185,7 @@ def run_campaign(
             failed.append(f"faults/{n}")
             raise
         rows[n] = metrics(lcmlog.read(out / "run.lcmlog"), scenario)
+        rows[n]["receiver"] = receiver.stem
     return rows
 
 
@@ -202,7 +207,8 @@ def html_section(rows: dict, figure: str | None = None) -> str:
         "PL: the fraction of epochs in which the protection level bounds the true error, over "
         "all epochs and over the epochs without an alarm (health good): a protection level is "
         "a promise only while the receiver raises no alarm.</p>",
-        "<table><tr><th>scenario</th><th>fault</th><th>window [s]</th><th>detection [s]</th>"
+        "<table><tr><th>scenario</th><th>receiver</th><th>fault</th><th>window [s]</th>"
+        "<th>detection [s]</th>"
         "<th>peak [sigma]</th><th>recovery [s]</th><th>HPL bounds</th><th>VPL bounds</th>"
         "<th>HPL / VPL bound, health good</th><th>epochs degraded</th>"
         "<th>mean HPL [m]</th><th>events</th></tr>",
@@ -211,7 +217,8 @@ def html_section(rows: dict, figure: str | None = None) -> str:
         ev = ", ".join(f"{k} {v}" for k, v in r["events"].items() if v)
         end = "&infin;" if r["end_s"] is None else f"{r['end_s']:.0f}"
         parts.append(
-            f"<tr><td>{n}</td><td>{r['fault']}</td><td>{r['start_s']:.0f}&ndash;{end}</td>"
+            f"<tr><td>{n}</td><td>{r.get('receiver', '')}</td><td>{r['fault']}</td>"
+            f"<td>{r['start_s']:.0f}&ndash;{end}</td>"
             f"<td>{_fmt(r['detection_delay_s'], '{:.0f}')}</td><td>{r['peak_error_sigma']:.2f}</td>"
             f"<td>{_fmt(r['recovery_s'], '{:.0f}')}</td>"
             f"<td>{_pct(r['hpl_bounds_fraction'])}</td><td>{_pct(r['vpl_bounds_fraction'])}</td>"

@@ -21,15 +21,36 @@ _types = BUILD / "lcm_types" / "python" / "oscnav_lcm"
 if str(_types) not in sys.path:
     sys.path.insert(0, str(_types))
 
+RECEIVERS = ROOT / "receivers"
+SUITE_FILE = ROOT / "suite.toml"
+
+
+def suite_pairs(table: str = "run") -> list:
+    """(scenario, receiver) names of suite.toml's [[run]] (the paper suite, report order) or
+    [[faults]] (the fault campaign)."""
+    import tomllib  # noqa: PLC0415
+
+    doc = tomllib.loads(SUITE_FILE.read_text())
+    return [(r["scenario"], r["receiver"]) for r in doc.get(table, [])]
+
+
+def paired_receiver(scenario: str) -> str:
+    """The receiver a scenario flies with in the suite (either table), else "paper"."""
+    for table in ("run", "faults"):
+        for s, r in suite_pairs(table):
+            if s == scenario:
+                return r
+    return "paper"
+
+
+def scenario_name(path) -> str:
+    """scenarios/faults/x.toml -> "faults/x"."""
+    p = Path(path).resolve()
+    try:
+        return p.relative_to(SCENARIOS.resolve()).with_suffix("").as_posix()
+    except ValueError:
+        return p.stem
+
+
 # The paper suite (DESIGN 8), in report order.
-SUITE = [
-    "baseline",
-    "temperature",
-    "vibration",
-    "warmup",
-    "acceleration",
-    "shock",
-    "modified_all",
-    "modified_benign",
-    "baseline_uncorrelated",  # diagnostic, not a paper figure: where clock-phase inconsistency comes from
-]
+SUITE = [s for s, _ in suite_pairs("run")]

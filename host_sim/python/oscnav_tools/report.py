@@ -297,9 +297,14 @@ def build(names, runs, sweep, check_log, turn_sweep=None, fault_rows=None) -> st
         counts = check_log(log, n)
         e = analysis.errors(log)
         errs[n] = e
-        figures.scenario_figure(e, f"{n}: airborne user errors", REPORT / f"{n}.png")
         run = runs[n]
+        figures.scenario_figure(
+            e,
+            f"{n} (receiver {run.get('receiver_name', '?')}): airborne user errors",
+            REPORT / f"{n}.png",
+        )
         summ[n] = {
+            "receiver": run.get("receiver_name", "?"),
             "errors": analysis.summary(e),
             "within_3_sigma": analysis.within_sigma(e),
             "messages": counts,
@@ -407,7 +412,8 @@ def _html(names, summ, stmts, sweep, turn_sweep) -> str:
     for n in names:
         w = summ[n]["within_3_sigma"]
         parts.append(
-            f"<div><h3>{esc(n)}</h3><img src='{esc(n)}.png'><p>within 3 sigma: "
+            f"<div><h3>{esc(n)} (receiver {esc(summ[n]['receiver'])})</h3>"
+            f"<img src='{esc(n)}.png'><p>within 3 sigma: "
             + ", ".join(f"{k} {100 * v:.0f}%" for k, v in w.items())
             + f"; messages logged {sum(summ[n]['messages'].values())}, dropped 0; "
             f"SIL wall {summ[n]['sil_wall_s']:.1f} s</p></div>"

@@ -94,7 +94,12 @@ def _raise_interrupt(*_):
 
 
 def run_inner(
-    scenario: Path, out: Path, realtime: bool, url: str, inject: str | None = None
+    scenario: Path,
+    out: Path,
+    realtime: bool,
+    url: str,
+    inject: str | None = None,
+    receiver: Path | None = None,
 ) -> int:
     """Runs logger + SIL + host_sim; writes out/run.json. Must run inside the namespace."""
     for cmd in NETNS_SETUP:
@@ -106,7 +111,7 @@ def run_inner(
     log = out / "run.lcmlog"
     if log.exists():
         log.unlink()
-    procs, result = {}, {"scenario": str(scenario), "realtime": realtime}
+    procs, result = {}, {"scenario": str(scenario), "receiver": str(receiver), "realtime": realtime}
     signal.signal(signal.SIGTERM, _raise_interrupt)
     t0 = time.monotonic()
     try:
@@ -129,7 +134,7 @@ def run_inner(
         sil_err_path = out / "sil.err"
         sil_err = sil_err_path.open("w")
         procs["sil"] = subprocess.Popen(
-            [str(paths.SIL_NODE), "--scenario", str(scenario), "--url", big], stderr=sil_err
+            [str(paths.SIL_NODE), "--receiver", str(receiver), "--url", big], stderr=sil_err
         )
         _wait_for(sil_err_path, "[sil] ready", procs["sil"], 10.0)
         if inject:  # corrupted / wrong-type / stale messages on every input channel (tests)
@@ -210,10 +215,15 @@ def run_scenario(
     url: str = paths.DEFAULT_URL,
     inject: bool | str = False,
     expect_input_faults: bool = False,
+    receiver: Path | None = None,
 ) -> dict:
-    """Runs one scenario in a fresh network namespace; raises RunError with a clear message.
-    expect_input_faults: the scenario injects faults, so the SIL node's input counters may
-    move (duplicates, late samples, refused samples) without that being a failure."""
+    """Runs one scenario flown by one receiver (a receivers/*.toml file; default: the
+    scenario's pair in suite.toml, else paper) in a fresh network namespace; raises RunError
+    with a clear message. expect_input_faults: the scenario injects faults, so the SIL node's
+    input counters may move (duplicates, late samples, refused samples) without that being a
+    failure."""
+    if receiver is None:
+        receiver = paths.RECEIVERS / f"{paths.paired_receiver(paths.scenario_name(scenario))}.toml"
     try:
         out.mkdir(parents=True, exist_ok=True)
         probe = out / ".write_test"
@@ -237,6 +247,8 @@ def run_scenario(
             str(out),
             "--url",
             url,
+            "--receiver",
+            str(receiver),
         ]
         + (["--realtime"] if realtime else [])
         + (["--inject", "attack" if inject == "attack" else "basic"] if inject else [])
@@ -289,6 +301,7 @@ def run_scenario(
             problems.append(f"SIL node input {ch}: {bad}")
     if problems:
         raise RunError(f"{scenario.stem}: " + "; ".join(problems))
+    run["receiver_name"] = Path(receiver).stem
     return run
 
 
@@ -309,6 +322,10 @@ def main(argv=None) -> int:
     ap.add_argument("--scenario", action="append", help="scenario name (default: the paper suite)")
     ap.add_argument("--realtime", action="store_true", help="pace at wall-clock rate (for lcm-spy)")
     ap.add_argument("--no-sweep", action="store_true", help="skip the K_g and turn-length sweeps")
+    ap.add_argument(
+        "--receiver",
+        help="receiver name under receivers/ (default: each scenario's pair in suite.toml, else paper)",
+    )
     ap.add_argument("--no-faults", action="store_true", help="skip the fault campaign")
     ap.add_argument("--out-dir", help="output root instead of out/ (logs, report)")
     ap.add_argument("--url", default=paths.DEFAULT_URL)
@@ -320,7 +337,14 @@ def main(argv=None) -> int:
         for sig in (signal.SIGTERM, signal.SIGHUP):
             signal.signal(sig, _raise_interrupt)
         try:
-            return run_inner(Path(args.inner), Path(args.out), args.realtime, args.url, args.inject)
+            return run_inner(
+                Path(args.inner),
+                Path(args.out),
+                args.realtime,
+                args.url,
+                args.inject,
+                Path(args.receiver) if args.receiver else None,
+            )
         except OSError as e:
             print(
                 f"sil (inner): cannot write {e.filename or args.out}: {e.strerror}", file=sys.stderr
@@ -332,6 +356,13 @@ def main(argv=None) -> int:
     from . import report  # noqa: PLC0415 (matplotlib import only where needed)
 
     names = args.scenario or paths.SUITE
+    if not args.inner and args.receiver and receiver_path(args.receiver) is None:
+        avail = " ".join(sorted(p.stem for p in paths.RECEIVERS.glob("*.toml")))
+        print(
+            f"make sil: no receiver '{args.receiver}' under receivers/ (available: {avail})",
+            file=sys.stderr,
+        )
+        return 2
     for n in names:
         if scenario_path(n) is None:
             avail = " ".join(sorted(p.stem for p in paths.SCENARIOS.glob("*.toml")))
@@ -354,12 +385,14 @@ def main(argv=None) -> int:
                 flush=True,
             )
             try:
+                rx = args.receiver or paths.paired_receiver(n)
                 runs[n] = run_scenario(
                     scenario_path(n),
                     paths.OUT / "sil" / n,
                     args.realtime,
                     args.url,
                     expect_input_faults=n.startswith("faults/"),
+                    receiver=receiver_path(rx),
                 )
             except RunError as e:
                 print(f"make sil: error: {e}", file=sys.stderr)
@@ -414,6 +447,16 @@ def main(argv=None) -> int:
         return 1
     print(f"[sil] report: {path}")
     return 0
+
+
+def receiver_path(name: str) -> Path | None:
+    """receivers/<name>.toml if the name is a plain receiver name inside receivers/."""
+    if not SCENARIO_NAME.match(name) or "/" in name:
+        return None
+    p = (paths.RECEIVERS / f"{name}.toml").resolve()
+    if not p.is_file() or not p.is_relative_to(paths.RECEIVERS.resolve()):
+        return None
+    return p
 
 
 SCENARIO_NAME = re.compile(r"^[A-Za-z0-9_][A-Za-z0-9_-]*(/[A-Za-z0-9_][A-Za-z0-9_-]*)?$")

@@ -24,7 +24,7 @@ def _rss_kb(pid: int) -> int:
     return -1
 
 
-def run_inner(scenario: Path, out: Path, missions: int, url: str) -> int:
+def run_inner(scenario: Path, out: Path, missions: int, url: str, receiver: Path) -> int:
     for cmd in NETNS_SETUP:
         subprocess.run(cmd.split(), check=True)
     out.mkdir(parents=True, exist_ok=True)
@@ -40,7 +40,7 @@ def run_inner(scenario: Path, out: Path, missions: int, url: str) -> int:
         )
         sil_err = out / "sil.err"
         procs["sil"] = subprocess.Popen(
-            [str(paths.SIL_NODE), "--scenario", str(scenario), "--url", big, "--quiet"]
+            [str(paths.SIL_NODE), "--receiver", str(receiver), "--url", big, "--quiet"]
             + ["--missions", str(missions)],
             stderr=sil_err.open("w"),
         )
@@ -85,7 +85,9 @@ def run_inner(scenario: Path, out: Path, missions: int, url: str) -> int:
 
 def run(scenario: Path, out: Path, missions: int = 10, url: str = paths.DEFAULT_URL) -> dict:
     """Runs the soak in a fresh network namespace; returns its result with the log counts."""
+    receiver = paths.RECEIVERS / f"{paths.paired_receiver(paths.scenario_name(scenario))}.toml"
     cmd = ["unshare", "-n", "--", sys.executable, "-m", "oscnav_tools.soak", "--inner"]
+    cmd += ["--receiver-file", str(receiver)]
     cmd += ["--scenario-file", str(scenario), "--out", str(out), "--missions", str(missions)]
     env = dict(
         os.environ,
@@ -110,12 +112,15 @@ def main(argv=None) -> int:
     ap.add_argument("--missions", type=int, default=10)
     ap.add_argument("--scenario", default="baseline")
     ap.add_argument("--scenario-file", help=argparse.SUPPRESS)
+    ap.add_argument("--receiver-file", help=argparse.SUPPRESS)
     ap.add_argument("--out", default=str(paths.OUT / "soak"))
     ap.add_argument("--inner", action="store_true", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     scenario = Path(args.scenario_file or paths.SCENARIOS / f"{args.scenario}.toml")
     if args.inner:
-        return run_inner(scenario, Path(args.out), args.missions, paths.DEFAULT_URL)
+        return run_inner(
+            scenario, Path(args.out), args.missions, paths.DEFAULT_URL, Path(args.receiver_file)
+        )
     r = run(scenario, Path(args.out), args.missions)
     sil_rss = r["rss_kb"]["sil"]
     print(

@@ -1,0 +1,274 @@
+#include "receiver_file.hpp"
+
+#include <toml++/toml.h>
+
+#include <cmath>
+#include <filesystem>
+#include <map>
+#include <set>
+#include <sstream>
+#include <vector>
+
+namespace oscnav::sil {
+namespace {
+
+namespace fs = std::filesystem;
+constexpr double kPi = 3.14159265358979323846;
+constexpr double kDegToRad = kPi / 180.0;
+constexpr double kStandardGravity = 9.80665;  // [m/s^2] one g (sensor units)
+
+// "file:line" of every key as it was written (the merge of a base and a derived file copies
+// nodes and loses their source), filled while parsing, derived files last.
+using Origins = std::map<std::string, std::string>;
+
+void record_origins(const toml::table& t, const std::string& prefix, const std::string& file,
+                    Origins& out) {
+  for (const auto& [k, v] : t) {
+    const std::string q = prefix + std::string(k.str());
+    std::ostringstream os;
+    os << file;
+    if (v.source().begin.line > 0) os << ":" << v.source().begin.line;
+    out[q] = os.str();
+    if (v.is_table()) record_origins(*v.as_table(), q + ".", file, out);
+  }
+}
+
+std::string where(const Origins& o, const std::string& key, const std::string& fallback) {
+  const auto it = o.find(key);
+  return it != o.end() ? it->second : fallback;
+}
+
+// Typed keys of one table, remembering which fully-qualified keys were consumed.
+class Reader {
+ public:
+  Reader(const toml::table& t, std::string prefix, std::string file, std::set<std::string>* used,
+         const Origins* origins)
+      : t_(t), prefix_(std::move(prefix)), file_(std::move(file)), used_(used), origins_(origins) {}
+  double number(const std::string& key, double lo, double hi) const {
+    const toml::node& n = require(key);
+    if (!n.is_number()) fail(n, key, "expected a number, got " + type_name(n));
+    const double v = n.value<double>().value();
+    if (!std::isfinite(v) || v < lo || v > hi) {
+      std::ostringstream os;
+      os << "value " << v << " out of range [" << lo << ", " << hi << "]";
+      fail(n, key, os.str());
+    }
+    return v;
+  }
+  int64_t integer(const std::string& key, int64_t lo, int64_t hi) const {
+    const toml::node& n = require(key);
+    if (!n.is_integer()) fail(n, key, "expected an integer, got " + type_name(n));
+    const int64_t v = n.value<int64_t>().value();
+    if (v < lo || v > hi) {
+      std::ostringstream os;
+      os << "value " << v << " out of range [" << lo << ", " << hi << "]";
+      fail(n, key, os.str());
+    }
+    return v;
+  }
+  std::string string(const std::string& key) const {
+    const toml::node& n = require(key);
+    if (!n.is_string()) fail(n, key, "expected a string, got " + type_name(n));
+    return n.value<std::string>().value();
+  }
+  std::string string_or(const std::string& key, const std::string& dflt) const {
+    return t_.contains(key) ? string(key) : dflt;
+  }
+  Reader table(const std::string& key) const {
+    const toml::node& n = require(key);
+    if (!n.is_table()) fail(n, key, "expected a table, got " + type_name(n));
+    return Reader(*n.as_table(), prefix_ + key + ".", file_, used_, origins_);
+  }
+  [[noreturn]] void fail_key(const std::string& key, const std::string& msg) const {
+    fail(require(key), key, msg);
+  }
+
+ private:
+  const toml::node& require(const std::string& key) const {
+    const toml::node* n = t_.get(key);
+    if (!n) throw ReceiverFileError(file_ + ": missing required key '" + prefix_ + key + "'");
+    used_->insert(prefix_ + key);
+    return *n;
+  }
+  static std::string type_name(const toml::node& n) {
+    std::ostringstream os;
+    os << n.type();
+    return os.str();
+  }
+  [[noreturn]] void fail(const toml::node&, const std::string& key, const std::string& msg) const {
+    throw ReceiverFileError(where(*origins_, prefix_ + key, file_) + ": key '" + prefix_ + key +
+                            "': " + msg);
+  }
+  const toml::table& t_;
+  std::string prefix_, file_;
+  std::set<std::string>* used_;
+  const Origins* origins_;
+};
+
+void merge_into(toml::table& base, const toml::table& over) {
+  for (const auto& [k, v] : over) {
+    toml::node* b = base.get(k);
+    if (b && b->is_table() && v.is_table())
+      merge_into(*b->as_table(), *v.as_table());
+    else
+      base.insert_or_assign(k, v);
+  }
+}
+
+toml::table parse_with_base(const fs::path& path, int depth, Origins& origins) {
+  if (depth > 4) throw ReceiverFileError(path.string() + ": base files nested deeper than 4");
+  if (!fs::exists(path)) throw ReceiverFileError(path.string() + ": receiver file not found");
+  toml::table t;
+  try {
+    t = toml::parse_file(path.string());
+  } catch (const toml::parse_error& e) {
+    std::ostringstream os;
+    os << path.string() << ":" << e.source().begin.line
+       << ": TOML syntax error: " << e.description();
+    throw ReceiverFileError(os.str());
+  }
+  const toml::node* base = t.at_path("receiver.base").node();
+  if (!base) {
+    record_origins(t, "", path.string(), origins);
+    return t;
+  }
+  if (!base->is_string())
+    throw ReceiverFileError(path.string() + ": key 'receiver.base': expected a string");
+  toml::table merged =
+      parse_with_base(path.parent_path() / base->value<std::string>().value(), depth + 1, origins);
+  record_origins(t, "", path.string(), origins);  // the derived file's keys win
+  merge_into(merged, t);
+  return merged;
+}
+
+void collect_keys(const toml::table& t, const std::string& prefix,
+                  std::vector<std::pair<std::string, const toml::node*>>& out) {
+  for (const auto& [k, v] : t) {
+    const std::string q = prefix + std::string(k.str());
+    if (v.is_table())
+      collect_keys(*v.as_table(), q + ".", out);
+    else
+      out.emplace_back(q, &v);
+  }
+}
+
+void read_filter(const Reader& root, on_config& c, double& warmup_tau) {
+  const Reader f = root.table("filter");
+  const std::string kind = f.string("kind");
+  if (kind != "paper" && kind != "modified")
+    f.fail_key("kind", "expected \"paper\" (20 states) or \"modified\" (21 states)");
+  if (on_config_default(&c, kind == "modified" ? ON_FILTER_MODIFIED : ON_FILTER_PAPER) != ON_OK)
+    throw ReceiverFileError("on_config_default failed");
+  c.num_select = static_cast<int32_t>(f.integer("num_select", 4, ON_MAX_CHANNELS));
+  const double gate = f.number("gate_sigma", 1.0, 20.0);
+  c.gate_chi2 = static_cast<on_real>(gate * gate);
+  warmup_tau = root.table("clock").number("warmup_tau_s", 1.0, 1e5);
+}
+
+void read_clock(const Reader& root, on_config& c) {
+  const Reader k = root.table("clock");
+  const double h0 = k.number("h0", 0.0, 1e-15), h_1 = k.number("h_1", 0.0, 1e-15);
+  const double h_2 = k.number("h_2", 0.0, 1e-15);
+  const double tau = k.number("flicker_tau_min_s", 0.01, 1e5);
+  const double extra = k.number("extra_freq_noise", 0.0, 10.0);
+  if (on_config_clock(&c, h0, h_1, h_2, tau, extra) != ON_OK)
+    k.fail_key("h0", "clock model refused by on_config_clock");
+}
+
+void read_ins(const Reader& root, on_config& c) {
+  const Reader r = root.table("ins");
+  // The same unit conversions as the truth simulator's scenario files.
+  const double aw = r.number("accel_white_ug_per_sqrthz", 0.0, 1e5) * 1e-6 * kStandardGravity;
+  c.q_accel = static_cast<on_real>(aw * aw);
+  const double kDph = kDegToRad / 3600.0;
+  const double rw = r.number("gyro_rw_dph_per_sqrth", 0.0, 100.0) * kDph / std::sqrt(3600.0);
+  c.q_gyro_rw = static_cast<on_real>(rw * rw);
+  c.baro_sigma = static_cast<on_real>(r.number("baro_markov_sigma_m", 0.01, 1e3));
+  c.baro_tau = static_cast<on_real>(r.number("baro_tau_s", 1.0, 1e6));
+  c.baro_k1 = static_cast<on_real>(r.number("baro_loop_k1_per_s", 1e-4, 10.0));
+  c.baro_k2 = static_cast<on_real>(r.number("baro_loop_k2_per_s2", 3.1e-6, 10.0));
+  const Reader m = root.table("measurements");
+  c.r_pr = static_cast<on_real>(m.number("pr_sigma_m", 0.01, 1e3));
+  c.r_prr = static_cast<on_real>(m.number("prr_sigma_mps", 1e-4, 100.0));
+}
+
+void read_initial_sigma(const Reader& root, on_config& c) {
+  const Reader s = root.table("initial_sigma");
+  auto set = [&](int i, const char* key, double lo, double hi) {
+    c.p0_sigma[i] = static_cast<on_real>(s.number(key, lo, hi));
+  };
+  set(ON_S_RN, "position_north_m", 1e-3, 1e6);
+  set(ON_S_RE, "position_east_m", 1e-3, 1e6);
+  set(ON_S_H, "altitude_m", 1e-3, 1e6);
+  const double v = s.number("velocity_mps", 1e-6, 1e3);
+  for (int i = 0; i < 3; ++i) c.p0_sigma[ON_S_VN + i] = static_cast<on_real>(v);
+  const double lvl = s.number("level_misalignment_rad", 1e-9, 0.5);
+  c.p0_sigma[ON_S_PSIN] = static_cast<on_real>(lvl);
+  c.p0_sigma[ON_S_PSIE] = static_cast<on_real>(lvl);
+  set(ON_S_PSID, "heading_misalignment_rad", 1e-9, 3.2);
+  set(ON_S_BARO, "baro_m", 1e-3, 1e4);
+  const double eps = s.number("gyro_drift_rad_s", 1e-12, 1e-2);
+  const double mu = s.number("accel_bias_mps2", 1e-9, 10.0);
+  for (int i = 0; i < 3; ++i) {
+    c.p0_sigma[ON_S_EPSN + i] = static_cast<on_real>(eps);
+    c.p0_sigma[ON_S_MUN + i] = static_cast<on_real>(mu);
+  }
+  set(ON_S_B, "clock_phase_m", 1e-3, 1e9);
+  set(ON_S_D, "clock_frequency_mps", 1e-6, 1e6);
+  set(ON_S_WARMUP, "warmup_mps", 1e-6, 1e4);
+}
+
+void read_limits(const Reader& root, on_config& c) {
+  const Reader l = root.table("limits");
+  c.max_ins_gap = static_cast<on_real>(l.number("max_ins_gap_s", 0.001, 60.0));
+  c.max_epoch_lag = static_cast<on_real>(l.number("max_epoch_lag_s", 1e-4, 10.0));
+  c.max_ins_backstep = static_cast<on_real>(l.number("max_ins_backstep_s", 0.001, 60.0));
+  c.max_coast_s = static_cast<on_real>(l.number("max_coast_s", 0.001, 3600.0));
+  c.max_ins_speed = static_cast<on_real>(l.number("max_ins_speed_mps", 1.0, 1e4));
+  const Reader g = root.table("integrity");
+  c.fde_window = static_cast<int32_t>(g.integer("window", 1, 4));
+  c.fde_threshold = static_cast<on_real>(g.number("threshold", 1.0, 100.0));
+  c.fde_readmit = static_cast<on_real>(g.number("readmit", 0.1, 100.0));
+  c.fde_min_exclude = static_cast<int32_t>(g.integer("min_exclude", 4, ON_MAX_CHANNELS));
+  c.pl_k_h = static_cast<on_real>(g.number("pl_k_h", 0.1, 100.0));
+  c.pl_k_v = static_cast<on_real>(g.number("pl_k_v", 0.1, 100.0));
+}
+
+}  // namespace
+
+Receiver load_receiver(const std::string& path) {
+  Origins origins;
+  const toml::table t = parse_with_base(fs::path(path), 0, origins);
+  std::set<std::string> used{"receiver.base"};
+  const Reader root(t, "", path, &used, &origins);
+  Receiver r;
+  r.source_path = path;
+  const Reader rx = root.table("receiver");
+  r.name = rx.string("name");
+  r.description = rx.string_or("description", "");
+  on_config& c = r.config;
+  double warmup_tau = 100.0;
+  read_filter(root, c, warmup_tau);  // the defaults of the kind first, then every key
+  read_clock(root, c);
+  c.warmup_tau = static_cast<on_real>(warmup_tau);
+  read_ins(root, c);
+  const double p_x1f = static_cast<double>(c.p0_sigma[ON_S_X1F]);
+  const double p_x2f = static_cast<double>(c.p0_sigma[ON_S_X2F]);
+  read_initial_sigma(root, c);
+  c.p0_sigma[ON_S_X1F] = static_cast<on_real>(p_x1f);  // the flicker states' stationary spread
+  c.p0_sigma[ON_S_X2F] = static_cast<on_real>(p_x2f);
+  read_limits(root, c);
+  std::vector<std::pair<std::string, const toml::node*>> keys;
+  collect_keys(t, "", keys);
+  for (const auto& [k, n] : keys)
+    if (!used.count(k))
+      throw ReceiverFileError(where(origins, k, path) + ": unknown key '" + k + "'");
+  if (on_config_validate(&c) != ON_OK)
+    throw ReceiverFileError(path +
+                            ": the configuration is inconsistent (on_config_validate): "
+                            "check [limits] (max_coast_s >= max_ins_gap_s) and [integrity] "
+                            "(readmit < threshold)");
+  return r;
+}
+
+}  // namespace oscnav::sil

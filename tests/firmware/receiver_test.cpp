@@ -1,0 +1,125 @@
+// Receiver parameter files (firmware/ports/sil/receiver_file.hpp) and the firmware's own
+// flicker fit: this test links both sides (the only place allowed to) to check that the
+// receiver's clock model agrees with the truth simulator's, and that bad files are refused
+// with the file, the line and the key.
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cmath>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+
+#include "oscnav_sim/flicker.hpp"
+#include "receiver_file.hpp"
+#include "world.hpp"
+
+using namespace oscnav;
+namespace fs = std::filesystem;
+
+namespace {
+const std::string kReceivers = OSCNAV_SOURCE_DIR "/receivers/";
+
+// Writes a receiver derived from paper.toml next to it (so `base` resolves) and loads it.
+std::string load_error(const std::string& body) {
+  const fs::path p = kReceivers + "_test_bad_" + std::to_string(::getpid()) + ".toml";
+  {
+    std::ofstream f(p);
+    f << "[receiver]\nbase = \"paper.toml\"\nname = \"bad\"\n" << body;
+  }
+  std::string msg;
+  try {
+    sil::load_receiver(p.string());
+  } catch (const sil::ReceiverFileError& e) {
+    msg = e.what();
+  }
+  fs::remove(p);
+  return msg;
+}
+}  // namespace
+
+TEST(Receiver, FirmwareFlickerFitAgreesWithTheTruthSimulator) {
+  for (const double h_1 : {2e-21, 1e-20, 3.3e-22})
+    for (const double tau : {1.0, 10.0, 37.0}) {
+      double b1, b2, q1, q2;
+      ASSERT_EQ(on_config_flicker_fit(h_1, tau, &b1, &b2, &q1, &q2), ON_OK);
+      const sim::FlickerDesign d = sim::design_flicker(h_1, tau);
+      EXPECT_NEAR(b1, d.b1, 1e-14 * d.b1);
+      EXPECT_NEAR(b2, d.b2, 1e-14 * d.b2);
+      EXPECT_NEAR(q1, d.q1, 1e-14 * d.q1);
+      EXPECT_NEAR(q2, d.q2, 1e-14 * d.q2);
+    }
+}
+
+TEST(Receiver, ShippedFilesLoadWithThePapersNumbers) {
+  const on_config p = sil::load_receiver(kReceivers + "paper.toml").config;
+  EXPECT_EQ(p.kind, ON_FILTER_PAPER);
+  EXPECT_EQ(p.num_select, 4);
+  EXPECT_DOUBLE_EQ(static_cast<double>(p.r_pr), static_cast<double>(ON_R(7.5)));
+  EXPECT_DOUBLE_EQ(static_cast<double>(p.r_prr), static_cast<double>(ON_R(0.15)));
+  const on_config m = sil::load_receiver(kReceivers + "modified.toml").config;
+  EXPECT_EQ(m.kind, ON_FILTER_MODIFIED);
+  EXPECT_NEAR(static_cast<double>(m.q_d - p.q_d), 1.83e-3, 1e-6);
+  EXPECT_DOUBLE_EQ(static_cast<double>(m.p0_sigma[ON_S_WARMUP]), static_cast<double>(ON_R(3.05)));
+  EXPECT_EQ(sil::load_receiver(kReceivers + "all_in_view.toml").config.num_select, 12);
+  // The paper receiver equals what the suite flew before receiver files existed, when the SIL
+  // port derived its configuration from the baseline truth (the derivation written out).
+  const sim::Scenario sc = sim::load_scenario(OSCNAV_SOURCE_DIR "/scenarios/baseline.toml");
+  on_config old;
+  std::memset(&old, 0, sizeof old);
+  ASSERT_EQ(on_config_default(&old, ON_FILTER_PAPER), ON_OK);
+  ASSERT_EQ(on_config_clock(&old, sc.oscillator.h0, sc.oscillator.h_1, sc.oscillator.h_2,
+                            sc.oscillator.flicker_tau_min_s, 0.0),
+            ON_OK);
+  old.q_accel = static_cast<on_real>(sc.ins.accel_white_psd);
+  old.q_gyro_rw = static_cast<on_real>(sc.ins.gyro_rw_q);
+  old.baro_sigma = static_cast<on_real>(sc.baro.markov_sigma_m);
+  old.baro_tau = static_cast<on_real>(sc.baro.tau_s);
+  old.baro_k1 = static_cast<on_real>(sc.ins.baro_k1);
+  old.baro_k2 = static_cast<on_real>(sc.ins.baro_k2);
+  on_config now;
+  std::memset(&now, 0, sizeof now);
+  now = p;
+  EXPECT_EQ(std::memcmp(&old, &now, sizeof now), 0) << "paper.toml differs from the baseline truth";
+  for (int i = 0; i < ON_MAX_STATES; ++i) EXPECT_EQ(old.p0_sigma[i], p.p0_sigma[i]) << i;
+  EXPECT_EQ(old.q_accel, p.q_accel);
+  EXPECT_EQ(old.q_gyro_rw, p.q_gyro_rw);
+  EXPECT_EQ(old.q_x1f, p.q_x1f);
+  const on_config x = sil::load_receiver(kReceivers + "mismatched_clock_10x.toml").config;
+  EXPECT_NEAR(static_cast<double>(x.q_b / p.q_b), 10.0, 1e-6);
+}
+
+TEST(Receiver, BadFilesNameFileLineAndKey) {
+  const std::string unknown = load_error("[clock]\nh00 = 1.0\n");
+  EXPECT_NE(unknown.find("unknown key 'clock.h00'"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find("_test_bad_"), std::string::npos) << unknown;
+  EXPECT_NE(unknown.find(":5"), std::string::npos) << unknown;  // the line
+  const std::string type = load_error("[measurements]\npr_sigma_m = \"7.5\"\n");
+  EXPECT_NE(type.find("measurements.pr_sigma_m': expected a number"), std::string::npos) << type;
+  const std::string range = load_error("[filter]\nnum_select = 13\n");
+  EXPECT_NE(range.find("filter.num_select': value 13 out of range"), std::string::npos) << range;
+  const std::string kind = load_error("[filter]\nkind = \"kalman\"\n");
+  EXPECT_NE(kind.find("filter.kind"), std::string::npos) << kind;
+  const std::string limits = load_error("[limits]\nmax_coast_s = 0.1\n");
+  EXPECT_NE(limits.find("inconsistent"), std::string::npos) << limits;
+  std::string missing;
+  try {
+    sil::load_receiver(kReceivers + "no_such_receiver.toml");
+  } catch (const sil::ReceiverFileError& e) {
+    missing = e.what();
+  }
+  EXPECT_NE(missing.find("not found"), std::string::npos) << missing;
+  const fs::path p = kReceivers + "_test_nobase_" + std::to_string(::getpid()) + ".toml";
+  {
+    std::ofstream f(p);
+    f << "[receiver]\nname = \"x\"\n[filter]\nkind = \"paper\"\nnum_select = 4\n";
+  }
+  std::string incomplete;
+  try {
+    sil::load_receiver(p.string());
+  } catch (const sil::ReceiverFileError& e) {
+    incomplete = e.what();
+  }
+  fs::remove(p);
+  EXPECT_NE(incomplete.find("missing required key"), std::string::npos) << incomplete;
+}
