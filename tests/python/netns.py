@@ -9,6 +9,14 @@ import pytest
 SETUP = "ip link set lo up && ip route add 224.0.0.0/4 dev lo && "
 
 
+def require_netns() -> None:
+    """Skips (loudly, with the reason) where no network namespace can be created."""
+    if subprocess.run(["unshare", "-n", "true"], capture_output=True).returncode != 0:
+        pytest.skip(
+            "SKIPPED LOUDLY: cannot create a network namespace (needs root or CAP_SYS_ADMIN)"
+        )
+
+
 def run_in_netns(script: str, timeout: float = 120.0) -> subprocess.CompletedProcess:
     if shutil.which("unshare") is None or shutil.which("ip") is None:
         pytest.skip(

@@ -4,26 +4,16 @@ tests/firmware/fault_campaign_test.cpp covers every fault), plus the SIL node's 
 a message that crashed it, sequence numbers that silenced a channel, and a reject flood."""
 
 import numpy as np
-import pytest
 from conftest import ROOT
-from netns import run_in_netns  # noqa: F401  (same namespace rules as the other system tests)
+from netns import require_netns
 from oscnav_tools import analysis, faults, lcmlog, sil
 
 FAULTS = ROOT / "scenarios" / "faults"
 BASELINE = ROOT / "scenarios" / "baseline.toml"
 
 
-def _require_netns():
-    import subprocess
-
-    if subprocess.run(["unshare", "-n", "true"], capture_output=True).returncode != 0:
-        pytest.skip(
-            "SKIPPED LOUDLY: cannot create a network namespace (needs root or CAP_SYS_ADMIN)"
-        )
-
-
 def _run(name, tmp_path):
-    _require_netns()
+    require_netns()
     out = tmp_path / name
     run = sil.run_scenario(FAULTS / f"{name}.toml", out, expect_input_faults=True)
     assert run["host_sim_rc"] == 0 and run["sil_rc"] == 0, run
@@ -84,7 +74,7 @@ def test_sil_node_survives_crash_and_lockout_messages(tmp_path):
     """Findings: one 28-byte SIM_STATUS crashed the node (uncaught std::length_error); a huge
     sequence number silenced INS for the rest of the run; a future sequence number made the
     genuine message of that number a dropped duplicate. A reject flood is rate-limited."""
-    _require_netns()
+    require_netns()
     run = sil.run_scenario(BASELINE, tmp_path, inject="attack")
     assert run["sil_rc"] == 0, run  # no SIGABRT
     assert run["host_sim_rc"] == 0 and run.get("injector_rc") == 0, run
@@ -115,7 +105,7 @@ def test_soak_ten_missions_one_node_one_logger(tmp_path):
     """10 missions back to back through one SIL node and one logger: resident memory flat
     within 10 % (after the first mission, which includes the start-up allocations), no
     message lost, the node's counters consistent with what was logged."""
-    _require_netns()
+    require_netns()
     from oscnav_tools import soak
 
     n = 10

@@ -6,20 +6,15 @@ pseudo-range innovations: the per-satellite mean innovation is a small fraction 
 within the noise of its own mean."""
 
 import numpy as np
-import pytest
 from conftest import ROOT
+from netns import require_netns
 from oscnav_tools import lcmlog, sil
 
 C = 299792458.0
 
 
 def test_no_per_satellite_bias_left_with_nonzero_tgd(tmp_path):
-    import subprocess
-
-    if subprocess.run(["unshare", "-n", "true"], capture_output=True).returncode != 0:
-        pytest.skip(
-            "SKIPPED LOUDLY: cannot create a network namespace (needs root or CAP_SYS_ADMIN)"
-        )
+    require_netns()
     sc = tmp_path / "tgd.toml"
     sc.write_text(
         f'[scenario]\nbase = "{ROOT / "scenarios" / "baseline_uncorrelated.toml"}"\n'

@@ -13,6 +13,7 @@ from pathlib import Path
 
 import pytest
 from conftest import ROOT
+from netns import require_netns
 from oscnav_tools import paths
 
 ENV = dict(
@@ -24,13 +25,6 @@ ENV = dict(
         ]
     ),
 )
-
-
-def _require_netns():
-    if subprocess.run(["unshare", "-n", "true"], capture_output=True).returncode != 0:
-        pytest.skip(
-            "SKIPPED LOUDLY: cannot create a network namespace (needs root or CAP_SYS_ADMIN)"
-        )
 
 
 def _chain_processes() -> list:
@@ -75,7 +69,7 @@ def _wait_live(out: Path, timeout=60.0) -> None:
 def test_signal_leaves_nothing_behind(tmp_path, mode, sig):
     """SIGINT and SIGHUP go to the whole foreground group (Ctrl-C, a closed terminal);
     SIGTERM goes to make alone (`kill <make pid>`), the case where make dies under its child."""
-    _require_netns()
+    require_netns()
     assert not _chain_processes(), "a chain from an earlier test is still running"
     cmd = ["make", "--no-print-directory", "sil", "SCENARIO=baseline", f"OUT={tmp_path}"]
     if mode == "realtime":
@@ -117,7 +111,7 @@ def _sil(args, **kw):
 
 
 def test_unwritable_output_one_message(tmp_path):
-    _require_netns()
+    require_netns()
     ro = tmp_path / "ro"
     ro.mkdir()
     ro.chmod(0o500)
@@ -135,7 +129,7 @@ def test_unwritable_output_one_message(tmp_path):
 
 def test_full_disk_one_message_exact_count(tmp_path):
     """A 3 MB tmpfs: the first run's log (10 MB) fills it."""
-    _require_netns()
+    require_netns()
     if shutil.which("unshare") is None or os.geteuid() != 0:
         pytest.skip("SKIPPED LOUDLY: mounting a small tmpfs needs root (a mount namespace)")
     mnt = tmp_path / "small"

@@ -8,14 +8,8 @@ import subprocess
 import numpy as np
 import pytest
 from conftest import BASELINE, ROOT
+from netns import require_netns
 from oscnav_tools import analysis, lcmlog, paths, sil
-
-
-def _require_netns():
-    if subprocess.run(["unshare", "-n", "true"], capture_output=True).returncode != 0:
-        pytest.skip(
-            "SKIPPED LOUDLY: cannot create a network namespace (needs root or CAP_SYS_ADMIN)"
-        )
 
 
 def test_mismatched_receiver_runs_and_differs_as_expected(baseline_run, tmp_path):
@@ -23,7 +17,7 @@ def test_mismatched_receiver_runs_and_differs_as_expected(baseline_run, tmp_path
     larger (x2.5 measured; the phase sigma barely, x1.07: the pseudo-ranges observe the phase
     directly, so its sigma is set by R and the geometry), its frequency error is larger (it
     follows the range-rate noise more), and its clock errors stay inside its own sigma."""
-    _require_netns()
+    require_netns()
     run = sil.run_scenario(
         BASELINE, tmp_path, receiver=paths.RECEIVERS / "mismatched_clock_10x.toml"
     )
@@ -54,7 +48,7 @@ def test_mismatched_receiver_runs_and_differs_as_expected(baseline_run, tmp_path
     ],
 )
 def test_bad_receiver_file_stops_make_sil_with_file_line_key(tmp_path, body, expect):
-    _require_netns()
+    require_netns()
     name = f"_test_bad_{os.getpid()}"
     path = ROOT / "receivers" / f"{name}.toml"
     path.write_text(f'[receiver]\nbase = "paper.toml"\nname = "bad"\n{body}')

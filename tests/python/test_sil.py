@@ -6,17 +6,9 @@ survived."""
 import subprocess
 
 import numpy as np
-import pytest
 from conftest import BASELINE
-from netns import run_in_netns  # noqa: F401  (same namespace requirements; skips loudly if absent)
+from netns import require_netns
 from oscnav_tools import analysis, lcmlog, paths, sil
-
-
-def _require_netns():
-    if subprocess.run(["unshare", "-n", "true"], capture_output=True).returncode != 0:
-        pytest.skip(
-            "SKIPPED LOUDLY: cannot create a network namespace (needs root or CAP_SYS_ADMIN)"
-        )
 
 
 def _no_leftovers():
@@ -59,7 +51,7 @@ def test_baseline_errors_within_three_sigma(baseline_run):
 def test_without_correlated_range_errors_every_component_is_consistent(tmp_path):
     """The same chain and filter with only the slowly correlated range errors switched off:
     then the clock phase is inside 3 sigma in >= 99 % of epochs as well (100 % measured)."""
-    _require_netns()
+    require_netns()
     run = sil.run_scenario(paths.SCENARIOS / "baseline_uncorrelated.toml", tmp_path)
     assert run["host_sim_rc"] == 0 and run["sil_rc"] == 0
     w = analysis.within_sigma(analysis.errors(lcmlog.read(tmp_path / "run.lcmlog")))
@@ -69,7 +61,7 @@ def test_without_correlated_range_errors_every_component_is_consistent(tmp_path)
 
 
 def test_corrupted_input_on_every_channel_is_counted_and_survived(tmp_path):
-    _require_netns()
+    require_netns()
     run = sil.run_scenario(BASELINE, tmp_path, inject=True)
     assert run["host_sim_rc"] == 0 and run["sil_rc"] == 0 and run.get("injector_rc") == 0
     s = run["sil_summary"]
