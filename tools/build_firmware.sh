@@ -11,7 +11,7 @@ mkdir -p "$OUT/obj"
 CC=arm-none-eabi-gcc
 CFLAGS=(-mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb -O2 -std=c11 -ffreestanding
         -ffunction-sections -fdata-sections -fstack-usage -fno-math-errno -ffp-contract=off
-        -Wall -Wextra -Werror -Wshadow -Wvla -Ifirmware/include -Ifirmware/ports/mps2_an500
+        -Wall -Wextra -Werror -Wshadow -Wvla -Ifirmware/include -Ifirmware/ports/pil -Ifirmware/ports/mps2_an500
         ${EXTRA[@]+"${EXTRA[@]}"})
 SOURCES=(firmware/src/*.c firmware/ports/mps2_an500/*.c)
 objs=()

@@ -19,8 +19,14 @@ if grep -nE '\boscnav_sim\b' firmware/CMakeLists.txt; then
   echo "check_firmware: firmware/CMakeLists.txt must not name oscnav_sim (above)" >&2
   exit 1
 fi
+for h in firmware/include/oscnav/*.h firmware/ports/pil/*.h firmware/ports/mps2_an500/*.h; do
+  if ! grep -q 'extern "C"' "$h"; then
+    echo "check_firmware: $h has no extern \"C\" guard (every firmware header is callable from C++)" >&2
+    exit 1
+  fi
+done
 CPPCHECK=(cppcheck --error-exitcode=1 --enable=warning,style,performance,portability --std=c11
-          --inline-suppr --quiet -I firmware/include)
+          --inline-suppr --quiet -I firmware/include -I firmware/ports/pil)
 "${CPPCHECK[@]}" firmware/src firmware/ports/mps2_an500
 "${CPPCHECK[@]}" -DOSCNAV_USE_FLOAT firmware/src
 "${CPPCHECK[@]}" -DON_PROFILE firmware/src firmware/ports/mps2_an500

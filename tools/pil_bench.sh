@@ -13,9 +13,9 @@ for sc in baseline modified_benign baseline:all_in_view; do
   .venv/bin/python - "$d/pil.out" <<'PY'
 import sys
 import numpy as np
-sys.path.insert(0, "tests/python")
-from test_firmware import OUTPUT_DTYPE
-o = np.fromfile(sys.argv[1], dtype=OUTPUT_DTYPE)
+sys.path.insert(0, "host_sim/python")
+from oscnav_tools.pil_format import read_outputs
+o = read_outputs(sys.argv[1])
 full = o["cycles"][1:]
 acc = o["accepted"][1:]
 print(f"  accepted scalar measurements per epoch: mean {np.mean(acc):.1f} (min {acc.min()}, max {acc.max()})")

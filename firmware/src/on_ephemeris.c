@@ -71,7 +71,7 @@ on_status on_sat_state_at(const on_ephemeris* eph, int32_t week, double tow, on_
   const double a = eph->sqrt_a * eph->sqrt_a;
   const double n = sqrt(ON_GM / (a * a * a)) + eph->delta_n;
   const double tk = (double)(week - eph->week) * ON_SECONDS_PER_WEEK + (tow - eph->toe);
-  if (fabs(tk) > 4.0 * 3600.0 * 24.0) return ON_ERR_RANGE; /* stale ephemeris */
+  if (fabs(tk) > ON_EPH_MAX_AGE_S) return ON_ERR_EPHEMERIS_STALE;
   const double mk = eph->m0 + n * tk;
   double ek = mk;
   for (int i = 0; i < 10; ++i) { /* Kepler, Newton: <= 6 passes to 1e-15 for e < 0.1 */

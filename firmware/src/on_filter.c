@@ -24,6 +24,12 @@ _Static_assert(ON_MODEL_DYN_SPLIT == ON_UD_FIXED_ND1 && ON_MODEL_DYN_STATES == O
 #define ON_LAT_LIMIT 1.562069680534925
 #define ON_PI 3.14159265358979323846
 
+/* Why an internal step failed: a malformed row (ON_ERR_CONFIG) is a configuration error, the
+ * rest (non-finite, not positive definite) numerical. */
+static on_reject_reason failure_reason(on_status st) {
+  return st == ON_ERR_CONFIG ? ON_REJ_CONFIG : ON_REJ_NUMERIC;
+}
+
 static on_status reject(on_filter* f, on_reject_reason why, on_status st) {
   f->diag.rejected[why]++;
   f->sol.status = (int32_t)st;
@@ -75,54 +81,6 @@ static void euler_from_dcm(const double c[9], double rpy[3]) {
   rpy[2] = atan2(c[3], c[0]);
 }
 
-/* Error-state derivative at an INS sample (same model as on_model, applied sparsely). */
-static void error_derivative(const on_filter* f, const on_ins_sample* s, const on_real* x,
-                             on_real* xd) {
-  const on_config* cfg = &f->cfg;
-  on_local_earth le;
-  on_local_earth_at(s->lat, s->h, &le);
-  const double g = le.g, r = sqrt(le.rm * le.rn);
-  double wie[3], rho[3];
-  on_navigation_rates(&le, s->v_ned, wie, rho);
-  double dv[3], psi[3], w2[3], w1[3];
-  for (int i = 0; i < 3; ++i) {
-    dv[i] = (double)x[ON_S_VN + i];
-    psi[i] = (double)x[ON_S_PSIN + i];
-    w2[i] = 2.0 * wie[i] + rho[i];
-    w1[i] = wie[i] + rho[i];
-  }
-  const double loop = (double)x[ON_S_H] - (double)x[ON_S_BARO];
-  const double* fs = s->f_ned;
-  xd[ON_S_RN] = x[ON_S_VN];
-  xd[ON_S_RE] = x[ON_S_VE];
-  xd[ON_S_H] = (on_real)(-dv[2] - (double)cfg->baro_k1 * loop);
-  /* -psi x f - w2 x dv + dg + mu */
-  const double fxp[3] = {fs[1] * psi[2] - fs[2] * psi[1], fs[2] * psi[0] - fs[0] * psi[2],
-                         fs[0] * psi[1] - fs[1] * psi[0]};
-  const double wxv[3] = {w2[1] * dv[2] - w2[2] * dv[1], w2[2] * dv[0] - w2[0] * dv[2],
-                         w2[0] * dv[1] - w2[1] * dv[0]};
-  xd[ON_S_VN] = (on_real)(fxp[0] - wxv[0] - g / r * (double)x[ON_S_RN] + (double)x[ON_S_MUN]);
-  xd[ON_S_VE] = (on_real)(fxp[1] - wxv[1] - g / r * (double)x[ON_S_RE] + (double)x[ON_S_MUE]);
-  xd[ON_S_VD] = (on_real)(fxp[2] - wxv[2] - 2.0 * g / r * (double)x[ON_S_H] + (double)x[ON_S_MUD] +
-                          (double)cfg->baro_k2 * loop);
-  const double wxp[3] = {w1[1] * psi[2] - w1[2] * psi[1], w1[2] * psi[0] - w1[0] * psi[2],
-                         w1[0] * psi[1] - w1[1] * psi[0]};
-  for (int i = 0; i < 3; ++i) {
-    xd[ON_S_PSIN + i] = (on_real)(-wxp[i] + (double)x[ON_S_EPSN + i]);
-    xd[ON_S_EPSN + i] = ON_R(0.0);
-    xd[ON_S_MUN + i] = ON_R(0.0);
-  }
-  xd[ON_S_BARO] = -x[ON_S_BARO] / cfg->baro_tau;
-  xd[ON_S_B] = x[ON_S_D] + x[ON_S_X1F];
-  xd[ON_S_D] = ON_R(0.0);
-  xd[ON_S_X1F] = -cfg->flicker_b1 * (x[ON_S_X1F] - x[ON_S_X2F]);
-  xd[ON_S_X2F] = -cfg->flicker_b2 * x[ON_S_X2F];
-  if (f->n > ON_S_WARMUP) {
-    xd[ON_S_B] += x[ON_S_WARMUP];
-    xd[ON_S_WARMUP] = -x[ON_S_WARMUP] / cfg->warmup_tau;
-  }
-}
-
 static void update_sigma(on_filter* f) {
   for (int32_t i = 0; i < f->n; ++i) {
     const on_real p = on_ud_variance(&f->ud, f->n, i);
@@ -132,6 +90,19 @@ static void update_sigma(on_filter* f) {
     f->sol.sigma_pos[i] = (double)f->sol.sigma[ON_S_RN + i];
     f->sol.sigma_vel[i] = (double)f->sol.sigma[ON_S_VN + i];
   }
+  /* Total clock drift d + x1f (+ w): its variance h P h' with h = 1 on those states, so the
+   * (negative) correlation of d and x1f is counted; a diagonal sum would overstate sigma.
+   * With P = U D U': h P h' = sum_j d_j (U' h)_j^2, (U' h)_j = sum of U[i][j] over the
+   * frequency states i <= j (U unit upper triangular). */
+  const int32_t last = f->n > ON_S_WARMUP ? ON_S_WARMUP : ON_S_X1F;
+  double hph = 0.0;
+  for (int32_t j = ON_S_D; j < f->n; ++j) {
+    double uh = 0.0;
+    for (int32_t i = ON_S_D; i <= last && i <= j; ++i)
+      if (i != ON_S_X2F) uh += (double)f->ud.u[i][j];
+    hph += (double)f->ud.d[j] * uh * uh;
+  }
+  f->sol.sigma_clock_drift = hph > 0.0 ? sqrt(hph) : 0.0;
 }
 
 /* Corrected navigation = INS output minus the estimated INS errors (feed-forward). */
@@ -224,11 +195,11 @@ static on_status check_ins_values(const on_ins_sample* s, on_reject_reason* why)
     *why = ON_REJ_NONFINITE;
     return ON_ERR_NONFINITE;
   }
-  int ok = fabs(s->lat) < ON_LAT_LIMIT && fabs(s->lon) <= 4.0 * ON_PI && s->h > -1000.0 &&
-           s->h < 1e5 && fabs(s->baro_alt) < 1e5;
+  int ok = fabs(s->lat) < ON_LAT_LIMIT && fabs(s->lon) <= ON_LIM_LON_TURNS * 2.0 * ON_PI &&
+           s->h > ON_LIM_H_MIN_M && s->h < ON_LIM_H_MAX_M && fabs(s->baro_alt) < ON_LIM_H_MAX_M;
   for (int i = 0; i < 3; ++i)
-    ok = ok && fabs(s->v_ned[i]) < 1000.0 && fabs(s->f_ned[i]) < 500.0 &&
-         fabs(s->attitude[i]) <= 2.0 * ON_PI;
+    ok = ok && fabs(s->v_ned[i]) < ON_LIM_SPEED_MPS && fabs(s->f_ned[i]) < ON_LIM_FORCE_MPS2 &&
+         fabs(s->attitude[i]) <= ON_LIM_ANGLE_RAD;
   if (!ok) {
     *why = ON_REJ_RANGE;
     return ON_ERR_RANGE;
@@ -247,10 +218,10 @@ static double ins_distance(const on_ins_fix* a, const on_ins_sample* b) {
   return sqrt(dn * dn + de * de + dh * dh);
 }
 
-/* 1 if b is reachable from a in dt [s] at the configured INS speed limit (+ 100 m). */
+/* 1 if b is reachable from a in dt [s] at the configured INS speed limit (+ the slack). */
 static int ins_continuous(const on_filter* f, const on_ins_fix* a, const on_ins_sample* b,
                           double dt) {
-  return ins_distance(a, b) <= (double)f->cfg.max_ins_speed * dt + 100.0;
+  return ins_distance(a, b) <= (double)f->cfg.max_ins_speed * dt + ON_INS_TRACK_SLACK_M;
 }
 
 #define ON_JUMP_CONFIRM 3 /* [-] consecutive consistent samples that confirm a discontinuity */
@@ -303,17 +274,25 @@ static on_status validate_ins(on_filter* f, const on_ins_sample* s, on_reject_re
   return ON_OK;
 }
 
-/* The output state across dt [s] by Euler steps of the error dynamics (<= 1 s each). */
-static void propagate_output(on_filter* f, const on_ins_sample* s, double dt) {
+/* The output state across dt [s] by Euler steps (<= 1 s each) of the model's own continuous
+ * error dynamics F (on_model_f_build / on_model_f_apply), frozen at sample s. */
+static on_status propagate_output(on_filter* f, const on_ins_sample* s, double dt) {
   int32_t steps = (int32_t)ceil(dt / ON_OUT_STEP_MAX_S);
   if (steps < 1) steps = 1;
   if (steps > 4000) steps = 4000; /* dt <= max_coast_s <= 3600 s */
+  const on_model_context ctx = {s->lat,
+                                s->h,
+                                {s->v_ned[0], s->v_ned[1], s->v_ned[2]},
+                                {s->f_ned[0], s->f_ned[1], s->f_ned[2]}};
+  on_f_rows* fr = &f->work.model.f; /* epoch scratch, not live between calls */
+  if (on_model_f_build(&f->cfg, &ctx, fr) != ON_OK) return ON_ERR_NUMERIC; /* F row overflow */
   const on_real h = (on_real)(dt / (double)steps);
   on_real xd[ON_MAX_STATES];
   for (int32_t k = 0; k < steps; ++k) {
-    error_derivative(f, s, f->x_out, xd);
+    on_model_f_apply(&f->cfg, f->n, fr, f->x_out, xd);
     for (int32_t i = 0; i < f->n; ++i) f->x_out[i] += xd[i] * h;
   }
+  return ON_OK;
 }
 
 /* Starts over in time at sample s: the covariance time and the specific-force average restart
@@ -344,11 +323,12 @@ on_status on_ins_sample_in(on_filter* f, const on_ins_sample* s) {
       f->diag.events[ON_EVT_TIME_JUMP]++;
     restart_time(f, &in);
   } else {
+    const double dt = (double)time_diff_us(in.utime, f->ins.utime) * 1e-6;
+    if (propagate_output(f, &in, dt) != ON_OK) return reject(f, ON_REJ_NUMERIC, ON_ERR_NUMERIC);
     if (timing == ON_INS_GAP) {
       f->diag.events[ON_EVT_INS_GAP]++;
       f->recover_epochs = ON_RECOVER_EPOCHS;
     }
-    propagate_output(f, &in, (double)time_diff_us(in.utime, f->ins.utime) * 1e-6);
   }
   for (int i = 0; i < 3; ++i) f->f_sum[i] += in.f_ned[i];
   f->f_count++;
@@ -367,7 +347,7 @@ static on_status validate_epoch(const on_filter* f, const on_gnss_epoch* e, on_r
     return ON_ERR_NONFINITE;
   }
   if (e->num_channels < 0 || e->num_channels > ON_MAX_CHANNELS || e->rx_week < 0 ||
-      e->rx_week > 9999 || e->rx_tow < 0.0 || e->rx_tow >= ON_SECONDS_PER_WEEK)
+      e->rx_week > ON_LIM_WEEK_MAX || e->rx_tow < 0.0 || e->rx_tow >= ON_SECONDS_PER_WEEK)
     return ON_ERR_RANGE;
   for (int32_t i = 0; i < e->num_channels; ++i) {
     const on_channel* c = &e->ch[i];
@@ -376,8 +356,8 @@ static on_status validate_epoch(const on_filter* f, const on_gnss_epoch* e, on_r
       *why = ON_REJ_NONFINITE;
       return ON_ERR_NONFINITE;
     }
-    if (c->prn < 1 || c->prn > ON_MAX_SV || c->pr < 1e7 || c->pr > 4e7 || fabs(c->prr) > 2e4 ||
-        c->cn0 < 0.0 || c->cn0 > 70.0)
+    if (c->prn < 1 || c->prn > ON_MAX_SV || c->pr < ON_LIM_PR_MIN_M || c->pr > ON_LIM_PR_MAX_M ||
+        fabs(c->prr) > ON_LIM_PRR_MPS || c->cn0 < 0.0 || c->cn0 > ON_LIM_CN0_MAX_DBHZ)
       return ON_ERR_RANGE;
     for (int32_t j = 0; j < i; ++j)
       if (e->ch[j].prn == c->prn) {
@@ -498,13 +478,14 @@ static on_status update_scalar_row(on_filter* f, int32_t prn, int32_t type, cons
   if (!f || !u_ned) return ON_ERR_NULL;
   if (!f->initialized) return ON_ERR_NOT_INIT;
   if (f->diag.num_meas >= ON_MAX_MEAS) return ON_ERR_BUFFER;
+  if (type != ON_MEAS_PR && type != ON_MEAS_PRR) return reject(f, ON_REJ_CONFIG, ON_ERR_CONFIG);
   if (!isfinite(z) || !finite_n(u_ned, 3)) return reject(f, ON_REJ_NONFINITE, ON_ERR_NONFINITE);
-  if (type == 0) {
+  if (type == ON_MEAS_PR) {
     on_model_h_pr(&f->cfg, f->n, u_ned, &f->scratch_h);
   } else {
     on_model_h_prr(&f->cfg, f->n, u_ned, &f->scratch_h);
   }
-  const on_real r = type == 0 ? f->cfg.r_pr : f->cfg.r_prr;
+  const on_real r = type == ON_MEAS_PR ? f->cfg.r_pr : f->cfg.r_prr;
   const on_sparse_row* h = &f->scratch_h;
   const on_real nu = (on_real)z - on_sparse_dot(h, f->x);
   const on_real s = on_ud_innovation_variance(&f->ud, f->n, h, r * r, f->scratch_f, f->scratch_v);
@@ -524,13 +505,14 @@ static on_status update_scalar_row(on_filter* f, int32_t prn, int32_t type, cons
     return ON_ERR_NUMERIC;
   }
   if (nu * nu > f->cfg.gate_chi2 * s) {
-    d->rejected[type == 0 ? ON_REJ_GATE_PR : ON_REJ_GATE_PRR]++;
+    d->rejected[type == ON_MEAS_PR ? ON_REJ_GATE_PR : ON_REJ_GATE_PRR]++;
     return ON_OK; /* rejected by the gate: counted, the estimate is untouched */
   }
-  if (on_ud_scalar_update(&f->ud, f->n, f->x, nu, r * r, f->scratch_f, f->scratch_v,
-                          f->scratch_k) != ON_OK) {
-    d->rejected[ON_REJ_NUMERIC]++;
-    return ON_ERR_NUMERIC;
+  const on_status st =
+      on_ud_scalar_update(&f->ud, f->n, f->x, nu, r * r, f->scratch_f, f->scratch_v, f->scratch_k);
+  if (st != ON_OK) {
+    d->rejected[failure_reason(st)]++;
+    return st;
   }
   d->accepted[k] = 1;
   d->nis += nu * nu / s;
@@ -568,8 +550,8 @@ static void reanchor(on_filter* f, const int32_t* sel, int32_t num_sel) {
   int32_t nb = 0, nd = 0;
   for (int32_t k = 0; k < num_sel; ++k) {
     const on_geometry* g = &f->geo[sel[k]];
-    if (g->flags & 1) zb[nb++] = g->z_pr;
-    if (g->flags & 2) zd[nd++] = g->z_prr;
+    if (g->flags & ON_CH_PR_VALID) zb[nb++] = g->z_pr;
+    if (g->flags & ON_CH_PRR_VALID) zd[nd++] = g->z_prr;
   }
   if (nb < 4) return;
   double scale = 1.0;
@@ -603,7 +585,7 @@ static int32_t integrity_prefit(on_filter* f, const int32_t* sel, int32_t num_se
   int32_t m = 0;
   for (int32_t k = 0; k < num_sel; ++k) {
     const on_geometry* g = &f->geo[sel[k]];
-    if (!(g->flags & 1)) continue;
+    if (!(g->flags & ON_CH_PR_VALID)) continue;
     on_model_h_pr(&f->cfg, f->n, g->u_ned, &f->scratch_h);
     const on_real r = f->cfg.r_pr;
     const on_real nu = (on_real)g->z_pr - on_sparse_dot(&f->scratch_h, f->x);
@@ -625,7 +607,7 @@ static int32_t integrity_prefit(on_filter* f, const int32_t* sel, int32_t num_se
     q->k_v = kr[2];
     q->q = ON_R(0.0);
     q->w_rate = (on_real)NAN;
-    if (g->flags & 2) {
+    if (g->flags & ON_CH_PRR_VALID) {
       on_model_h_prr(&f->cfg, f->n, g->u_ned, &f->scratch_h);
       const on_real rr = f->cfg.r_prr;
       const on_real nur = (on_real)g->z_prr - on_sparse_dot(&f->scratch_h, f->x);
@@ -713,8 +695,9 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
       f->diag.excluded_unhealthy++;
       continue;
     }
-    if (channel_geometry(f, e, c, &geo[m]) != ON_OK) {
-      f->diag.rejected[ON_REJ_NO_EPHEMERIS]++;
+    const on_status gst = channel_geometry(f, e, c, &geo[m]);
+    if (gst != ON_OK) {
+      f->diag.rejected[gst == ON_ERR_EPHEMERIS_STALE ? ON_REJ_EPHEMERIS_STALE : ON_REJ_GEOMETRY]++;
       continue;
     }
     for (int j = 0; j < 3; ++j) u[m][j] = geo[m].u_ned[j];
@@ -749,7 +732,7 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
     f->f_count = 0;
     f->pending_reanchor = 1;
   } else if (st != ON_OK) {
-    return reject(f, ON_REJ_NUMERIC, st);
+    return reject(f, failure_reason(st), st);
   }
 
   ON_PROFILE_MARK(ON_PROF_UPDATES);
@@ -768,8 +751,8 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
     if (on_fde_excluded(&f->fde, g->prn)) continue;
     const on_real q = test_of(f, tested, g->prn);
     int32_t row = -1;
-    if (g->flags & 1) {
-      (void)update_scalar_row(f, g->prn, 0, g->u_ned, g->z_pr, &row);
+    if (g->flags & ON_CH_PR_VALID) {
+      (void)update_scalar_row(f, g->prn, ON_MEAS_PR, g->u_ned, g->z_pr, &row);
       if (row >= 0) {
         d->meas_test[row] = (float)q;
         ++pr_tried;
@@ -777,8 +760,8 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
         pr_gated += !d->accepted[row];
       }
     }
-    if (g->flags & 2) {
-      (void)update_scalar_row(f, g->prn, 1, g->u_ned, g->z_prr, &row);
+    if (g->flags & ON_CH_PRR_VALID) {
+      (void)update_scalar_row(f, g->prn, ON_MEAS_PRR, g->u_ned, g->z_prr, &row);
       if (row >= 0) d->meas_test[row] = (float)q;
     }
   }

@@ -8,6 +8,10 @@
 #define NC ON_CLOCK_STATES
 _Static_assert(ON_NOISE_LEN >= ON_CLOCK_STATES, "a clock noise column must fit an on_noise_col");
 #define NV (2 * ON_CLOCK_STATES)
+/* Process-noise columns on_model_discretize emits: 3 velocity, 3 gyro random walk, 1 baro,
+ * up to ON_CLOCK_STATES from the clock block's UD factor. */
+_Static_assert(3 + 3 + 1 + ON_CLOCK_STATES <= ON_MAX_QCOLS, "process-noise columns exceed G");
+_Static_assert(ON_S_B + ON_CLOCK_STATES == ON_MAX_STATES, "the clock block ends the state vector");
 
 /* expm of the 10 x 10 Van Loan matrix: Taylor series to order 16 after scaling by 2^-s so
  * that the norm is <= 0.5 (truncation < 1e-18), then s squarings. */
@@ -85,14 +89,11 @@ static void factor_clock_q(on_clock_scratch* c, on_clock_cache* out) {
   }
 }
 
-static void clock_block(const on_config* cfg, int32_t n, double dt, on_clock_cache* out,
-                        on_clock_scratch* c) {
-  /* Continuous A and Qc of (b, d, x1f, x2f, w). */
-  double(*a)[NC] = c->a;
+/* Continuous clock model A of (b, d, x1f, x2f, w) (DESIGN 4.2): b' = d + x1f (+ w),
+ * the two-state flicker filter, and (modified filter, n > ON_S_WARMUP) w' = -w / tau_w. */
+static void clock_continuous(const on_config* cfg, int32_t n, double a[NC][NC]) {
   for (int i = 0; i < NC; ++i)
     for (int j = 0; j < NC; ++j) a[i][j] = 0.0;
-  const double qc[NC] = {(double)cfg->q_b, (double)cfg->q_d, (double)cfg->q_x1f, (double)cfg->q_x2f,
-                         0.0};
   a[0][1] = 1.0;
   a[0][2] = 1.0;
   a[2][2] = -(double)cfg->flicker_b1;
@@ -102,6 +103,14 @@ static void clock_block(const on_config* cfg, int32_t n, double dt, on_clock_cac
     a[0][4] = 1.0;
     a[4][4] = -1.0 / (double)cfg->warmup_tau;
   }
+}
+
+static void clock_block(const on_config* cfg, int32_t n, double dt, on_clock_cache* out,
+                        on_clock_scratch* c) {
+  double(*a)[NC] = c->a;
+  clock_continuous(cfg, n, a);
+  const double qc[NC] = {(double)cfg->q_b, (double)cfg->q_d, (double)cfg->q_x1f, (double)cfg->q_x2f,
+                         0.0};
   /* Van Loan: M = [[-A, Qc], [0, A']] dt; Phi = E22', Qd = Phi E12. */
   for (int i = 0; i < NV; ++i)
     for (int j = 0; j < NV; ++j) c->m[i][j] = 0.0;
@@ -161,7 +170,12 @@ static void f_add_cross(on_f_rows* o, int row, int col, const double w[3], doubl
   f_add(o, row + 2, col + 1, sign * w[0]);
 }
 
-static void ins_block_f(const on_config* cfg, const on_model_context* ctx, on_f_rows* o) {
+/* Inlined into both callers (on_model_discretize, on_model_f_build): as a call of its own its
+ * frame would stack on the discretisation's and push on_gnss_epoch_in past the 2 KiB budget. */
+#if defined(__GNUC__)
+__attribute__((always_inline))
+#endif
+static inline void ins_block_f(const on_config* cfg, const on_model_context* ctx, on_f_rows* o) {
   f_clear(o);
   on_local_earth le;
   on_local_earth_at(ctx->lat, ctx->h, &le);
@@ -297,6 +311,29 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
   }
   out->nq = q;
   return ON_OK;
+}
+
+on_status on_model_f_build(const on_config* cfg, const on_model_context* ctx, on_f_rows* f) {
+  if (!cfg || !ctx || !f) return ON_ERR_NULL;
+  ins_block_f(cfg, ctx, f);
+  return f->overflow ? ON_ERR_NUMERIC : ON_OK;
+}
+
+void on_model_f_apply(const on_config* cfg, int32_t n, const on_f_rows* f, const on_real* x,
+                      on_real* xd) {
+  for (int i = 0; i < ON_S_B; ++i) { /* INS block: the sparse rows on_model_discretize uses */
+    on_real acc = ON_R(0.0);
+    for (int32_t q = 0; q < f->n[i]; ++q) acc += f->val[i][q] * x[f->col[i][q]];
+    xd[i] = acc;
+  }
+  double a[NC][NC]; /* clock block: the A the Van Loan discretisation uses */
+  clock_continuous(cfg, n, a);
+  const int nc = n - ON_S_B;
+  for (int i = 0; i < nc; ++i) {
+    double acc = 0.0;
+    for (int j = 0; j < nc; ++j) acc += a[i][j] * (double)x[ON_S_B + j];
+    xd[ON_S_B + i] = (on_real)acc;
+  }
 }
 
 void on_model_phi_dense(const on_model_discrete* m, int32_t n, on_real phi[][ON_MAX_STATES]) {

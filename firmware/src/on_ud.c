@@ -105,6 +105,12 @@ static on_status dynamic_rows(const on_ud* ud, int32_t n, int32_t nd1, int32_t n
  * coupling A_12 V_22^-1 of the new factor, and their own columns 0..lo-1 are untouched, so
  * the earlier sub-block is factored next from its original rows. Only the columns lo..hi-1
  * of A are modified. */
+/* The "#pragma GCC unroll 9" below is the fixed dynamic block's size (a pragma takes no macro):
+ * changing the split alone fails here instead of silently unrolling the wrong count. */
+_Static_assert(ON_UD_FIXED_ND == 9 && ON_MAX_DYN == 9,
+               "update the unroll 9 pragmas of mwgs_kernel");
+_Static_assert(ON_UD_FIXED_ND1 < ON_UD_FIXED_ND && ON_UD_FIXED_ND <= ON_MAX_DYN,
+               "the fixed split must lie inside the dynamic block");
 ON_ALWAYS_INLINE on_status mwgs_kernel(const on_ud* ud, int32_t lo, int32_t hi,
                                        on_ud_workspace* ws) {
   on_real c[ON_MAX_DYN] = {0}; /* weighted row D a_j (local: cannot alias the rows updated) */
@@ -201,6 +207,7 @@ static inline void agee_turner_diag(on_real si, on_real* c, on_real* di, on_real
  * rows j > i only, so each inner loop walks one contiguous row of U and applies the columns in
  * order q = 0, 1, ... to each element; the result equals the column-by-column updates. Unused
  * columns are zero (c = 0, a = 0: no-ops). s is overwritten; d stays > 0 as d + c s^2 >= d. */
+_Static_assert(ON_UD_NOISE_GROUP == 4, "rank_one_group is written out for four fused columns");
 static void rank_one_group(on_ud* ud, int32_t m, const on_real* c_in, on_real s[][ON_MAX_STATES],
                            on_real b[][ON_MAX_STATES]) {
   on_real c0 = c_in[0], c1 = c_in[1], c2 = c_in[2], c3 = c_in[3];
@@ -229,8 +236,8 @@ static void rank_one_group(on_ud* ud, int32_t m, const on_real* c_in, on_real s[
 }
 
 /* G diag(dq) G' added in groups of up to ON_UD_NOISE_GROUP consecutive columns whose last rows
- * lie within 3 of the group's first (a group's sweep costs ~M^2/2 element updates for its
- * largest last row M, so columns far apart go to different groups). */
+ * lie within ON_UD_NOISE_SPAN of the group's first (a group's sweep costs ~M^2/2 element updates
+ * for its largest last row M, so columns far apart go to different groups). */
 static void add_process_noise(on_ud* ud, const on_noise_col* noise, int32_t nq,
                               on_ud_workspace* ws) {
   int32_t q = 0;
@@ -240,7 +247,7 @@ static void add_process_noise(on_ud* ud, const on_noise_col* noise, int32_t nq,
     int32_t k = 1;
     for (; k < ON_UD_NOISE_GROUP && q + k < nq; ++k) {
       const int32_t mk = noise[q + k].row + noise[q + k].len - 1;
-      if (mk > m0 + 3 || mk < m0 - 3) break;
+      if (mk > m0 + ON_UD_NOISE_SPAN || mk < m0 - ON_UD_NOISE_SPAN) break;
       if (mk > m) m = mk;
     }
     on_real c[ON_UD_NOISE_GROUP];
@@ -339,6 +346,7 @@ static inline void bierman_element(on_real* uij, on_real* k, on_real f_j, on_rea
 
 /* [-] rows of U per pass-2 sweep (they share the loads of f_j and w_j) */
 #define BIERMAN_BLOCK 8
+_Static_assert(BIERMAN_BLOCK == 8, "update the unroll 8 pragmas of bierman_block");
 
 /* Rows i..i+nb-1 (nb <= BIERMAN_BLOCK, a constant at each call so that the row loops unroll)
  * of the Bierman pass 2: the triangle i < j < i+nb first, then the columns all rows share. */

@@ -126,15 +126,15 @@ InsErrorVector PlatformIns::errors(const TrajectorySample& truth, double baro_er
   const double dlat = nav_.pos.lat - truth.pos.lat;
   const double dlon = nav_.pos.lon - truth.pos.lon;
   const double cl = std::cos(truth.pos.lat);
-  e(0) = dlat * (meridian_radius(truth.pos.lat) + truth.pos.h);
-  e(1) = dlon * (transverse_radius(truth.pos.lat) + truth.pos.h) * cl;
-  e(2) = nav_.pos.h - truth.pos.h;
-  e.segment<3>(3) = nav_.v - truth.v_ned;
+  e(kErrPosN) = dlat * (meridian_radius(truth.pos.lat) + truth.pos.h);
+  e(kErrPosE) = dlon * (transverse_radius(truth.pos.lat) + truth.pos.h) * cl;
+  e(kErrAlt) = nav_.pos.h - truth.pos.h;
+  e.segment<3>(kErrVel) = nav_.v - truth.v_ned;
   const Eigen::Vector3d dtheta = {dlon * cl, -dlat, -dlon * std::sin(truth.pos.lat)};
-  e.segment<3>(6) = rotation_vector(c_pn_) - dtheta;
-  e(9) = baro_error;
-  e.segment<3>(10) = eps_;
-  e.segment<3>(13) = mu_;
+  e.segment<3>(kErrPsi) = rotation_vector(c_pn_) - dtheta;
+  e(kErrBaro) = baro_error;
+  e.segment<3>(kErrGyro) = eps_;
+  e.segment<3>(kErrAccel) = mu_;
   return e;
 }
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <limits>
 
+#include "oscnav/nav_solution_t.hpp"
 #include "oscnav_sim/almanac.hpp"
 #include "oscnav_sim/constants.hpp"
 
@@ -192,6 +193,16 @@ oscnav::ins_t Simulator::make_ins() {
   return m;
 }
 
+// TRUTH's ins_error[] is indexed by the contract's state indices (nav_solution_t::S_*; unary +
+// compares the two enum types as int).
+using NavMsg = oscnav::nav_solution_t;
+static_assert(+kErrPosN == +NavMsg::S_RN && +kErrPosE == +NavMsg::S_RE && +kErrAlt == +NavMsg::S_H);
+static_assert(+kErrVel == +NavMsg::S_VN && +kErrPsi == +NavMsg::S_PSIN &&
+              +kErrBaro == +NavMsg::S_BARO);
+static_assert(+kErrGyro == +NavMsg::S_EPSN && +kErrAccel == +NavMsg::S_MUN);
+static_assert(+kInsErrorStates == +NavMsg::NUM_INS_STATES &&
+              +kInsErrorStates == sizeof(oscnav::truth_t::ins_error) / sizeof(double));
+
 oscnav::truth_t Simulator::make_truth() {
   const TrajectorySample& s = traj_.current();
   oscnav::truth_t m{};
@@ -205,7 +216,7 @@ oscnav::truth_t Simulator::make_truth() {
   copy3(s.a_ned, m.accel_ned);
   copy3(s.attitude, m.attitude);
   const InsErrorVector e = ins_->errors(s, ins_->indication().baro_alt - s.pos.h);
-  for (int i = 0; i < 16; ++i) m.ins_error[i] = e(i);
+  for (int i = 0; i < kInsErrorStates; ++i) m.ins_error[i] = e(i);
   const OscVector& x = osc_.state();
   m.clock_phase = x(kPhase) + faults_.clock_jump_s(time());
   m.clock_freq_total = osc_.freq_total();

@@ -204,7 +204,52 @@ TEST_F(Fixture, GnssEpochValidation) {
     for (int k = 0; k < s.f.diag.num_used_prn; ++k) EXPECT_NE(s.f.diag.used_prn[k], e.ch[2].prn);
     for (int i = 0; i < s.f.n; ++i) EXPECT_TRUE(std::isfinite(static_cast<double>(s.f.x[i])));
   }
+  // An ephemeris a week old is held (not "no ephemeris") but stale at this time: counted as
+  // such, the satellite skipped, the others used.
+  {
+    FilterCopy s(f, eph);
+    s.eph.eph[e.ch[3].prn].week -= 1;
+    EXPECT_EQ(on_gnss_epoch_in(&s.f, &e), ON_OK);
+    EXPECT_EQ(s.f.diag.rejected[ON_REJ_EPHEMERIS_STALE] - f.diag.rejected[ON_REJ_EPHEMERIS_STALE],
+              1);
+    EXPECT_EQ(s.f.diag.rejected[ON_REJ_NO_EPHEMERIS], f.diag.rejected[ON_REJ_NO_EPHEMERIS]);
+    EXPECT_EQ(s.f.diag.rejected[ON_REJ_GEOMETRY], f.diag.rejected[ON_REJ_GEOMETRY]);
+    for (int k = 0; k < s.f.diag.num_used_prn; ++k) EXPECT_NE(s.f.diag.used_prn[k], e.ch[3].prn);
+  }
   EXPECT_EQ(on_gnss_epoch_in(&f, &e), ON_OK);
+}
+
+// A caller's error in the low-level API (an unknown measurement type) is a configuration error,
+// not a numerical one, and leaves the estimate untouched.
+TEST_F(Fixture, UnknownMeasurementTypeIsAConfigurationError) {
+  feed_until_epoch(3);
+  const double u[3] = {0.0, 0.0, -1.0};
+  on_begin_epoch(&f);
+  const on_filter before = f;
+  EXPECT_EQ(on_update_scalar(&f, 5, 7, u, 1.0), ON_ERR_CONFIG);
+  EXPECT_EQ(f.diag.rejected[ON_REJ_CONFIG], 1);
+  EXPECT_EQ(f.diag.rejected[ON_REJ_NUMERIC], 0);
+  EXPECT_EQ(std::memcmp(f.x, before.x, sizeof f.x), 0);
+  EXPECT_EQ(on_update_scalar(&f, 5, ON_MEAS_PR, u, 1.0), ON_OK);
+}
+
+// The reported 1-sigma of the total clock drift is sqrt(h P h') over d, x1f (, w) with their
+// correlations, from the full covariance; the diagonal-only sum it replaces differs from it.
+TEST_F(Fixture, ClockDriftSigmaIncludesTheCorrelations) {
+  feed_until_epoch(20);
+  static on_real p[ON_MAX_STATES][ON_MAX_STATES];
+  ASSERT_EQ(on_get_covariance(&f, p), ON_OK);
+  on_solution s;
+  ASSERT_EQ(on_get_solution(&f, &s), ON_OK);
+  const int idx[2] = {ON_S_D, ON_S_X1F};
+  double hph = 0.0, diag = 0.0;
+  for (int a : idx) {
+    diag += p[a][a];
+    for (int b : idx) hph += p[a][b];
+  }
+  EXPECT_NEAR(s.sigma_clock_drift, std::sqrt(hph), 1e-12 * std::sqrt(hph));
+  EXPECT_GT(std::fabs(std::sqrt(diag) - std::sqrt(hph)), 1e-3 * std::sqrt(hph))
+      << "d and x1f are correlated after 20 epochs";
 }
 
 TEST_F(Fixture, SolutionAndDiagnosticsNeedInit) {

@@ -7,6 +7,8 @@
 #include <lcm/lcm-cpp.hpp>
 #include <stdexcept>
 
+#include "oscnav/nav_solution_t.hpp"
+
 namespace oscnav::fwtest {
 
 std::string paired_receiver(const sim::Scenario& s) {
@@ -32,7 +34,7 @@ on_config config_for(const sim::Scenario& s) { return receiver_config(paired_rec
 
 void truth_state(const oscnav::truth_t& t, int32_t n, double* out) {
   constexpr double c = 299792458.0;
-  for (int i = 0; i < 16; ++i) out[i] = t.ins_error[i];
+  for (int i = 0; i < oscnav::nav_solution_t::NUM_INS_STATES; ++i) out[i] = t.ins_error[i];
   const bool warm = n > ON_S_WARMUP;
   out[ON_S_B] = c * t.clock_phase;
   out[ON_S_D] = c * (t.clock_freq_total - t.clock_x1f - (warm ? t.clock_df_w : 0.0));

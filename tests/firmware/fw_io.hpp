@@ -7,7 +7,7 @@
 
 extern "C" {
 #include "oscnav/on_filter.h"
-#include "oscnav/pil_tape.h"
+#include "pil_tape.h"
 }
 #include "lcm_convert.hpp"
 #include "oscnav/gps_ephemeris_t.hpp"

@@ -1,9 +1,11 @@
 // fw_replay: runs the firmware filter (host build) on a truth-simulator log.
 //   fw_replay SCENARIO LOG OUT_PREFIX [RECEIVER_FILE]
+//   fw_replay --layout      (prints the pil_output record layout for the Python reader's check)
 // (the receiver: the scenario's pair in suite.toml unless a file is given)
 // writes OUT_PREFIX.tape (PIL input), OUT_PREFIX.host.bin (pil_output per epoch) and
 // OUT_PREFIX.errors.bin (rows: utime, status, n, then n x [estimate, sigma, truth]).
 #include <algorithm>
+#include <cstddef>
 #include <cstdio>
 #include <cstring>
 #include <map>
@@ -12,7 +14,35 @@
 
 using namespace oscnav;
 
+namespace {
+// One "name offset size" line per pil_output field, then "sizeof N" (oscnav_tools.pil_format
+// is checked against this by tests/python/test_pil_format.py).
+void print_layout() {
+#define FIELD(m) std::printf("%s %zu %zu\n", #m, offsetof(pil_output, m), sizeof(pil_output::m))
+  FIELD(utime);
+  FIELD(status);
+  FIELD(num_states);
+  FIELD(state);
+  FIELD(sigma);
+  FIELD(lat);
+  FIELD(lon);
+  FIELD(h);
+  FIELD(nis);
+  FIELD(min_d);
+  FIELD(accepted);
+  FIELD(pad);
+  FIELD(cycles);
+  FIELD(ins_cycles);
+#undef FIELD
+  std::printf("sizeof %zu\n", sizeof(pil_output));
+}
+}  // namespace
+
 int main(int argc, char** argv) {
+  if (argc == 2 && std::strcmp(argv[1], "--layout") == 0) {
+    print_layout();
+    return 0;
+  }
   if (argc != 4 && argc != 5) {
     std::fprintf(stderr, "usage: fw_replay SCENARIO LOG OUT_PREFIX [RECEIVER_FILE]\n");
     return 2;

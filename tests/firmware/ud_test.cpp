@@ -311,4 +311,48 @@ TEST(Model, TransitionHasTheBlockStructureTheTimeUpdateNeeds) {
   }
 }
 
+// The output state's propagation uses the model's own F. Phi's INS block is I + F h + F^2 h^2/2
+// and its clock block exp(A h), so the Richardson difference (4 (Phi(h) - I) - (Phi(2h) - I)) /
+// 2h is F exactly in the INS block and to O(h^2) in the clock block: on_model_f_apply must
+// give the same F as the discretised model, entry by entry.
+TEST(Model, ContinuousRateIsTheDerivativeOfTheTransition) {
+  for (const auto kind : {ON_FILTER_PAPER, ON_FILTER_MODIFIED}) {
+    on_config cfg;
+    ASSERT_EQ(on_config_default(&cfg, kind), ON_OK);
+    const int n = kind == ON_FILTER_PAPER ? 20 : 21;
+    on_model_context ctx{0.7, 500.0, {60.0, -20.0, 3.0}, {2.0, -1.5, -9.9}};
+    on_f_rows f{};
+    ASSERT_EQ(on_model_f_build(&cfg, &ctx, &f), ON_OK);
+    // Clock block: O(h^2 |A|^3), ~4e-9 at h = 1 ms and |A| < 0.2 1/s; round-off ~eps / h. The
+    // float build (eps 6e-8) needs a longer step and a looser bound.
+    constexpr bool single = sizeof(on_real) == 4;
+    const double h = single ? 5e-2 : 1e-3;
+    const double tol_rel = single ? 1e-4 : 1e-7, tol_abs = single ? 1e-4 : 1e-8;
+    static on_real phi1[ON_MAX_STATES][ON_MAX_STATES], phi2[ON_MAX_STATES][ON_MAX_STATES];
+    for (int k = 1; k <= 2; ++k) {
+      on_clock_cache cache{};
+      cache.dt = -1.0;
+      on_model_scratch scratch{};
+      on_model_discrete m{};
+      ASSERT_EQ(on_model_discretize(&cfg, n, &ctx, k * h, &cache, &scratch, &m), ON_OK);
+      on_model_phi_dense(&m, n, k == 1 ? phi1 : phi2);
+    }
+    for (int j = 0; j < n; ++j) {  // column j of F = F e_j
+      on_real e[ON_MAX_STATES] = {0}, col[ON_MAX_STATES] = {0};
+      e[j] = 1.0;
+      on_model_f_apply(&cfg, n, &f, e, col);
+      for (int i = 0; i < n; ++i) {
+        const double id = i == j ? 1.0 : 0.0;
+        const double fd = (4.0 * (phi1[i][j] - id) - (phi2[i][j] - id)) / (2.0 * h);
+        EXPECT_NEAR(col[i], fd, tol_rel * std::fabs(fd) + tol_abs) << "F[" << i << "][" << j << "]";
+      }
+    }
+    // ... and F is not trivially zero: the velocity rows see psi through the specific force.
+    on_real e[ON_MAX_STATES] = {0}, col[ON_MAX_STATES] = {0};
+    e[ON_S_PSIN] = 1.0;
+    on_model_f_apply(&cfg, n, &f, e, col);
+    EXPECT_NEAR(col[ON_S_VE], ctx.f_ned[2], 1e-6);  // -psi x f, east row: psi_n f_d (float eps)
+  }
+}
+
 }  // namespace

@@ -8,10 +8,10 @@ import numpy as np
 from conftest import BASELINE, BUILD, HOST_SIM, derived_scenario
 from gnss_lib_py.utils.sv_models import find_sv_states
 from gnss_lib_py.utils.time_conversions import tow_to_gps_millis
+from oscnav_tools.pil_format import read_outputs
 from test_satellites import ALMANAC, WEEK, gnss_lib_py_ephemeris, parse_yuma
 
 FW = BUILD / "tests" / "firmware"
-N_OUT = 21
 
 
 def test_firmware_satellite_positions_match_gnss_lib_py(tmp_path):
@@ -32,26 +32,6 @@ def test_firmware_satellite_positions_match_gnss_lib_py(tmp_path):
     assert worst_pos < 0.01 and worst_vel < 0.001
 
 
-OUTPUT_DTYPE = np.dtype(
-    [
-        ("utime", "<i8"),
-        ("status", "<i4"),
-        ("n", "<i4"),
-        ("state", "<f8", N_OUT),
-        ("sigma", "<f8", N_OUT),
-        ("lat", "<f8"),
-        ("lon", "<f8"),
-        ("h", "<f8"),
-        ("nis", "<f8"),
-        ("min_d", "<f8"),
-        ("accepted", "<i4"),
-        ("pad", "<i4"),
-        ("cycles", "<u4"),
-        ("ins_cycles", "<u4"),
-    ]
-)
-
-
 def test_float_build_stays_positive_definite_over_ten_missions(tmp_path):
     worst_sigma = worst_state = 0.0
     for seed in range(10):
@@ -66,7 +46,7 @@ def test_float_build_stays_positive_definite_over_ten_missions(tmp_path):
             subprocess.run(
                 [str(FW / tool), str(sc), str(log), str(prefix)], check=True, capture_output=True
             )
-            outs[tool] = np.fromfile(f"{prefix}.host.bin", dtype=OUTPUT_DTYPE)
+            outs[tool] = read_outputs(f"{prefix}.host.bin")
         d, f = outs["fw_replay"], outs["fw_replay_float"]
         assert len(d) == len(f) == 49
         assert np.all(f["status"] == 0) and np.all(f["min_d"] > 0.0), f"seed {seed}: float not PD"

@@ -1,6 +1,7 @@
 """The firmware side shares only the message contract with the truth world (receiver-file
 issue): no host_sim symbol in the firmware targets' link, and the wall check fails when a
-firmware/ports file includes an oscnav_sim header."""
+firmware/ports file includes an oscnav_sim header or a firmware header lacks its extern "C"
+guard."""
 
 import os
 import subprocess
@@ -37,3 +38,16 @@ def test_wall_check_fails_on_a_port_including_the_truth_simulator():
         probe.unlink()
     assert res.returncode == 1, res.stdout + res.stderr
     assert probe.name in res.stdout and "must not include the truth simulator" in res.stderr
+
+
+def test_wall_check_fails_on_a_firmware_header_without_extern_c():
+    probe = ROOT / "firmware" / "include" / "oscnav" / f"_guard_probe_{os.getpid()}.h"
+    probe.write_text("#ifndef P\n#define P\nint on_probe(void);\n#endif\n")
+    try:
+        res = subprocess.run(
+            ["bash", "tools/check_firmware.sh"], cwd=ROOT, capture_output=True, text=True
+        )
+    finally:
+        probe.unlink()
+    assert res.returncode == 1, res.stdout + res.stderr
+    assert probe.name in res.stderr and 'no extern "C" guard' in res.stderr

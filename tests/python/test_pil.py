@@ -9,7 +9,7 @@ import subprocess
 import numpy as np
 import pytest
 from conftest import BASELINE, BUILD, HOST_SIM, ROOT
-from test_firmware import OUTPUT_DTYPE
+from oscnav_tools.pil_format import read_outputs
 
 ELF = BUILD / "firmware" / "m7" / "oscnav_pil.elf"
 FW = BUILD / "tests" / "firmware"
@@ -45,12 +45,8 @@ def run_pil(tmp_path, scenario=BASELINE, timeout=300):
     )
     shutil.copy(tmp_path / "run.tape", tmp_path / "pil.tape")
     res = run_qemu(tmp_path, timeout)
-    host = np.fromfile(tmp_path / "run.host.bin", dtype=OUTPUT_DTYPE)
-    pil = (
-        np.fromfile(tmp_path / "pil.out", dtype=OUTPUT_DTYPE)
-        if (tmp_path / "pil.out").exists()
-        else None
-    )
+    host = read_outputs(tmp_path / "run.host.bin")
+    pil = read_outputs(tmp_path / "pil.out") if (tmp_path / "pil.out").exists() else None
     return res, host, pil
 
 

@@ -8,6 +8,10 @@
 #include "oscnav/on_filter.h"
 #include "oscnav/on_types.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define ON_CAN_ID_POS_LAT 0x100u   /* latitude, altitude */
 #define ON_CAN_ID_POS_LON 0x101u   /* longitude, position sigmas */
 #define ON_CAN_ID_VEL 0x102u       /* NED velocity */
@@ -32,5 +36,9 @@ uint8_t on_can_crc8(uint32_t id, const uint8_t* data, int32_t len);
 /* Encodes the seven frames of a solution. Out-of-range values saturate. */
 on_status on_can_encode(on_can_encoder* enc, const on_solution* sol, const on_diagnostics* diag,
                         on_can_frame* frames, int32_t max_frames, int32_t* num_frames);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -6,6 +6,10 @@
 
 #include "oscnav/on_types.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum { ON_FILTER_PAPER = 0, ON_FILTER_MODIFIED = 1 } on_filter_kind;
 
 /* State indices (DESIGN 4.1 / paper Table 2). */
@@ -101,5 +105,9 @@ on_status on_config_validate(const on_config* cfg);
 
 /* Number of states for a configuration (20 or 21). */
 int32_t on_config_num_states(const on_config* cfg);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

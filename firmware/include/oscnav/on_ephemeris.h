@@ -6,6 +6,16 @@
 
 #include "oscnav/on_types.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+/* [s] longest |t - toe| at which on_sat_state_at still evaluates an ephemeris (4 days). The
+ * LNAV curve fit holds for 4 h (IS-GPS-200 20.3.4.4); beyond it the orbit error grows to km,
+ * and the filter's gate and integrity monitor, not this limit, judge the range. Past it the
+ * ephemeris is counted as stale (ON_REJ_EPHEMERIS_STALE), never as missing. */
+#define ON_EPH_MAX_AGE_S (4.0 * 86400.0)
+
 typedef struct {
   int32_t prn;                     /* [-] 1..32 */
   int32_t health;                  /* [-] 0 = healthy */
@@ -39,7 +49,11 @@ void on_ephemeris_store_clear(on_ephemeris_store* s);
 /* Validates a broadcast ephemeris: finite, every element within its LNAV field range, a GPS
  * orbit, PRN and health in range. */
 on_status on_ephemeris_check(const on_ephemeris* e);
-/* Satellite state at GPS time (week, tow) [s]. */
+/* Satellite state at GPS time (week, tow) [s]; ON_ERR_EPHEMERIS_STALE beyond ON_EPH_MAX_AGE_S. */
 on_status on_sat_state_at(const on_ephemeris* e, int32_t week, double tow, on_sat_state* out);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -13,7 +13,27 @@
 #include "oscnav/on_types.h"
 #include "oscnav/on_ud.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define ON_MAX_MEAS (2 * ON_MAX_CHANNELS)
+
+/* Input validation limits (docs/firmware.md). A value outside is refused with ON_ERR_RANGE and
+ * counted as ON_REJ_RANGE; they bound what is physical for an aircraft receiver, not what the
+ * mission flies, and keep every later computation finite. */
+#define ON_LIM_H_MIN_M (-1000.0)           /* [m] lowest INS height (below the Dead Sea shore) */
+#define ON_LIM_H_MAX_M 1e5                 /* [m] highest INS height and |baro altitude| (100 km) */
+#define ON_LIM_SPEED_MPS 1000.0            /* [m/s] |each INS velocity component| */
+#define ON_LIM_FORCE_MPS2 500.0            /* [m/s^2] |each specific-force component| (~51 g) */
+#define ON_LIM_ANGLE_RAD 6.283185307179586 /* [rad] |each Euler angle| (one turn) */
+#define ON_LIM_LON_TURNS 2.0               /* [turns] |longitude| accepted before wrapping */
+#define ON_LIM_WEEK_MAX 9999               /* [week] receiver week (full weeks since 1980) */
+#define ON_LIM_PR_MIN_M 1e7        /* [m] pseudo-range: a GPS satellite is >= 20,000 km away */
+#define ON_LIM_PR_MAX_M 4e7        /* [m] ... and <= 26,000 km plus a ms of clock offset */
+#define ON_LIM_PRR_MPS 2e4         /* [m/s] |pseudo-range-rate|: orbit + aircraft + drift */
+#define ON_LIM_CN0_MAX_DBHZ 70.0   /* [dB-Hz] carrier-to-noise density (0..70) */
+#define ON_INS_TRACK_SLACK_M 100.0 /* [m] added to max_ins_speed dt in the continuity test */
 
 typedef struct {
   int64_t utime;      /* [us] sample time (INS time base) */
@@ -29,7 +49,7 @@ typedef struct {
   double pr;     /* [m] pseudo-range */
   double prr;    /* [m/s] pseudo-range-rate */
   double cn0;    /* [dB-Hz] */
-  int32_t flags; /* [-] bit 0 PR valid, bit 1 PRR valid */
+  int32_t flags; /* [-] ON_CH_PR_VALID | ON_CH_PRR_VALID bits */
 } on_channel;
 
 typedef struct {
@@ -47,6 +67,7 @@ typedef struct {
   double attitude[3];           /* [rad] corrected roll, pitch, yaw */
   double clock_bias;            /* [m] c dphi estimate */
   double clock_drift;           /* [m/s] c df estimate (d + x1f (+ w)) */
+  double sigma_clock_drift;     /* [m/s] 1-sigma of clock_drift, sqrt(h P h'), correlations in */
   double sigma_pos[3];          /* [m] 1-sigma N, E, altitude */
   double sigma_vel[3];          /* [m/s] 1-sigma N, E, D */
   int32_t num_states;           /* [-] 20 or 21 */
@@ -68,7 +89,7 @@ typedef struct {
   int64_t utime;                  /* [us] time of the last epoch */
   int32_t num_meas;               /* [-] scalar measurements of the last epoch */
   int32_t meas_prn[ON_MAX_MEAS];
-  int32_t meas_type[ON_MAX_MEAS];        /* 0 PR, 1 PRR */
+  int32_t meas_type[ON_MAX_MEAS];        /* ON_MEAS_PR or ON_MEAS_PRR */
   on_real meas_z[ON_MAX_MEAS];           /* [m or m/s] measurement minus INS-predicted value */
   on_real meas_los[ON_MAX_MEAS][3];      /* [-] unit line of sight user -> SV, NED */
   on_real innovation[ON_MAX_MEAS];       /* [m or m/s] */
@@ -156,11 +177,16 @@ on_status on_get_covariance(const on_filter* f, on_real p[][ON_MAX_STATES]);
 /* Lower-level steps of on_gnss_epoch_in, for verification against a reference filter and
  * matched-model Monte Carlo: propagate covariance and estimate to the last INS sample time
  * (the discrete model used is left in f->model), and one gated scalar update with a
- * measurement z (minus INS prediction) along line of sight u_ned; type 0 PR, 1 PRR.
+ * measurement z (minus INS prediction) along line of sight u_ned; type ON_MEAS_PR or
+ * ON_MEAS_PRR.
  * on_begin_epoch clears the per-epoch diagnostics. */
 on_status on_propagate(on_filter* f);
 void on_begin_epoch(on_filter* f);
 on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double u_ned[3],
                            double z);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -2,6 +2,10 @@
 #ifndef OSCNAV_ON_GEODESY_H
 #define OSCNAV_ON_GEODESY_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define ON_C 299792458.0             /* [m/s] speed of light */
 #define ON_GM 3.986005e14            /* [m^3/s^2] IS-GPS-200 */
 #define ON_OMEGA_E 7.2921151467e-5   /* [rad/s] Earth rate */
@@ -26,5 +30,9 @@ void on_local_earth_at(double lat, double h, on_local_earth* e);
  * (Titterton & Weston 3.72, 3.87). */
 void on_navigation_rates(const on_local_earth* e, const double v_ned[3], double w_ie[3],
                          double rho[3]);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -30,6 +30,10 @@
 
 #include "oscnav/on_types.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define ON_FDE_WINDOW_MAX 4 /* [epochs] longest innovation window per satellite */
 
 /* History of the satellites in use, one slot per channel (a satellite keeps its slot while it
@@ -81,5 +85,9 @@ on_status on_fde_epoch(on_fde_state* st, const on_fde_config* cfg, on_fde_meas* 
 void on_protection_levels(on_real p_nn, on_real p_ne, on_real p_ee, on_real p_hh, on_real k_h,
                           on_real k_v, on_real threshold, const on_fde_meas* meas, int32_t m,
                           const on_fde_state* st, double* hpl, double* vpl);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -12,6 +12,10 @@
 #include "oscnav/on_types.h"
 #include "oscnav/on_ud.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #define ON_CLOCK_STATES 5 /* b, d, x1f, x2f, w */
 
 /* States 0..8 (position, velocity, psi) form the dense "dynamic" block of the transition; all
@@ -75,6 +79,14 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
                               double dt, on_clock_cache* cache, on_model_scratch* scratch,
                               on_model_discrete* out);
 
+/* The continuous-time error dynamics F of the same model, at ctx: on_model_f_build fills the
+ * sparse INS-block rows (the ones on_model_discretize turns into Phi), on_model_f_apply gives
+ * xd = F x over all n states (INS rows from f, clock rows from the clock model's A). The
+ * filter carries its output state across a bridged INS gap with it. */
+on_status on_model_f_build(const on_config* cfg, const on_model_context* ctx, on_f_rows* f);
+void on_model_f_apply(const on_config* cfg, int32_t n, const on_f_rows* f, const on_real* x,
+                      on_real* xd);
+
 /* The sparse Phi as a dense n x n matrix (verification and diagnostics; not used by the
  * filter itself). */
 void on_model_phi_dense(const on_model_discrete* m, int32_t n, on_real phi[][ON_MAX_STATES]);
@@ -82,5 +94,9 @@ void on_model_phi_dense(const on_model_discrete* m, int32_t n, on_real phi[][ON_
 /* Measurement rows in filter order for a unit line of sight u_ned (user to satellite). */
 void on_model_h_pr(const on_config* cfg, int32_t n, const double u_ned[3], on_sparse_row* h);
 void on_model_h_prr(const on_config* cfg, int32_t n, const double u_ned[3], on_sparse_row* h);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -6,6 +6,10 @@
 #ifndef OSCNAV_ON_PROFILE_H
 #define OSCNAV_ON_PROFILE_H
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef enum {
   ON_PROF_OTHER = 0,   /* outside the phases below (INS samples, API overhead) */
   ON_PROF_EPOCH_CHECK, /* on_gnss_epoch_in: input validation */
@@ -33,6 +37,10 @@ void on_profile_mark(on_profile_phase phase);
 #define ON_PROFILE_MARK(phase) on_profile_mark(phase)
 #else
 #define ON_PROFILE_MARK(phase) ((void)0)
+#endif
+
+#ifdef __cplusplus
+}
 #endif
 
 #endif

@@ -5,6 +5,10 @@
 
 #include "oscnav/on_types.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 /* u: m unit line-of-sight vectors (user to SV, any frame), m <= ON_MAX_CHANNELS.
  * Writes the chosen indices to sel[0..k-1] (ascending) and the GDOP. If m <= k, all are used. */
 on_status on_select_best_gdop(const double u[][3], int32_t m, int32_t k, int32_t* sel,
@@ -12,5 +16,9 @@ on_status on_select_best_gdop(const double u[][3], int32_t m, int32_t k, int32_t
 
 /* GDOP of a set (sqrt(trace((H'H)^-1)), H rows [u, 1]); returns < 0 if singular. */
 double on_gdop(const double u[][3], const int32_t* idx, int32_t k);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -5,6 +5,10 @@
 
 #include <stdint.h>
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 #ifdef OSCNAV_USE_FLOAT
 typedef float on_real; /* filter arithmetic precision (float build option) */
 #define ON_R(x) ((on_real)(x##f))
@@ -22,21 +26,28 @@ typedef double on_real; /* filter arithmetic precision (default) */
 /* Status codes: every API function returns one. Negative = input rejected, state untouched. */
 typedef enum {
   ON_OK = 0,
-  ON_ERR_NULL = -1,           /* a pointer argument was NULL */
-  ON_ERR_NOT_INIT = -2,       /* filter not initialised, or no INS sample yet */
-  ON_ERR_CONFIG = -3,         /* configuration invalid */
-  ON_ERR_NONFINITE = -4,      /* NaN or Inf in an input */
-  ON_ERR_RANGE = -5,          /* an input value out of its physical range */
-  ON_ERR_TIME_BACKWARDS = -6, /* time tag earlier than the last accepted one */
-  ON_ERR_TIME_GAP = -7,       /* gap since the last accepted input too long */
-  ON_ERR_DUPLICATE_PRN = -8,  /* the same PRN twice in one epoch */
-  ON_ERR_NO_EPHEMERIS = -9,   /* measurement for a satellite without ephemeris */
-  ON_ERR_UNHEALTHY = -10,     /* satellite flagged unhealthy */
-  ON_ERR_BAD_EPHEMERIS = -11, /* malformed ephemeris */
-  ON_ERR_TOO_FEW_SV = -12,    /* fewer usable satellites than needed */
-  ON_ERR_NUMERIC = -13,       /* a numerical failure was detected and the update refused */
-  ON_ERR_BUFFER = -14         /* output buffer too small */
+  ON_ERR_NULL = -1,            /* a pointer argument was NULL */
+  ON_ERR_NOT_INIT = -2,        /* filter not initialised, or no INS sample yet */
+  ON_ERR_CONFIG = -3,          /* configuration invalid */
+  ON_ERR_NONFINITE = -4,       /* NaN or Inf in an input */
+  ON_ERR_RANGE = -5,           /* an input value out of its physical range */
+  ON_ERR_TIME_BACKWARDS = -6,  /* time tag earlier than the last accepted one */
+  ON_ERR_TIME_GAP = -7,        /* gap since the last accepted input too long */
+  ON_ERR_DUPLICATE_PRN = -8,   /* the same PRN twice in one epoch */
+  ON_ERR_NO_EPHEMERIS = -9,    /* measurement for a satellite without ephemeris */
+  ON_ERR_UNHEALTHY = -10,      /* satellite flagged unhealthy */
+  ON_ERR_BAD_EPHEMERIS = -11,  /* malformed ephemeris */
+  ON_ERR_TOO_FEW_SV = -12,     /* fewer usable satellites than needed */
+  ON_ERR_NUMERIC = -13,        /* a numerical failure was detected and the update refused */
+  ON_ERR_BUFFER = -14,         /* output buffer too small */
+  ON_ERR_EPHEMERIS_STALE = -15 /* ephemeris valid but too far from its toe at this time */
 } on_status;
+
+/* Channel validity flags (on_channel.flags bits) and scalar measurement types
+ * (on_diagnostics.meas_type); the SIL port static_asserts them against the LCM contract's
+ * gps_measurement_t.FLAG_* and filter_diag_t.MEAS_*. */
+enum { ON_CH_PR_VALID = 1, ON_CH_PRR_VALID = 2 };
+enum { ON_MEAS_PR = 0, ON_MEAS_PRR = 1 };
 
 /* Reasons counted in the diagnostics (index into on_diagnostics.rejected[]). */
 typedef enum {
@@ -50,7 +61,10 @@ typedef enum {
   ON_REJ_GATE_PR,  /* pseudo-range innovation failed the chi-square gate */
   ON_REJ_GATE_PRR, /* pseudo-range-rate innovation failed the gate */
   ON_REJ_NUMERIC,
-  ON_REJ_INS_JUMP, /* INS position discontinuous with the last sample (not yet confirmed) */
+  ON_REJ_INS_JUMP,        /* INS position discontinuous with the last sample (not yet confirmed) */
+  ON_REJ_EPHEMERIS_STALE, /* ephemeris held but |t - toe| beyond ON_EPH_MAX_AGE_S */
+  ON_REJ_GEOMETRY,        /* satellite position or line of sight not computable */
+  ON_REJ_CONFIG,          /* a model or measurement row malformed (a configuration error) */
   ON_REJ_COUNT
 } on_reject_reason;
 
@@ -80,5 +94,9 @@ enum {
   ON_FLAG_EXCLUDED = 8,       /* a satellite is excluded (informational: health stays good) */
   ON_FLAG_PL_UNAVAILABLE = 16 /* no protection level (no epoch yet) */
 };
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

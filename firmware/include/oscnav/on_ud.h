@@ -20,6 +20,10 @@
 
 #include "oscnav/on_types.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 typedef struct {
   on_real u[ON_MAX_STATES][ON_MAX_STATES]; /* unit upper triangular factor */
   on_real d[ON_MAX_STATES]; /* diagonal factor (variances of the decorrelated states) */
@@ -40,8 +44,11 @@ typedef struct {
 #define ON_UD_FIXED_ND1 6
 #define ON_UD_FIXED_ND 9
 
-#define ON_UD_NOISE_GROUP 4 /* [-] process-noise columns fused per Agee-Turner sweep */
-#define ON_NOISE_LEN 5      /* [-] longest process-noise column: the clock block's UD factor */
+#define ON_UD_NOISE_GROUP                                                                   \
+  4                        /* [-] process-noise columns fused per Agee-Turner sweep (fixed: \
+                              rank_one_group is written out for 4; on_ud.c asserts it) */
+#define ON_UD_NOISE_SPAN 3 /* [-] rows a fused column's last row may differ from the first's */
+#define ON_NOISE_LEN 5     /* [-] longest process-noise column: the clock block's UD factor */
 
 /* One column of the process-noise factor G (Qd = G diag(dq) G'), stored compactly: it drives
  * the len consecutive states row .. row + len - 1 (all other entries of the column are 0). */
@@ -99,5 +106,9 @@ on_status on_ud_scalar_update(on_ud* ud, int32_t n, on_real* x, on_real nu, on_r
 
 /* P_ii = sum_j U_ij^2 D_j. */
 on_real on_ud_variance(const on_ud* ud, int32_t n, int32_t i);
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif

@@ -7,7 +7,7 @@
 
 #include "oscnav/on_filter.h"
 #include "oscnav/on_profile.h"
-#include "oscnav/pil_tape.h"
+#include "pil_tape.h"
 #include "semihost.h"
 
 #define SYST_CSR (*(volatile uint32_t*)0xE000E010u)

@@ -4,6 +4,52 @@
 
 namespace oscnav::sil {
 
+// The firmware's named constants are the contract's: each pair is checked at compile time, so a
+// change on one side alone fails the build (unary + compares the two enum types as int).
+using Nav = oscnav::nav_solution_t;
+using Diag = oscnav::filter_diag_t;
+using Meas = oscnav::gps_measurement_t;
+static_assert(+ON_S_RN == +Nav::S_RN && +ON_S_RE == +Nav::S_RE && +ON_S_H == +Nav::S_H);
+static_assert(+ON_S_VN == +Nav::S_VN && +ON_S_VE == +Nav::S_VE && +ON_S_VD == +Nav::S_VD);
+static_assert(+ON_S_PSIN == +Nav::S_PSIN && +ON_S_PSIE == +Nav::S_PSIE &&
+              +ON_S_PSID == +Nav::S_PSID);
+static_assert(+ON_S_BARO == +Nav::S_BARO);
+static_assert(+ON_S_EPSN == +Nav::S_EPSN && +ON_S_EPSE == +Nav::S_EPSE &&
+              +ON_S_EPSD == +Nav::S_EPSD);
+static_assert(+ON_S_MUN == +Nav::S_MUN && +ON_S_MUE == +Nav::S_MUE && +ON_S_MUD == +Nav::S_MUD);
+static_assert(+ON_S_B == +Nav::S_B && +ON_S_D == +Nav::S_D && +ON_S_X1F == +Nav::S_X1F);
+static_assert(+ON_S_X2F == +Nav::S_X2F && +ON_S_WARMUP == +Nav::S_WARMUP);
+static_assert(+ON_S_B == +Nav::NUM_INS_STATES && +ON_MAX_STATES == +Nav::NUM_STATES_MODIFIED);
+static_assert(+ON_MAX_STATES <= +Nav::MAX_STATES);
+static_assert(+ON_HEALTH_GOOD == +Nav::HEALTH_GOOD &&
+              +ON_HEALTH_DEGRADED == +Nav::HEALTH_DEGRADED &&
+              +ON_HEALTH_INVALID == +Nav::HEALTH_INVALID);
+static_assert(+ON_FLAG_COASTING == +Nav::FLAG_COASTING &&
+              +ON_FLAG_RECOVERING == +Nav::FLAG_RECOVERING && +ON_FLAG_FAULT == +Nav::FLAG_FAULT &&
+              +ON_FLAG_EXCLUDED == +Nav::FLAG_EXCLUDED &&
+              +ON_FLAG_PL_UNAVAILABLE == +Nav::FLAG_PL_UNAVAILABLE);
+static_assert(+ON_CH_PR_VALID == +Meas::FLAG_PR_VALID && +ON_CH_PRR_VALID == +Meas::FLAG_PRR_VALID);
+static_assert(+ON_MAX_CHANNELS == +Meas::MAX_CHANNELS);
+static_assert(+ON_MEAS_PR == +Diag::MEAS_PR && +ON_MEAS_PRR == +Diag::MEAS_PRR);
+static_assert(+ON_MAX_MEAS <= +Diag::MAX_MEAS);
+static_assert(+ON_REJ_NONFINITE == +Diag::REJ_NONFINITE && +ON_REJ_RANGE == +Diag::REJ_RANGE &&
+              +ON_REJ_TIME_BACKWARDS == +Diag::REJ_TIME_BACKWARDS &&
+              +ON_REJ_TIME_GAP == +Diag::REJ_TIME_GAP &&
+              +ON_REJ_DUPLICATE_PRN == +Diag::REJ_DUPLICATE_PRN &&
+              +ON_REJ_NO_EPHEMERIS == +Diag::REJ_NO_EPHEMERIS &&
+              +ON_REJ_BAD_EPHEMERIS == +Diag::REJ_BAD_EPHEMERIS);
+static_assert(+ON_REJ_GATE_PR == +Diag::REJ_GATE_PR && +ON_REJ_GATE_PRR == +Diag::REJ_GATE_PRR &&
+              +ON_REJ_NUMERIC == +Diag::REJ_NUMERIC && +ON_REJ_INS_JUMP == +Diag::REJ_INS_JUMP &&
+              +ON_REJ_EPHEMERIS_STALE == +Diag::REJ_EPHEMERIS_STALE &&
+              +ON_REJ_GEOMETRY == +Diag::REJ_GEOMETRY && +ON_REJ_CONFIG == +Diag::REJ_CONFIG);
+static_assert(+ON_EVT_INS_GAP == +Diag::EVT_INS_GAP && +ON_EVT_TIME_JUMP == +Diag::EVT_TIME_JUMP &&
+              +ON_EVT_INS_RESET == +Diag::EVT_INS_RESET &&
+              +ON_EVT_DIVERGENCE == +Diag::EVT_DIVERGENCE &&
+              +ON_EVT_REANCHOR == +Diag::EVT_REANCHOR && +ON_EVT_GNSS_GAP == +Diag::EVT_GNSS_GAP);
+static_assert(+ON_EVT_FAULT_DETECTED == +Diag::EVT_FAULT_DETECTED &&
+              +ON_EVT_FAULT_EXCLUDED == +Diag::EVT_FAULT_EXCLUDED &&
+              +ON_EVT_FAULT_UNEXCLUDED == +Diag::EVT_FAULT_UNEXCLUDED);
+
 on_ins_sample to_ins(const oscnav::ins_t& m) {
   on_ins_sample s{};
   s.utime = m.utime;
@@ -80,6 +126,7 @@ oscnav::nav_solution_t to_nav_solution(const on_solution& s, int64_t seq) {
   }
   m.clock_bias = s.clock_bias;
   m.clock_drift = s.clock_drift;
+  m.sigma_clock_drift = s.sigma_clock_drift;
   m.num_states = s.num_states;
   for (int i = 0; i < s.num_states && i < 24; ++i) {
     m.state[i] = static_cast<double>(s.state[i]);
@@ -123,9 +170,9 @@ oscnav::filter_diag_t to_filter_diag(const on_diagnostics& d, int64_t seq, int64
   for (int k = 0; k < m.num_excluded; ++k) m.excluded_prn[k] = d.excluded_prn[k];
   m.excluded_unhealthy = static_cast<int32_t>(d.excluded_unhealthy);
   m.excluded_fault = static_cast<int32_t>(d.excluded_fault);
-  static_assert(static_cast<int>(ON_REJ_COUNT) == oscnav::filter_diag_t::NUM_REJECT_REASONS,
+  static_assert(static_cast<int>(+ON_REJ_COUNT) == oscnav::filter_diag_t::NUM_REJECT_REASONS,
                 "FILTER_DIAG carries every rejection reason");
-  static_assert(static_cast<int>(ON_EVT_COUNT) == oscnav::filter_diag_t::NUM_EVENTS,
+  static_assert(static_cast<int>(+ON_EVT_COUNT) == oscnav::filter_diag_t::NUM_EVENTS,
                 "FILTER_DIAG carries every event");
   for (int r = 0; r < ON_REJ_COUNT; ++r)
     m.rejected_by_reason[r] = static_cast<int32_t>(d.rejected[r]);

@@ -1,15 +1,13 @@
 // LCM contract messages <-> firmware input structs (the only place the two meet).
 #pragma once
-extern "C" {
-#include "oscnav/on_can.h"
-#include "oscnav/on_filter.h"
-}
 #include "oscnav/can_frame_t.hpp"
 #include "oscnav/filter_diag_t.hpp"
 #include "oscnav/gps_ephemeris_t.hpp"
 #include "oscnav/gps_measurement_t.hpp"
 #include "oscnav/ins_t.hpp"
 #include "oscnav/nav_solution_t.hpp"
+#include "oscnav/on_can.h"
+#include "oscnav/on_filter.h"
 
 namespace oscnav::sil {
 on_ins_sample to_ins(const oscnav::ins_t& m);

@@ -7,9 +7,7 @@
 #include <stdexcept>
 #include <string>
 
-extern "C" {
 #include "oscnav/on_config.h"
-}
 
 namespace oscnav::sil {
 

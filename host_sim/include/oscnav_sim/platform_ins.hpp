@@ -29,8 +29,20 @@ struct InsIndication {
   double baro_alt = 0.0;        // [m] baro reading used by the loop
 };
 
-// INS error state in filter order 1..16 (DESIGN 4.1), indicated minus true.
-using InsErrorVector = Eigen::Matrix<double, 16, 1>;
+// INS error state in filter order (DESIGN 4.1, 0-based), indicated minus true. The indices are
+// the LCM contract's nav_solution_t::S_* (checked where TRUTH is filled, simulator.cpp).
+enum InsErrorIndex : int {
+  kErrPosN = 0,    // [m] north position error
+  kErrPosE = 1,    // [m] east
+  kErrAlt = 2,     // [m] altitude (up)
+  kErrVel = 3,     // [m/s] velocity NED, 3 entries
+  kErrPsi = 6,     // [rad] platform misalignment psi NED, 3 entries
+  kErrBaro = 9,    // [m] baro altimeter error
+  kErrGyro = 10,   // [rad/s] gyro drift, 3 entries
+  kErrAccel = 13,  // [m/s^2] accelerometer bias, 3 entries
+  kInsErrorStates = 16
+};
+using InsErrorVector = Eigen::Matrix<double, kInsErrorStates, 1>;
 
 // Specific force in NED implied by a true trajectory sample (Titterton 3.70 rearranged):
 // f = a - g + (2 w_ie + w_en) x v.

@@ -5,6 +5,11 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from . import paths  # noqa: F401  (puts the generated LCM types on sys.path)
+
+# isort: split
+from oscnav import nav_solution_t  # noqa: E402  (generated LCM types: state indices S_*)
+
 C = 299792458.0
 PHASES = {0: "calibration", 1: "maneuver", 2: "turns", 3: "straight_level"}
 A, E2 = 6378137.0, 6.69437999014e-3
@@ -68,9 +73,6 @@ def errors(log) -> Errors:
         ]
     )
     vel = np.array([m.v_ned for m in nv]) - np.array([m.v_ned for m in tr])
-    n = nv[0].num_states
-    sig = np.array([m.sigma[:n] for m in nv])
-    freq_states = [17, 18] + ([20] if n > 20 else [])
     t = np.array([m.utime for m in tr]) / 1e6
     # True frequency as the receiver can see it: the phase slope over +-1 s (central
     # difference of the 1 Hz truth phase). The instantaneous value carries the 120 Hz
@@ -86,9 +88,9 @@ def errors(log) -> Errors:
         freq=np.array([m.clock_drift for m in nv]) - mean_freq,
         sig_pos=np.array([m.sigma_pos_ned for m in nv]),
         sig_vel=np.array([m.sigma_vel_ned for m in nv]),
-        sig_clock=sig[:, 16],
-        # Diagonal-only sum of the frequency states (their correlation is not in the message).
-        sig_freq=np.sqrt(np.sum(sig[:, freq_states] ** 2, axis=1)),
+        sig_clock=np.array([m.sigma[nav_solution_t.S_B] for m in nv]),
+        # sqrt(h' P h) over the frequency states, their correlation included (from the firmware).
+        sig_freq=np.array([m.sigma_clock_drift for m in nv]),
         truth_freq=mean_freq,
     )
 

@@ -6,6 +6,10 @@
 
 #include "oscnav/on_filter.h"
 
+#ifdef __cplusplus
+extern "C" {
+#endif
+
 enum { PIL_CONFIG = 1, PIL_EPHEMERIS = 2, PIL_INS = 3, PIL_EPOCH = 4, PIL_END = 5 };
 
 typedef struct {
@@ -34,5 +38,9 @@ typedef struct {
   uint32_t cycles;     /* SysTick-derived instruction count of the epoch call (M7 only) */
   uint32_t ins_cycles; /* instruction count of the last INS sample call (M7 only) */
 } pil_output;
+
+#ifdef __cplusplus
+}
+#endif
 
 #endif
