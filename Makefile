@@ -6,7 +6,9 @@ VENV      := .venv
 PY        := $(VENV)/bin/python
 BUILD     := build
 BUILD_TYPE ?= Release
-LCM_DIR   := $(CURDIR)/$(VENV)/lib/python3.11/site-packages/lib/lcm/cmake
+# CMake packages from the venv, asked of the installed packages (no Python version in a path)
+LCM_DIR_CMD := $(PY) -c 'import lcm, pathlib; print(pathlib.Path(lcm.__file__).resolve().parent.parent / "lib" / "lcm" / "cmake")'
+PYBIND11_DIR_CMD := $(PY) -m pybind11 --cmakedir
 # User variables reach programs as environment values and quoted arguments, never as shell
 # text: `make sil SCENARIO='x;cmd'` is a scenario name the tool refuses, not a command.
 unexport SCENARIO RECEIVER REALTIME OUT
@@ -17,13 +19,15 @@ export OSCNAV_OUT_DIR := $(value OUT)
 PYPATH    := $(CURDIR)/$(BUILD)/lcm_types/python/oscnav_lcm:$(CURDIR)/host_sim/python
 export PYTHONPATH := $(PYPATH)
 
-.PHONY: deps build firmware pil test sim sil spy bench fuzz clean format lint
+.PHONY: deps build firmware pil test sim sil spy bench fuzz clean format lint montecarlo
 
 deps:
 	@bash tools/deps.sh
 
-$(BUILD)/build.ninja: CMakeLists.txt | deps
-	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) -Dlcm_DIR=$(LCM_DIR) >/dev/null
+$(BUILD)/build.ninja: CMakeLists.txt Makefile requirements.txt | deps
+	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) \
+	  -Dlcm_DIR="$$($(LCM_DIR_CMD))" -Dpybind11_DIR="$$($(PYBIND11_DIR_CMD))" \
+	  -DPython_EXECUTABLE=$(CURDIR)/$(PY) >/dev/null
 
 build: deps $(BUILD)/build.ninja
 	@cmake --build $(BUILD)
@@ -49,6 +53,25 @@ sil: build
 	  $${OSCNAV_RECEIVER:+--receiver "$$OSCNAV_RECEIVER"} $${OSCNAV_REALTIME:+--realtime} \
 	  $${OSCNAV_OUT_DIR:+--out-dir "$$OSCNAV_OUT_DIR"}
 
+
+# Monte Carlo campaign (in process, on Dask): the paper suite, or SCENARIO=<s> [RECEIVER=<r>];
+# N=<runs per pair> (default 50), CAMPAIGN=<name> (out/mc/<name>), WORKERS=<n> (default: one per
+# core), SCHEDULER=tcp://HOST:PORT (an existing cluster; or DASK_SCHEDULER_ADDRESS). Resumable:
+# run it again after Ctrl-C and only the missing seeds run. Then prints the ensemble summary.
+unexport N CAMPAIGN WORKERS SCHEDULER
+export OSCNAV_N := $(value N)
+export OSCNAV_CAMPAIGN := $(value CAMPAIGN)
+export OSCNAV_WORKERS := $(value WORKERS)
+export OSCNAV_SCHEDULER := $(value SCHEDULER)
+montecarlo: build
+	@env PYTHONPATH=$(CURDIR)/host_sim/python $(PY) -m oscnav_tools.montecarlo \
+	  $${OSCNAV_SCENARIO:+--scenario "$$OSCNAV_SCENARIO"} \
+	  $${OSCNAV_RECEIVER:+--receiver "$$OSCNAV_RECEIVER"} $${OSCNAV_N:+-n "$$OSCNAV_N"} \
+	  --campaign "$${OSCNAV_CAMPAIGN:-default}" $${OSCNAV_WORKERS:+--workers "$$OSCNAV_WORKERS"} \
+	  $${OSCNAV_SCHEDULER:+--scheduler "$$OSCNAV_SCHEDULER"} \
+	  $${OSCNAV_OUT_DIR:+--out-dir "$$OSCNAV_OUT_DIR"}
+	@exec env PYTHONPATH=$(CURDIR)/host_sim/python $(PY) -m oscnav_tools.ensemble \
+	  "$${OSCNAV_OUT_DIR:-out/mc}/$${OSCNAV_CAMPAIGN:-default}"
 
 # Live monitoring: lcm-spy with the generated types jar (every channel decodes).
 spy: build

@@ -11,7 +11,7 @@ DEB_PACKAGES=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
   cppcheck clang-format clang-14 libclang-rt-14-dev
   default-jdk-headless iproute2 util-linux procps
-  python3 python3-venv
+  python3 python3-venv python3-dev
 )
 
 SUDO=""

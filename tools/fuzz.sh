@@ -21,7 +21,7 @@ if [ -z "$CC_BIN" ] || [ -z "$CXX_BIN" ]; then
   echo "fuzz: clang not found (make deps installs clang-14 and libclang-rt-14-dev)" >&2
   exit 2
 fi
-LCM_DIR="$PWD/.venv/lib/python3.11/site-packages/lib/lcm/cmake"
+source tools/venv_paths.sh
 if [ ! -f build-fuzz/build.ninja ]; then
   CC=$CC_BIN CXX=$CXX_BIN cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
     -DOSCNAV_FUZZ=ON -Dlcm_DIR="$LCM_DIR" > /dev/null

@@ -13,8 +13,9 @@ clang-format --dry-run --Werror $(git ls-files '*.c' '*.h' '*.cpp' '*.hpp')
 echo "== ctest"
 ctest --test-dir build --output-on-failure -j2
 echo "== ASan/UBSan: firmware_tests, host_sim_tests"
+source tools/venv_paths.sh
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOSCNAV_SANITIZE=ON \
-  -Dlcm_DIR="$PWD/.venv/lib/python3.11/site-packages/lib/lcm/cmake" > /dev/null
+  -Dlcm_DIR="$LCM_DIR" > /dev/null
 cmake --build build-asan --target firmware_tests firmware_tests_float host_sim_tests
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 build-asan/tests/firmware/firmware_tests --gtest_brief=1

@@ -4,7 +4,8 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CLASSPATH="$PWD/build/lcm_types/oscnav_types.jar"
-SPY=.venv/lib/python3.11/site-packages/bin/lcm-spy
+source tools/venv_paths.sh
+SPY="$LCM_BIN/lcm-spy"
 URL='udpm://239.255.76.67:7667?ttl=0'
 pidfile=out/sil/live_netns.pid
 if [ -f "$pidfile" ] && kill -0 "$(cat "$pidfile")" 2>/dev/null; then

@@ -173,9 +173,11 @@ static void f_add_cross(on_f_rows* o, int row, int col, const double w[3], doubl
 /* Inlined into both callers (on_model_discretize, on_model_f_build): as a call of its own its
  * frame would stack on the discretisation's and push on_gnss_epoch_in past the 2 KiB budget. */
 #if defined(__GNUC__)
-__attribute__((always_inline))
+#define ON_ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define ON_ALWAYS_INLINE static inline
 #endif
-static inline void ins_block_f(const on_config* cfg, const on_model_context* ctx, on_f_rows* o) {
+ON_ALWAYS_INLINE void ins_block_f(const on_config* cfg, const on_model_context* ctx, on_f_rows* o) {
   f_clear(o);
   on_local_earth le;
   on_local_earth_at(ctx->lat, ctx->h, &le);

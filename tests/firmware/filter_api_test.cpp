@@ -247,7 +247,9 @@ TEST_F(Fixture, ClockDriftSigmaIncludesTheCorrelations) {
     diag += p[a][a];
     for (int b : idx) hph += p[a][b];
   }
-  EXPECT_NEAR(s.sigma_clock_drift, std::sqrt(hph), 1e-12 * std::sqrt(hph));
+  // float build: P is rebuilt from a float UD factor (eps 6e-8, ~20 terms) on both sides
+  const double tol = sizeof(on_real) == 4 ? 1e-6 : 1e-12;
+  EXPECT_NEAR(s.sigma_clock_drift, std::sqrt(hph), tol * std::sqrt(hph));
   EXPECT_GT(std::fabs(std::sqrt(diag) - std::sqrt(hph)), 1e-3 * std::sqrt(hph))
       << "d and x1f are correlated after 20 epochs";
 }

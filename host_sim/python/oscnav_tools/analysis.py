@@ -53,44 +53,72 @@ class Errors:
         return np.hypot(self.sig_vel[:, 0], self.sig_vel[:, 1])
 
 
-def errors(log) -> Errors:
-    """Pairs every TRUTH message with the NAV_SOLUTION of the same time (the one after the
-    INS sample; at an epoch, before its update)."""
+def log_arrays(log) -> dict:
+    """The per-sample arrays of a SIL log, named as the in-process runner returns them
+    (oscnav_mission.run): every TRUTH message paired with the NAV_SOLUTION of the same time
+    (the one after the INS sample; at an epoch, before its update)."""
     nav = {m.utime: m for m in log.messages["NAV_SOLUTION"]}
     rows = [(tr, nav[tr.utime]) for tr in log.messages["TRUTH"] if tr.utime in nav]
     if not rows:
         raise ValueError("no TRUTH / NAV_SOLUTION pairs in the log")
     tr = [r[0] for r in rows]
     nv = [r[1] for r in rows]
-    lat_t = np.array([m.lat for m in tr])
-    h_t = np.array([m.h for m in tr])
-    rm, rn = radii(lat_t, h_t)
+    return {
+        "t": np.array([m.utime for m in tr]) / 1e6,
+        "phase": np.array([m.phase for m in tr]),
+        "truth_lat": np.array([m.lat for m in tr]),
+        "truth_lon": np.array([m.lon for m in tr]),
+        "truth_h": np.array([m.h for m in tr]),
+        "truth_v": np.array([m.v_ned for m in tr]),
+        "truth_clock_phase": np.array([m.clock_phase for m in tr]),
+        "lat": np.array([m.lat for m in nv]),
+        "lon": np.array([m.lon for m in nv]),
+        "h": np.array([m.h for m in nv]),
+        "v": np.array([m.v_ned for m in nv]),
+        "clock_bias": np.array([m.clock_bias for m in nv]),
+        "clock_drift": np.array([m.clock_drift for m in nv]),
+        "sigma_pos": np.array([m.sigma_pos_ned for m in nv]),
+        "sigma_vel": np.array([m.sigma_vel_ned for m in nv]),
+        "sigma_clock": np.array([m.sigma[nav_solution_t.S_B] for m in nv]),
+        "sigma_clock_drift": np.array([m.sigma_clock_drift for m in nv]),
+    }
+
+
+def errors(log) -> Errors:
+    """Estimation errors of a SIL log (see log_arrays)."""
+    return errors_from_arrays(log_arrays(log))
+
+
+def errors_from_arrays(d: dict) -> Errors:
+    """Estimate minus truth from per-sample arrays (log_arrays, or oscnav_mission.run)."""
+    lat_t = d["truth_lat"]
+    rm, rn = radii(lat_t, d["truth_h"])
     pos = np.column_stack(
         [
-            (np.array([m.lat for m in nv]) - lat_t) * rm,
-            (np.array([m.lon for m in nv]) - np.array([m.lon for m in tr])) * rn * np.cos(lat_t),
-            np.array([m.h for m in nv]) - h_t,
+            (d["lat"] - lat_t) * rm,
+            (d["lon"] - d["truth_lon"]) * rn * np.cos(lat_t),
+            d["h"] - d["truth_h"],
         ]
     )
-    vel = np.array([m.v_ned for m in nv]) - np.array([m.v_ned for m in tr])
-    t = np.array([m.utime for m in tr]) / 1e6
+    t = d["t"]
     # True frequency as the receiver can see it: the phase slope over +-1 s (central
     # difference of the 1 Hz truth phase). The instantaneous value carries the 120 Hz
     # vibration ripple (~1 m/s rms) that no Doppler count or filter state represents.
-    phase_m = C * np.array([m.clock_phase for m in tr])
+    phase_m = C * d["truth_clock_phase"]
     mean_freq = np.gradient(phase_m, t)
+    sig_clock = d["sigma_clock"] if "sigma_clock" in d else d["sigma"][:, nav_solution_t.S_B]
     return Errors(
         t=t,
-        phase=np.array([m.phase for m in tr]),
+        phase=d["phase"],
         pos=pos,
-        vel=vel,
-        clock=np.array([m.clock_bias for m in nv]) - C * np.array([m.clock_phase for m in tr]),
-        freq=np.array([m.clock_drift for m in nv]) - mean_freq,
-        sig_pos=np.array([m.sigma_pos_ned for m in nv]),
-        sig_vel=np.array([m.sigma_vel_ned for m in nv]),
-        sig_clock=np.array([m.sigma[nav_solution_t.S_B] for m in nv]),
+        vel=d["v"] - d["truth_v"],
+        clock=d["clock_bias"] - phase_m,
+        freq=d["clock_drift"] - mean_freq,
+        sig_pos=d["sigma_pos"],
+        sig_vel=d["sigma_vel"],
+        sig_clock=sig_clock,
         # sqrt(h' P h) over the frequency states, their correlation included (from the firmware).
-        sig_freq=np.array([m.sigma_clock_drift for m in nv]),
+        sig_freq=d["sigma_clock_drift"],
         truth_freq=mean_freq,
     )
 

@@ -3,9 +3,15 @@ before/after a change): which runs are byte-identical and, where not, the larges
 of each field. Fields present in only one of the two message versions are listed, not compared.
 
     python -m oscnav_tools.compare_nav OLD_ROOT NEW_ROOT      (roots as given to sil --out-dir)
+    python -m oscnav_tools.compare_nav --digest LOG            (regression digest, JSON)
+
+The digest (SHA-256 of the encoded NAV_SOLUTION stream, and the mean |value| of every numeric
+field) is what tests/python/test_regression.py holds the baseline run to.
 """
 
 import argparse
+import hashlib
+import json
 import sys
 from pathlib import Path
 
@@ -54,11 +60,34 @@ def compare_run(old_log: Path, new_log: Path) -> dict:
     return out
 
 
+def digest(msgs: list) -> dict:
+    """SHA-256 of the encoded messages in order, their count, and per numeric field the mean
+    |value| (a summary that tells which field moved when the hash does not match)."""
+    h = hashlib.sha256()
+    for m in msgs:
+        h.update(m.encode())
+    means = {}
+    for f in _fields(msgs[0]):
+        x = np.array([np.asarray(getattr(m, f), dtype=float) for m in msgs])
+        means[f] = float(np.mean(np.abs(x)))
+    return {"messages": len(msgs), "sha256": h.hexdigest(), "mean_abs": means}
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("old_root")
-    ap.add_argument("new_root")
+    ap.add_argument("--digest", metavar="LOG", help="print the regression digest of LOG")
+    ap.add_argument("old_root", nargs="?")
+    ap.add_argument("new_root", nargs="?")
     args = ap.parse_args(argv)
+    if args.digest:
+        try:
+            print(json.dumps(digest(_nav(Path(args.digest))), indent=1, sort_keys=True))
+        except (ValueError, OSError) as err:
+            print(f"compare_nav: {err}", file=sys.stderr)
+            return 2
+        return 0
+    if not (args.old_root and args.new_root):
+        ap.error("give OLD_ROOT and NEW_ROOT, or --digest LOG")
     old_root, new_root = Path(args.old_root) / "sil", Path(args.new_root) / "sil"
     runs = sorted(p.relative_to(old_root).parent for p in old_root.rglob("run.lcmlog"))
     if not runs:

@@ -1,5 +1,6 @@
 """Repository locations and the generated LCM Python types."""
 
+import importlib.util
 import os
 import sys
 from pathlib import Path
@@ -12,7 +13,9 @@ LIVE_PID = ROOT / "out" / "sil" / "live_netns.pid"  # where `make spy` looks, wh
 HOST_SIM = BUILD / "host_sim" / "host_sim"
 SIL_NODE = BUILD / "firmware" / "oscnav_sil"
 RECORDER = BUILD / "firmware" / "oscnav_recorder"
-LCM_BIN = ROOT / ".venv" / "lib" / "python3.11" / "site-packages" / "bin"
+# lcm-gen, lcm-spy, lcm-logger of the lcm wheel, found through the installed package
+_LCM_SPEC = importlib.util.find_spec("lcm")
+LCM_BIN = Path(_LCM_SPEC.origin).resolve().parent.parent / "bin" if _LCM_SPEC else Path("lcm-bin")
 TYPES_JAR = BUILD / "lcm_types" / "oscnav_types.jar"
 DBC = ROOT / "firmware" / "dbc" / "oscnav.dbc"
 DEFAULT_URL = "udpm://239.255.76.67:7667?ttl=0"

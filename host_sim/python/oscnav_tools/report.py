@@ -4,6 +4,7 @@ beside our numbers, and the same numbers in out/report/summary.json."""
 
 import html
 import json
+import os
 
 import numpy as np
 
@@ -286,6 +287,25 @@ def print_table(summ: dict) -> None:
         print("  ".join(str(c).ljust(w) for c, w in zip(r, widths, strict=True)))
 
 
+def _campaigns_html(report_dir) -> str:
+    """Links to the Monte Carlo campaigns under out/mc (make montecarlo), beside the single
+    runs: their ensemble figures and consistency tables."""
+    mc = paths.OUT / "mc"
+    pages = sorted(mc.glob("*/index.html")) if mc.is_dir() else []
+    if not pages:
+        return (
+            "<h2>Ensembles</h2><p>No Monte Carlo campaign yet: <code>make montecarlo</code> runs "
+            "the suite on ensembles (out/mc/), and its pages are linked here.</p>"
+        )
+    items = "".join(
+        f"<li><a href='{os.path.relpath(p, report_dir)}'>{p.parent.name}</a></li>" for p in pages
+    )
+    return (
+        "<h2>Ensembles</h2><p>The figures above are single runs; the Monte Carlo campaigns "
+        f"show the same quantities over many seeds:</p><ul>{items}</ul>"
+    )
+
+
 def build(names, runs, sweep, check_log, turn_sweep=None, fault_rows=None) -> str:
     turn_sweep = turn_sweep or []
     fault_rows = fault_rows or {}
@@ -343,6 +363,7 @@ def build(names, runs, sweep, check_log, turn_sweep=None, fault_rows=None) -> st
     if fault_rows:
         section = faults.html_section(fault_rows, "faults_pl.png")
         page = page.replace("</body></html>", section + "</body></html>")
+    page = page.replace("</body></html>", _campaigns_html(REPORT) + "</body></html>")
     (REPORT / "index.html").write_text(page)
     print_table(summ)
     print(

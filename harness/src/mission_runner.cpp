@@ -1,0 +1,316 @@
+#include "oscnav_harness/mission_runner.hpp"
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <limits>
+#include <memory>
+#include <stdexcept>
+
+#include "lcm_convert.hpp"
+#include "oscnav/nav_solution_t.hpp"
+#include "oscnav_sim/simulator.hpp"
+
+namespace oscnav::harness {
+
+void truth_state(const oscnav::truth_t& t, int32_t n, double* out) {
+  constexpr double c = 299792458.0;  // [m/s]
+  for (int i = 0; i < oscnav::nav_solution_t::NUM_INS_STATES; ++i) out[i] = t.ins_error[i];
+  const bool warm = n > ON_S_WARMUP;
+  out[ON_S_B] = c * t.clock_phase;
+  // The filter's d is every frequency error it does not model as x1f or w (DESIGN 4.2).
+  out[ON_S_D] = c * (t.clock_freq_total - t.clock_x1f - (warm ? t.clock_df_w : 0.0));
+  out[ON_S_X1F] = c * t.clock_x1f;
+  out[ON_S_X2F] = c * t.clock_x2f;
+  if (warm) out[ON_S_WARMUP] = c * t.clock_df_w;
+}
+
+double scaled_nees(const Eigen::MatrixXd& p, const Eigen::VectorXd& e) {
+  // Scaled to a correlation matrix first: the states span 1e-7 rad/s to 1e2 m.
+  const Eigen::VectorXd sd = p.diagonal().cwiseSqrt();
+  const Eigen::MatrixXd corr = sd.asDiagonal().inverse() * p * sd.asDiagonal().inverse();
+  const Eigen::VectorXd es = e.cwiseQuotient(sd);
+  return es.dot(corr.ldlt().solve(es));
+}
+
+namespace {
+
+template <typename T>
+void push3(std::vector<T>& v, const double* x) {
+  v.insert(v.end(), x, x + 3);
+}
+
+// The SIL node's message handling without the transport: each simulator message is converted
+// and handed to the firmware as the node does on receipt (lockstep order).
+class FirmwareSink : public sim::MessageSink {
+ public:
+  FirmwareSink(const on_config& cfg, bool keep, MissionResult& out) : keep_(keep), out_(out) {
+    if (on_init(&filter_, &cfg, &eph_) != ON_OK)
+      throw std::invalid_argument("on_init rejected the receiver configuration");
+    out_.num_states = filter_.n;
+  }
+  void on_ins(const oscnav::ins_t& m) override {
+    const on_ins_sample s = sil::to_ins(m);
+    if (on_ins_sample_in(&filter_, &s) != ON_OK) return;  // the node publishes nothing either
+    on_get_solution(&filter_, &sol_);
+    have_sol_ = true;
+    if (keep_) {
+      const oscnav::nav_solution_t nav = sil::to_nav_solution(sol_, out_.nav_count);
+      const int size = nav.getEncodedSize();
+      const size_t at = out_.nav_encoded.size();
+      out_.nav_encoded.resize(at + static_cast<size_t>(size));
+      nav.encode(out_.nav_encoded.data() + at, 0, size);
+    }
+    ++out_.nav_count;
+  }
+  void on_ephemeris(const oscnav::gps_ephemeris_t& m) override {
+    const ::on_ephemeris e = sil::to_ephemeris(m);
+    (void)on_load_ephemeris(&filter_, &e);  // a refused one is counted by the firmware
+  }
+  void on_measurement(const oscnav::gps_measurement_t& m) override {
+    if (m.num_channels < 0 || m.num_channels > ON_MAX_CHANNELS) return;  // as the node drops it
+    const on_gnss_epoch e = sil::to_epoch(m);
+    const ::on_status st = on_gnss_epoch_in(&filter_, &e);
+    on_diagnostics d;
+    on_get_diagnostics(&filter_, &d);
+    const oscnav::filter_diag_t fd = sil::to_filter_diag(d, 0, d.epochs, 0.0);
+    out_.epoch_t.push_back(static_cast<double>(m.utime) * 1e-6);
+    out_.epoch_status.push_back(st);
+    const bool fresh = st == ON_OK;
+    out_.nis.push_back(fresh ? fd.nis : 0.0);
+    int32_t acc = 0;
+    for (int k = 0; fresh && k < fd.num_meas; ++k) acc += fd.accepted[k];
+    out_.num_accepted.push_back(acc);
+    out_.num_meas.push_back(fresh ? fd.num_meas : 0);
+    out_.rejected_gate.push_back(fd.rejected_gate);
+    out_.rejected_input.push_back(fd.rejected_input);
+    out_.excluded_fault.push_back(fd.excluded_fault);
+    out_.nees.push_back(std::numeric_limits<double>::quiet_NaN());  // set by the epoch's TRUTH
+    epoch_utime_ = fresh ? m.utime : -1;
+  }
+  void on_truth(const oscnav::truth_t& t) override {
+    if (t.utime == epoch_utime_) out_.nees.back() = nees(t);
+    if (!have_sol_ || sol_.utime != t.utime) return;  // no solution of that INS sample
+    MissionResult& r = out_;
+    const int n = r.num_states;
+    r.t.push_back(static_cast<double>(t.utime) * 1e-6);
+    r.phase.push_back(t.phase);
+    r.truth_lat.push_back(t.lat);
+    r.truth_lon.push_back(t.lon);
+    r.truth_h.push_back(t.h);
+    push3(r.truth_v, t.v_ned);
+    r.truth_clock_phase.push_back(t.clock_phase);
+    double ts[ON_MAX_STATES];
+    truth_state(t, n, ts);
+    r.truth_state.insert(r.truth_state.end(), ts, ts + n);
+    r.lat.push_back(sol_.lat);
+    r.lon.push_back(sol_.lon);
+    r.h.push_back(sol_.h);
+    push3(r.v, sol_.v_ned);
+    r.clock_bias.push_back(sol_.clock_bias);
+    r.clock_drift.push_back(sol_.clock_drift);
+    push3(r.sigma_pos, sol_.sigma_pos);
+    push3(r.sigma_vel, sol_.sigma_vel);
+    r.sigma_clock_drift.push_back(sol_.sigma_clock_drift);
+    for (int i = 0; i < n; ++i) {
+      r.state.push_back(static_cast<double>(sol_.state[i]));
+      r.sigma.push_back(static_cast<double>(sol_.sigma[i]));
+    }
+    r.hpl.push_back(sol_.hpl);
+    r.vpl.push_back(sol_.vpl);
+    r.health.push_back(sol_.health);
+    r.flags.push_back(sol_.flags);
+  }
+  void on_status(const oscnav::sim_status_t&) override {}
+
+ private:
+  // NEES of the updated estimate at the epoch: (x - x_true)' P^-1 (x - x_true), n dof.
+  double nees(const oscnav::truth_t& t) {
+    const int n = filter_.n;
+    on_real(*p)[ON_MAX_STATES] = cov_;
+    if (on_get_covariance(&filter_, p) != ON_OK) return std::numeric_limits<double>::quiet_NaN();
+    double ts[ON_MAX_STATES];
+    truth_state(t, n, ts);
+    Eigen::MatrixXd pm(n, n);
+    Eigen::VectorXd e(n);
+    for (int i = 0; i < n; ++i) {
+      e(i) = static_cast<double>(filter_.x[i]) - ts[i];
+      for (int j = 0; j < n; ++j) pm(i, j) = static_cast<double>(p[i][j]);
+    }
+    return scaled_nees(pm, e);
+  }
+
+  int64_t epoch_utime_ = -1;
+  on_real cov_[ON_MAX_STATES][ON_MAX_STATES]{};  // covariance scratch (per runner: thread-safe)
+  on_filter filter_{};
+  on_ephemeris_store eph_{};
+  on_solution sol_{};
+  bool have_sol_ = false;
+  bool keep_;
+  MissionResult& out_;
+};
+
+}  // namespace
+
+MissionResult run_mission(const sim::Scenario& sc, const on_config& cfg, bool keep_nav_encoded) {
+  for (const sim::Fault& f : sc.faults)
+    if (f.kind == sim::FaultKind::kDuplicate || f.kind == sim::FaultKind::kReorder)
+      throw std::invalid_argument("scenario " + sc.name + " has a transport fault (" + f.name +
+                                  ") that only the SIL node's input guard handles: run it with "
+                                  "make sil");
+  MissionResult out;
+  const size_t samples = static_cast<size_t>(sc.duration_s) + 64;
+  out.t.reserve(samples);
+  auto sink = std::make_unique<FirmwareSink>(cfg, keep_nav_encoded, out);
+  sim::Simulator simulator(sc);
+  simulator.start(*sink);
+  while (simulator.step(*sink)) {
+  }
+  return out;
+}
+
+namespace {
+
+// Collects the simulator's INS samples and epoch times (the trajectory the matched model flies).
+class TrajectorySink : public sim::MessageSink {
+ public:
+  struct Item {
+    bool epoch;
+    on_ins_sample ins;
+    int64_t utime;
+  };
+  std::vector<Item> items;
+  void on_ins(const oscnav::ins_t& m) override { items.push_back({false, sil::to_ins(m), 0}); }
+  void on_ephemeris(const oscnav::gps_ephemeris_t&) override {}
+  void on_measurement(const oscnav::gps_measurement_t& m) override {
+    items.push_back({true, {}, m.utime});
+  }
+  void on_truth(const oscnav::truth_t&) override {}
+  void on_status(const oscnav::sim_status_t&) override {}
+};
+
+// Splitmix64 + Box-Muller: a self-contained normal source for the matched-model truth.
+class Normal {
+ public:
+  explicit Normal(uint64_t seed) : s_(seed) {}
+  double operator()() {
+    if (have_) {
+      have_ = false;
+      return spare_;
+    }
+    const double u1 = (static_cast<double>(next() >> 11) + 0.5) * 0x1.0p-53;
+    const double u2 = static_cast<double>(next() >> 11) * 0x1.0p-53;
+    const double r = std::sqrt(-2.0 * std::log(u1)), a = 6.283185307179586 * u2;
+    spare_ = r * std::sin(a);
+    have_ = true;
+    return r * std::cos(a);
+  }
+
+ private:
+  uint64_t next() {
+    uint64_t z = (s_ += 0x9e3779b97f4a7c15ULL);
+    z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+    z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+    return z ^ (z >> 31);
+  }
+  uint64_t s_;
+  double spare_ = 0.0;
+  bool have_ = false;
+};
+
+}  // namespace
+
+MissionResult run_matched_model(const sim::Scenario& sc, const on_config& cfg, uint64_t seed) {
+  TrajectorySink traj;
+  {
+    sim::Simulator simulator(sc);
+    simulator.start(traj);
+    while (simulator.step(traj)) {
+    }
+  }
+  auto f = std::make_unique<on_filter>();
+  auto eph = std::make_unique<on_ephemeris_store>();
+  if (on_init(f.get(), &cfg, eph.get()) != ON_OK)
+    throw std::invalid_argument("on_init rejected the receiver configuration");
+  const int n = f->n;
+  MissionResult out;
+  out.num_states = n;
+  Normal rng(seed);
+  Eigen::VectorXd x(n);
+  for (int i = 0; i < n; ++i) x(i) = static_cast<double>(cfg.p0_sigma[i]) * rng();
+  static_assert(ON_MAX_STATES == 21);
+  std::vector<on_real> phi_rows(ON_MAX_STATES * ON_MAX_STATES);
+  auto* phi = reinterpret_cast<on_real(*)[ON_MAX_STATES]>(phi_rows.data());
+  std::vector<on_real> cov(ON_MAX_STATES * ON_MAX_STATES);
+  auto* p = reinterpret_cast<on_real(*)[ON_MAX_STATES]>(cov.data());
+  const double kPi = 3.14159265358979323846;
+  for (const TrajectorySink::Item& it : traj.items) {
+    if (!it.epoch) {
+      if (on_ins_sample_in(f.get(), &it.ins) != ON_OK)
+        throw std::runtime_error("matched model: INS sample refused");
+      continue;
+    }
+    const int64_t t_cov = f->epoch_utime;
+    if (on_propagate(f.get()) != ON_OK) throw std::runtime_error("matched model: propagation");
+    if (f->epoch_utime != t_cov) {  // truth through the filter's own discrete model
+      on_model_phi_dense(&f->model, n, phi);
+      Eigen::MatrixXd ph(n, n);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) ph(i, j) = static_cast<double>(phi[i][j]);
+      Eigen::VectorXd w = Eigen::VectorXd::Zero(n);
+      for (int q = 0; q < f->model.nq; ++q) {
+        const on_noise_col& c = f->model.noise[q];
+        const double a = std::sqrt(static_cast<double>(c.dq)) * rng();
+        for (int i = 0; i < c.len; ++i) w(c.row + i) += static_cast<double>(c.g[i]) * a;
+      }
+      x = ph * x + w;
+    }
+    on_begin_epoch(f.get());
+    // Four satellites on a slowly turning sky, PR and PRR each, from the filter's own H and R.
+    const double t = static_cast<double>(it.utime) * 1e-6;
+    const double el[4] = {1.2, 0.5, 0.35, 0.8}, az0[4] = {0.0, 1.6, 3.5, 5.2};
+    for (int s = 0; s < 4; ++s) {
+      const double az = az0[s] + 2.0 * kPi * t / 43082.0;
+      const double u[3] = {std::cos(el[s]) * std::cos(az), std::cos(el[s]) * std::sin(az),
+                           -std::sin(el[s])};
+      for (int type = ON_MEAS_PR; type <= ON_MEAS_PRR; ++type) {
+        on_sparse_row h{};
+        if (type == ON_MEAS_PR)
+          on_model_h_pr(&cfg, n, u, &h);
+        else
+          on_model_h_prr(&cfg, n, u, &h);
+        double hx = 0.0;
+        for (int q = 0; q < h.nnz; ++q) hx += static_cast<double>(h.val[q]) * x(h.col[q]);
+        const double r = static_cast<double>(type == ON_MEAS_PR ? cfg.r_pr : cfg.r_prr);
+        if (on_update_scalar(f.get(), s + 1, type, u, r * rng() + hx) != ON_OK)
+          throw std::runtime_error("matched model: update refused");
+      }
+    }
+    double nis = 0.0;
+    int32_t acc = 0;
+    for (int k = 0; k < f->diag.num_meas; ++k) {
+      const double nu = f->diag.innovation[k], sg = f->diag.innovation_sigma[k];
+      nis += nu * nu / (sg * sg);  // gated ones too: the truth is the model's, nothing is bad
+      ++acc;
+    }
+    if (on_get_covariance(f.get(), p) != ON_OK) throw std::runtime_error("matched model: P");
+    Eigen::MatrixXd pm(n, n);
+    Eigen::VectorXd e(n);
+    for (int i = 0; i < n; ++i) {
+      e(i) = static_cast<double>(f->x[i]) - x(i);
+      for (int j = 0; j < n; ++j) pm(i, j) = static_cast<double>(p[i][j]);
+    }
+    out.epoch_t.push_back(t);
+    out.epoch_status.push_back(ON_OK);
+    out.nis.push_back(nis);
+    out.num_accepted.push_back(acc);
+    out.num_meas.push_back(f->diag.num_meas);
+    out.rejected_gate.push_back(
+        static_cast<int32_t>(f->diag.rejected[ON_REJ_GATE_PR] + f->diag.rejected[ON_REJ_GATE_PRR]));
+    out.rejected_input.push_back(0);
+    out.excluded_fault.push_back(0);
+    out.nees.push_back(scaled_nees(pm, e));
+  }
+  return out;
+}
+
+}  // namespace oscnav::harness
