@@ -106,18 +106,27 @@ void Oscillator::draw_initial_state() {
     x_(j) = v(1);
   };
   draw_block(kX1f, kX2f, flicker_.q1, flicker_.q2);
+  // Every environmental source takes its draws whether or not it is enabled, so switching one
+  // off leaves the realisation of the others as it was (common random numbers across the
+  // error budget's single-source worlds, oscnav_tools.budget); a disabled block stays 0.
+  auto skip = [this](int draws) {
+    for (int k = 0; k < draws; ++k) (void)rng_.normal();
+  };
   if (p_.temperature_enabled)
     draw_block(kThermalFreq, kTemperature, 0.0,
                2.0 * p_.temp_sigma_degc * p_.temp_sigma_degc / p_.temp_tau_s);
-  if (p_.warmup_enabled) {
-    // Variance at mission start sigma_w^2 exp(-2 t_on / tau_w) (paper, warm-up model).
+  else
+    skip(2);
+  // Warm-up: variance at mission start sigma_w^2 exp(-2 t_on / tau_w) (paper, warm-up model).
+  const double w = rng_.normal();
+  if (p_.warmup_enabled)
     x_(kWarmupFreq) =
-        std::sqrt(p_.warmup_sigma2 * std::exp(-2.0 * p_.warmup_t_on_s / p_.warmup_tau_s)) *
-        rng_.normal();
-  }
+        std::sqrt(p_.warmup_sigma2 * std::exp(-2.0 * p_.warmup_t_on_s / p_.warmup_tau_s)) * w;
   if (p_.vibration_enabled) {
     const double gain = p_.vib_k_v_per_g * p_.vib_omega_n * p_.vib_omega_n;
     draw_block(kVibFreq, kVibRate, 0.0, gain * gain * p_.vib_q_v_g2s);
+  } else {
+    skip(2);
   }
 }
 

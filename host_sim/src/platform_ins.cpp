@@ -51,7 +51,9 @@ PlatformIns::PlatformIns(const InsParams& p, const TrajectorySample& truth0, dou
 
 Eigen::Vector3d PlatformIns::sense(const TrajectorySample& truth) {
   Eigen::Vector3d f = c_pn_.transpose() * true_specific_force_ned(truth) + mu_;
-  if (p_.errors_enabled && p_.accel_white_psd > 0.0) {
+  // Drawn even at zero PSD: the stream it shares with the gyro random walk then stays the same
+  // when one of them is switched off (common random numbers, oscnav_tools.budget).
+  if (p_.errors_enabled) {
     const double s = std::sqrt(p_.accel_white_psd / dt_);
     for (int i = 0; i < 3; ++i) f(i) += s * rng_.normal();
   }
@@ -86,7 +88,7 @@ void PlatformIns::step(const TrajectorySample& truth_next, double baro_next) {
   const Eigen::Vector3d w_in = 0.5 * (w_in_now + w_in_next);
   c_pn_ =
       rotation_from_vector(-w_in * dt_) * c_pn_ * rotation_from_vector((w_cmd_mid + eps_) * dt_);
-  if (p_.errors_enabled && p_.gyro_rw_q > 0.0) {
+  if (p_.errors_enabled) {  // drawn even at zero q (see sense())
     const double s = std::sqrt(p_.gyro_rw_q * dt_);
     for (int i = 0; i < 3; ++i) eps_(i) += s * rng_.normal();
   }

@@ -46,9 +46,13 @@ SignalErrorSample SignalErrors::sample(int prn, double elev) {
     s.multipath_m = mp_pr_[prn].value();
     s.multipath_mps = mp_prr_[prn].value();
   }
+  // The noise is drawn whether or not it is enabled: the stream it shares with the correlated
+  // errors then stays the same, so switching one source off leaves every other source's
+  // realisation as it was (common random numbers for the error budget, oscnav_tools.budget).
+  const double n_pr = rng_.normal(), n_prr = rng_.normal();
   if (p_.noise_enabled) {
-    s.noise_m = p_.noise_pr_sigma_m * rng_.normal();
-    s.noise_mps = p_.noise_prr_sigma_mps * rng_.normal();
+    s.noise_m = p_.noise_pr_sigma_m * n_pr;
+    s.noise_mps = p_.noise_prr_sigma_mps * n_prr;
   }
   return s;
 }

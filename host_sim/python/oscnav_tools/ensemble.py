@@ -142,10 +142,18 @@ def main(argv=None) -> int:
         return 2
     summary = summarize(root)
     (root / "ensemble.json").write_text(json.dumps(summary, indent=1))
-    from . import ensemble_figures  # noqa: PLC0415  (matplotlib only when writing the page)
+    from . import (
+        ensemble_figures,  # noqa: PLC0415  (matplotlib only when writing the page)
+        ensemble_statements,  # noqa: PLC0415
+    )
 
     manifest = json.loads((root / "campaign.json").read_text())
-    page = ensemble_figures.write_page(root, summary, manifest.get("truth", "world") == "world")
+    world = manifest.get("truth", "world") == "world"
+    stmts = None
+    if world and any(k.startswith("baseline__") for k in manifest["inputs"]):
+        stmts = ensemble_statements.judge(ensemble_statements.load(root))
+        (root / "statements.json").write_text(json.dumps(stmts, indent=1))
+    page = ensemble_figures.write_page(root, summary, world, stmts)
     for key, e in summary.items():
         lo, hi = e["nees"]["nees_bounds"]
         print(f"{key}: {e['runs']} runs; NEES {e['nees']['nees_mean']:.2f} in [{lo:.2f}, {hi:.2f}]"

@@ -76,7 +76,24 @@ def nees_nis(c: dict, title: str, path: Path) -> None:
     plt.close(fig)
 
 
-def write_page(root: Path, summary: dict, world: bool) -> Path:
+def statements_html(stmts: list) -> str:
+    rows = []
+    for s in stmts:
+        metrics = "<br>".join(
+            f"{html.escape(k)}: {v['mean']:.3g} [{v['ci95'][0]:.3g}, {v['ci95'][1]:.3g}]"
+            for k, v in s["metrics"].items()
+        )
+        verdict = "reproduces" if s["reproduces"] else "does not reproduce"
+        rows.append(f"<tr><td>{html.escape(s['scenario'])}</td><td>{html.escape(s['paper'])}</td>"
+                    f"<td>{metrics}</td><td>{html.escape(s['rule'])}</td><td>{verdict}</td></tr>")  # fmt: skip
+    return (
+        "<h2>Paper statements on the ensemble (paired by seed, 95 % intervals)</h2><table><tr>"
+        "<th>scenario</th><th>paper</th><th>measured: mean [95 % CI]</th><th>decided on</th>"
+        "<th>verdict</th></tr>" + "".join(rows) + "</table>"
+    )
+
+
+def write_page(root: Path, summary: dict, world: bool, stmts=None) -> Path:
     figs = root / "figures"
     figs.mkdir(exist_ok=True)
     for old in figs.glob("*.png"):  # never leave a stale figure beside new ones
@@ -91,6 +108,8 @@ def write_page(root: Path, summary: dict, world: bool) -> Path:
         "pairs are compared on common random numbers). Confidence intervals count runs, not "
         "epochs (see oscnav_tools/ensemble.py).</p>",
     ]
+    if stmts:
+        parts.append(statements_html(stmts))
     for key, e in summary.items():
         scenario, receiver = key.split("__")
         title = f"{scenario} flown by receiver {receiver} ({e['runs']} runs)"

@@ -284,10 +284,8 @@ def _progress(done, total, t0, stream):
     stream.flush()
 
 
-def run_campaign(args) -> int:
-    from dask.distributed import as_completed  # noqa: PLC0415
-
-    _import_mission()  # fail early, before any worker starts
+def suite_plans(args) -> list:
+    """The pairs a command line asks for: one scenario, or the paper suite's [[run]] pairs."""
     if args.scenario:
         receiver = args.receiver or paths.paired_receiver(args.scenario)
         pairs = [(args.scenario, receiver)]
@@ -301,6 +299,15 @@ def run_campaign(args) -> int:
             if not f.exists():
                 raise SystemExit(f"montecarlo: no such file: {f}")
         plans.append(PairPlan(sc, rx, sf, rf))
+    return plans
+
+
+def run_campaign(args, plans=None) -> int:
+    """Runs the campaign of args (see main) over plans (default: suite_plans(args))."""
+    from dask.distributed import as_completed  # noqa: PLC0415
+
+    _import_mission()  # fail early, before any worker starts
+    plans = plans if plans is not None else suite_plans(args)
     root = Path(args.out_dir or paths.OUT / "mc") / args.campaign
     manifest = {
         "format": FORMAT_VERSION,
@@ -371,7 +378,7 @@ def run_campaign(args) -> int:
     return 0
 
 
-def main(argv=None) -> int:
+def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", help="one scenario (default: the paper suite's [[run]] pairs)")
     ap.add_argument("--receiver", help="its receiver (default: its suite pair, else paper)")
@@ -388,6 +395,11 @@ def main(argv=None) -> int:
     ap.add_argument("--truth", choices=["world", "matched"], default="world",
                     help="world: the truth simulator (default); matched: the error truth drawn "
                     "from the filter's own model (a known-answer check of NEES/NIS)")  # fmt: skip
+    return ap
+
+
+def main(argv=None) -> int:
+    ap = parser()
     args = ap.parse_args(argv)
     if args.n < 1 or args.block < 1:
         ap.error("-n and --block must be >= 1")

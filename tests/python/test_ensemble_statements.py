@@ -1,0 +1,63 @@
+"""The paper's statements judged on an ensemble of the suite, paired by seed (ensembles issue,
+item 5): every statement carries a mean and a 95 % interval over runs, the verdict is taken on
+the interval, and each verdict flips when its cause is switched off (the scenario replaced by
+the baseline, same seeds)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+from conftest import ROOT
+from oscnav_tools import ensemble_statements as es
+
+
+@pytest.fixture(scope="module")
+def suite_campaign(tmp_path_factory):
+    out = tmp_path_factory.mktemp("mc")
+    env = {"PYTHONPATH": str(ROOT / "host_sim" / "python"), "PATH": "/usr/bin:/bin"}
+    r = subprocess.run(
+        [sys.executable, "-m", "oscnav_tools.montecarlo", "-n", "6", "--block", "3",
+         "--workers", "2", "--campaign", "suite", "--out-dir", str(out)],
+        env=env, capture_output=True, text=True,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    r = subprocess.run([sys.executable, "-m", "oscnav_tools.ensemble", str(out / "suite")],
+                       env=env, capture_output=True, text=True)  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    return out / "suite"
+
+
+def test_statements_carry_intervals_and_are_decided_on_them(suite_campaign):
+    st = json.loads((suite_campaign / "statements.json").read_text())
+    names = {s["scenario"] for s in st}
+    assert names == {"temperature", "vibration", "warmup", "acceleration", "shock",
+                     "modified_all", "modified_benign"}  # fmt: skip
+    for s in st:
+        for k, v in s["metrics"].items():
+            lo, hi = v["ci95"]
+            assert lo <= v["mean"] <= hi and v["runs"] == 6, (s["scenario"], k)
+    shock = next(s for s in st if s["scenario"] == "shock")
+    m = shock["metrics"]
+    assert shock["reproduces"] == (
+        m["frequency_jump_minus_baseline_mps"]["ci95"][0] > 0.1
+        and m["position_growth_minus_baseline_m"]["ci95"][0] > 0.0
+    )
+    assert "Paper statements on the ensemble" in (suite_campaign / "index.html").read_text()
+
+
+def test_each_verdict_flips_when_its_cause_is_switched_off(suite_campaign):
+    errs = es.load(suite_campaign)
+    b = errs["baseline"]
+    real = {s["scenario"]: s for s in es.judge(errs)}
+    # The shock's frequency jump is there with the shock and gone without it (same seeds).
+    assert real["shock"]["metrics"]["frequency_jump_minus_baseline_mps"]["ci95"][0] > 0.1
+    off = {s["scenario"]: s for s in es.judge({"baseline": b, "shock": b, "warmup": b,
+                                               "temperature": b, "modified_benign": b})}  # fmt: skip
+    assert not off["shock"]["reproduces"], "no shock, yet the shock statement holds"
+    assert not off["warmup"]["reproduces"], "no warm-up, yet the warm-up statement holds"
+    # "indistinguishable" statements: true for the baseline against itself ...
+    assert off["temperature"]["reproduces"]
+    # ... and false for an effect that is there: warm-up against the baseline.
+    warm_as_temp = es.judge({"baseline": b, "temperature": errs["warmup"]})[0]
+    assert not warm_as_temp["reproduces"]
