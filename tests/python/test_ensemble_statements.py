@@ -14,7 +14,7 @@ from oscnav_tools import ensemble_statements as es
 
 @pytest.fixture(scope="module")
 def suite_campaign(tmp_path_factory):
-    out = tmp_path_factory.mktemp("mc")
+    out = tmp_path_factory.mktemp("root") / "mc"  # as out/mc/ under a results root
     env = {"PYTHONPATH": str(ROOT / "host_sim" / "python"), "PATH": "/usr/bin:/bin"}
     r = subprocess.run(
         [sys.executable, "-m", "oscnav_tools.montecarlo", "-n", "6", "--block", "3",
@@ -61,3 +61,20 @@ def test_each_verdict_flips_when_its_cause_is_switched_off(suite_campaign):
     # ... and false for an effect that is there: warm-up against the baseline.
     warm_as_temp = es.judge({"baseline": b, "temperature": errs["warmup"]})[0]
     assert not warm_as_temp["reproduces"]
+
+
+def test_the_suite_report_shows_the_ensemble_verdicts(suite_campaign):
+    """The single-run report links the campaign and carries its statements with intervals."""
+    code = (
+        "from oscnav_tools import report, paths; import json; "
+        "print(json.dumps([report._campaigns_html(paths.OUT / 'report'), "
+        "report._campaign_statements()[0]]))"
+    )
+    env = {"PYTHONPATH": str(ROOT / "host_sim" / "python"), "PATH": "/usr/bin:/bin",
+           "OSCNAV_OUT": str(suite_campaign.parent.parent)}  # fmt: skip
+    r = subprocess.run([sys.executable, "-c", code], env=env, capture_output=True, text=True)
+    assert r.returncode == 0, r.stderr
+    page, name = json.loads(r.stdout)
+    assert name == "suite"
+    assert "Campaign suite: paper statements on the ensemble" in page
+    assert "../mc/suite/index.html" in page and "shock" in page and "[" in page

@@ -287,9 +287,23 @@ def print_table(summ: dict) -> None:
         print("  ".join(str(c).ljust(w) for c, w in zip(r, widths, strict=True)))
 
 
+def _campaign_statements() -> tuple[str, list]:
+    """(campaign name, statements) of the newest campaign under out/mc that judged the paper's
+    statements on its ensemble (make montecarlo), or ("", [])."""
+    mc = paths.OUT / "mc"
+    files = (
+        sorted(mc.glob("*/statements.json"), key=lambda p: p.stat().st_mtime) if mc.is_dir() else []
+    )
+    if not files:
+        return "", []
+    return files[-1].parent.name, json.loads(files[-1].read_text())
+
+
 def _campaigns_html(report_dir) -> str:
     """Links to the Monte Carlo campaigns under out/mc (make montecarlo), beside the single
-    runs: their ensemble figures and consistency tables."""
+    runs, and the newest campaign's statements with their intervals."""
+    from . import ensemble_figures  # noqa: PLC0415
+
     mc = paths.OUT / "mc"
     pages = sorted(mc.glob("*/index.html")) if mc.is_dir() else []
     if not pages:
@@ -300,9 +314,20 @@ def _campaigns_html(report_dir) -> str:
     items = "".join(
         f"<li><a href='{os.path.relpath(p, report_dir)}'>{p.parent.name}</a></li>" for p in pages
     )
+    name, stmts = _campaign_statements()
+    table = (
+        ensemble_figures.statements_html(stmts)
+        .replace(
+            "<h2>Paper statements on the ensemble",
+            f"<h3>Campaign {html.escape(name)}: paper statements on the ensemble",
+        )
+        .replace("intervals)</h2>", "intervals)</h3>")
+        if stmts
+        else ""
+    )
     return (
         "<h2>Ensembles</h2><p>The figures above are single runs; the Monte Carlo campaigns "
-        f"show the same quantities over many seeds:</p><ul>{items}</ul>"
+        f"show the same quantities over many seeds:</p><ul>{items}</ul>{table}"
     )
 
 
@@ -351,6 +376,10 @@ def build(names, runs, sweep, check_log, turn_sweep=None, fault_rows=None) -> st
                 "paper_statements": stmts,
                 "kg_sweep": sweep,
                 "turn_sweep": turn_sweep,
+                # the newest ensemble's verdicts, with 95 % intervals (make montecarlo)
+                "ensemble_statements": dict(
+                    zip(["campaign", "statements"], _campaign_statements(), strict=False)
+                ),
                 "faults": {
                     n: {k: v for k, v in r.items() if not k.startswith("_")}
                     for n, r in fault_rows.items()
