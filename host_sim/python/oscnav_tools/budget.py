@@ -4,7 +4,7 @@ receiver, the all-sources ensemble and the no-source floor; each source's RMS co
 vertical position, horizontal and vertical velocity, clock phase and frequency, by flight
 phase; and the check that the per-source variances add up to the all-sources variance.
 
-    python -m oscnav_tools.budget [--world modified_all] [--receiver paper] [-n 30]
+    python -m oscnav_tools.budget [--world modified_all] [--receiver modified] [-n 30]
         [--sources a,b,c] [--campaign budget] [--workers W] [--scheduler ADDR]
 
 Each source's world is a scenario file written under the campaign directory
@@ -197,10 +197,41 @@ def analyse(root: Path, sources: list, receiver: str, bootstrap: int = 4000,
     return {"runs": n_runs, "sources": sources, "rms": table, "additivity": checks}
 
 
+def write_html(res: dict, title: str, path: Path) -> None:
+    """The budget as tables: per quantity, sources (rows, largest first) by flight phase."""
+    import html  # noqa: PLC0415
+
+    parts = [
+        "<html><head><meta charset='utf-8'><title>oscnav error budget</title><style>"
+        "body{font-family:sans-serif;font-size:15px;max-width:1300px;margin:auto}"
+        "td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}"
+        "table{border-collapse:collapse;margin-bottom:1em}</style></head><body>",
+        f"<h1>{html.escape(title)}</h1><p>RMS contribution of each error source alone (its "
+        "error minus the no-source floor, same seeds), by flight phase; 'all' is every source "
+        "together minus the floor.</p>",
+    ]
+    for q, row in res["rms"].items():
+        phases = list(row)
+        c = res["additivity"][q]
+        parts.append(f"<h2>{html.escape(q)}</h2><p>sum of the source variances / all: "
+                     f"{c['ratio']:.3f} [{c['ci'][0]:.3f}, {c['ci'][1]:.3f}]; run-by-run "
+                     f"superposition residual {100 * c['superposition_residual']:.2g} %</p>")  # fmt: skip
+        parts.append(
+            "<table><tr><th>source</th>" + "".join(f"<th>{p}</th>" for p in phases) + "</tr>"
+        )
+        order = sorted(row["all"], key=lambda k: -row["all"][k])
+        for src in order:
+            cells = "".join(f"<td>{row[p].get(src, float('nan')):.3g}</td>" for p in phases)
+            parts.append(f"<tr><th>{html.escape(src)}</th>{cells}</tr>")
+        parts.append("</table>")
+    parts.append("</body></html>")
+    path.write_text("\n".join(parts))
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--world", default="modified_all", help="scenario with every source on")
-    ap.add_argument("--receiver", default="paper")
+    ap.add_argument("--receiver", help="default: the world's receiver in suite.toml")
     ap.add_argument("--sources", help=f"comma list (default all: {','.join(SOURCES)})")
     ap.add_argument("-n", type=int, default=30)
     ap.add_argument("--campaign", default="budget")
@@ -210,6 +241,7 @@ def main(argv=None) -> int:
     ap.add_argument("--out-dir")
     a = ap.parse_args(argv)
     sources = a.sources.split(",") if a.sources else SOURCES
+    a.receiver = a.receiver or paths.paired_receiver(a.world)
     bad = [s for s in sources if s not in OFF]
     if bad:
         ap.error(f"unknown source(s) {bad}; known: {', '.join(SOURCES)}")
@@ -236,6 +268,8 @@ def main(argv=None) -> int:
         return rc
     res = analyse(root, sources, a.receiver)
     (root / "budget.json").write_text(json.dumps(res, indent=1))
+    write_html(res, f"Error budget: {a.world} flown by {a.receiver}, {res['runs']} runs per source",
+               root / "budget.html")  # fmt: skip
     print(f"error budget, {res['runs']} runs per source, world {a.world}, receiver {a.receiver}:")
     for q, row in res["rms"].items():
         print(f"  {q} (RMS, all phases): " + ", ".join(
@@ -245,7 +279,7 @@ def main(argv=None) -> int:
         print(f"  additivity {q}: sum of source variances / all = {c['ratio']:.3f} "
               f"[{c['ci'][0]:.3f}, {c['ci'][1]:.3f}] ({100 * c['ci_level']:.1f} %), superposition "
               f"residual {100 * c['superposition_residual']:.1e} %{note}")  # fmt: skip
-    print(f"[budget] {root / 'budget.json'}")
+    print(f"[budget] {root / 'budget.json'}, {root / 'budget.html'}")
     return 0
 
 
