@@ -90,14 +90,15 @@ def test_campaign_two_workers_parquet_provenance_and_worker_independence(tmp_pat
 def test_campaign_resumes_after_a_real_ctrl_c(tmp_path):
     args = [*MC, "--scenario", "baseline", "-n", "12", "--block", "2", "--workers", "1",
             "--campaign", "cc", "--out-dir", str(tmp_path)]  # fmt: skip
-    p = subprocess.Popen(args, env=ENV, stderr=subprocess.PIPE, text=True)
+    # its own process group, interrupted as a terminal's Ctrl-C does: SIGINT to the whole group
+    p = subprocess.Popen(args, env=ENV, stderr=subprocess.PIPE, text=True, start_new_session=True)
     pair = tmp_path / "cc" / "baseline__paper"
     t0 = time.monotonic()
     while time.monotonic() - t0 < 120:
         if len(list(pair.glob("*.samples.parquet"))) >= 2:
             break
         time.sleep(0.05)
-    p.send_signal(signal.SIGINT)
+    os.killpg(p.pid, signal.SIGINT)
     _, err = p.communicate(timeout=60)
     assert p.returncode == 130, err
     assert "interrupted" in err and "Traceback" not in err

@@ -18,6 +18,7 @@ seed: common random numbers), never the worker or the completion order.
 import argparse
 import hashlib
 import json
+import logging
 import os
 import re
 import signal
@@ -259,16 +260,28 @@ def _client(args):
                 f"{args.connect_timeout} s ({err.__class__.__name__}: {err})"
             ) from err
     # Workers are fresh processes: they find the extension and the tools through PYTHONPATH.
+    # Their log stays quiet below "critical": task errors come back through the futures, and a
+    # Ctrl-C (which reaches every process of the terminal's group) must not print the
+    # heartbeat tracebacks of workers whose scheduler went first.
+    os.environ["DASK_LOGGING__DISTRIBUTED"] = "critical"
     os.environ["PYTHONPATH"] = os.pathsep.join(
         [str(MODULE_DIR), str(LCM_PY), str(TOOLS_DIR), os.environ.get("PYTHONPATH", "")]
     )
-    cluster = LocalCluster(
-        n_workers=args.workers or os.cpu_count() or 1,
-        threads_per_worker=1,
-        processes=True,
-        dashboard_address=None,
-        host="127.0.0.1",
-    )
+    logging.getLogger("distributed").setLevel(logging.CRITICAL)
+    # The worker processes are started with SIGINT ignored (inherited across their exec): a
+    # terminal's Ctrl-C reaches the whole process group, and only this process should act on
+    # it, by shutting the cluster down in order (no worker tracebacks, nothing left behind).
+    previous = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        cluster = LocalCluster(
+            n_workers=args.workers or os.cpu_count() or 1,
+            threads_per_worker=1,
+            processes=True,
+            dashboard_address=None,
+            host="127.0.0.1",
+        )
+    finally:
+        signal.signal(signal.SIGINT, previous)
     return Client(cluster), cluster
 
 
