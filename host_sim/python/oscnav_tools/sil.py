@@ -208,6 +208,43 @@ def _stop_group(proc) -> None:
         pass
 
 
+class LiveProgress:
+    """Relays a real-time run's progress to the terminal: the truth simulator's latest
+    simulated time (host_sim.err), the GNSS epochs sent so far (counted at epoch_s, the suite's
+    10 s interval) and the SIL node's input warnings (sil.err), at most every `every` seconds."""
+
+    PATTERN = re.compile(r"^\[host_sim\] (\S+) t=\s*([\d.]+)/([\d.]+) s")
+
+    def __init__(self, out: Path, epoch_s: float = 10.0, every: float = 2.0):
+        self.out, self.epoch_s, self.every = out, epoch_s, every
+        self.last = 0.0
+        self.t_sim = -1.0
+
+    def poll(self, emit) -> None:
+        now = time.monotonic()
+        if now - self.last < self.every:
+            return
+        self.last = now
+        try:
+            lines = (self.out / "host_sim.err").read_text(errors="replace").splitlines()
+        except OSError:
+            return
+        hits = [m for m in map(self.PATTERN.match, lines) if m]
+        if not hits or float(hits[-1].group(2)) == self.t_sim:
+            return
+        name, t, dur = hits[-1].group(1), float(hits[-1].group(2)), float(hits[-1].group(3))
+        self.t_sim = t
+        try:
+            sil = (self.out / "sil.err").read_text(errors="replace").splitlines()
+        except OSError:
+            sil = []
+        warnings = sum(1 for ln in sil if not ln.startswith("[sil]"))
+        emit(
+            f"[live] {name}: t = {t:6.1f} / {dur:.0f} s, {int(t // self.epoch_s) + 1} GNSS "
+            f"epochs sent, SIL input warnings {warnings} (watch it: make spy)"
+        )
+
+
 def run_scenario(
     scenario: Path,
     out: Path,
@@ -216,12 +253,14 @@ def run_scenario(
     inject: bool | str = False,
     expect_input_faults: bool = False,
     receiver: Path | None = None,
+    progress=None,
 ) -> dict:
     """Runs one scenario flown by one receiver (a receivers/*.toml file; default: the
     scenario's pair in suite.toml, else paper) in a fresh network namespace; raises RunError
     with a clear message. expect_input_faults: the scenario injects faults, so the SIL node's
     input counters may move (duplicates, late samples, refused samples) without that being a
-    failure."""
+    failure. progress: a callable given a line of live progress now and then (real-time runs
+    only; the CLI prints them)."""
     if receiver is None:
         receiver = paths.RECEIVERS / f"{paths.paired_receiver(paths.scenario_name(scenario))}.toml"
     try:
@@ -262,6 +301,7 @@ def run_scenario(
     # The inner run's own stderr is a few lines at most (its processes write to files).
     proc = subprocess.Popen(cmd, env=env, start_new_session=True, stderr=subprocess.PIPE, text=True)
     parent = os.getppid()
+    live = LiveProgress(out) if realtime and progress else None
     try:
         while True:
             try:
@@ -270,6 +310,8 @@ def run_scenario(
             except subprocess.TimeoutExpired:
                 if os.getppid() != parent:  # make died without a signal reaching us
                     raise KeyboardInterrupt from None
+                if live:
+                    live.poll(progress)
     except KeyboardInterrupt:
         _stop_group(proc)
         raise
@@ -393,6 +435,7 @@ def main(argv=None) -> int:
                     args.url,
                     expect_input_faults=n.startswith("faults/"),
                     receiver=receiver_path(rx),
+                    progress=lambda line: print(line, flush=True),
                 )
             except RunError as e:
                 print(f"make sil: error: {e}", file=sys.stderr)
