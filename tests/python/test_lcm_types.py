@@ -2,6 +2,7 @@
 class's fingerprint equals the C encoder's (and the Python one's), so lcm-spy decodes every
 channel."""
 
+import os
 import shutil
 import subprocess
 
@@ -45,3 +46,14 @@ def test_jar_holds_every_type_with_the_c_fingerprint(tmp_path):
     for t in types:
         py = int.from_bytes(getattr(oscnav, t)._get_packed_fingerprint(), "big", signed=True)
         assert py == c[t], t
+
+
+def test_make_spy_without_a_display_says_so_in_one_line():
+    """No X display: one clear line and exit 2, not a Java stack trace."""
+    env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
+    r = subprocess.run(["bash", "tools/spy.sh"], cwd=ROOT, env=env, capture_output=True, text=True,
+                       timeout=30)  # fmt: skip
+    assert r.returncode == 2
+    lines = (r.stdout + r.stderr).strip().splitlines()
+    assert len(lines) == 1 and "no display" in lines[0] and "xvfb-run" in lines[0], lines
+    assert "Exception" not in r.stderr
