@@ -8,9 +8,12 @@ import subprocess
 
 import pytest
 from conftest import BUILD, ROOT
+from oscnav_tools import paths
 
 JAR = BUILD / "lcm_types" / "oscnav_types.jar"
-LCM_JAR = ROOT / ".venv" / "lib" / "python3.11" / "site-packages" / "share" / "java" / "lcm.jar"
+LCM_JAR = (
+    paths.LCM_BIN.parent / "share" / "java" / "lcm.jar"
+)  # the lcm wheel's, found via the package
 
 
 def c_fingerprints():
