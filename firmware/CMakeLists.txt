@@ -43,3 +43,9 @@ target_compile_options(oscnav_sil PRIVATE -Wall -Wextra -Werror)
 add_executable(oscnav_recorder ports/sil/recorder.cpp)
 target_link_libraries(oscnav_recorder PRIVATE lcm)
 target_compile_options(oscnav_recorder PRIVATE -Wall -Wextra -Werror)
+
+# The integration guide's minimal example (firmware/README.md): a C11 program on the core alone.
+add_executable(minimal_integration examples/minimal_integration.c)
+target_link_libraries(minimal_integration PRIVATE oscnav_fw m)
+target_compile_options(minimal_integration PRIVATE ${FW_WARNINGS} -std=c11)
+add_test(NAME firmware.minimal_integration COMMAND minimal_integration)
