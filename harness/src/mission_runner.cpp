@@ -12,18 +12,6 @@
 
 namespace oscnav::harness {
 
-void truth_state(const oscnav::truth_t& t, int32_t n, double* out) {
-  constexpr double c = 299792458.0;  // [m/s]
-  for (int i = 0; i < oscnav::nav_solution_t::NUM_INS_STATES; ++i) out[i] = t.ins_error[i];
-  const bool warm = n > ON_S_WARMUP;
-  out[ON_S_B] = c * t.clock_phase;
-  // The filter's d is every frequency error it does not model as x1f or w (DESIGN 4.2).
-  out[ON_S_D] = c * (t.clock_freq_total - t.clock_x1f - (warm ? t.clock_df_w : 0.0));
-  out[ON_S_X1F] = c * t.clock_x1f;
-  out[ON_S_X2F] = c * t.clock_x2f;
-  if (warm) out[ON_S_WARMUP] = c * t.clock_df_w;
-}
-
 double scaled_nees(const Eigen::MatrixXd& p, const Eigen::VectorXd& e) {
   // Scaled to a correlation matrix first: the states span 1e-7 rad/s to 1e2 m.
   const Eigen::VectorXd sd = p.diagonal().cwiseSqrt();

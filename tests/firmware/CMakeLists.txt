@@ -4,7 +4,8 @@ add_library(fw_io STATIC fw_io.cpp)
 # Tests are the one place that links both sides: the truth world and the SIL port.
 target_link_libraries(fw_io PUBLIC oscnav_sil_port oscnav_sim)
 target_compile_definitions(fw_io PUBLIC OSCNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_include_directories(fw_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/firmware/ports/pil)
+target_include_directories(fw_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/firmware/ports/pil
+                                         ${PROJECT_SOURCE_DIR}/harness/include)
 
 add_executable(fw_replay fw_replay.cpp)
 target_link_libraries(fw_replay PRIVATE fw_io)
@@ -24,7 +25,8 @@ target_sources(firmware_tests PRIVATE reference_test.cpp matched_model_test.cpp 
 add_library(fw_io_float STATIC fw_io.cpp)
 target_link_libraries(fw_io_float PUBLIC oscnav_sil_port_float oscnav_sim)
 target_compile_definitions(fw_io_float PUBLIC OSCNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_include_directories(fw_io_float PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/firmware/ports/pil)
+target_include_directories(fw_io_float PUBLIC ${CMAKE_CURRENT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/firmware/ports/pil
+                                               ${PROJECT_SOURCE_DIR}/harness/include)
 add_executable(firmware_tests_float filter_api_test.cpp reference_test.cpp matched_model_test.cpp
                                     ud_test.cpp select_test.cpp fault_campaign_test.cpp
                                     recovery_test.cpp)

@@ -7,8 +7,6 @@
 #include <lcm/lcm-cpp.hpp>
 #include <stdexcept>
 
-#include "oscnav/nav_solution_t.hpp"
-
 namespace oscnav::fwtest {
 
 std::string paired_receiver(const sim::Scenario& s) {
@@ -31,17 +29,6 @@ on_config receiver_config(const std::string& name) {
 }
 
 on_config config_for(const sim::Scenario& s) { return receiver_config(paired_receiver(s)); }
-
-void truth_state(const oscnav::truth_t& t, int32_t n, double* out) {
-  constexpr double c = 299792458.0;
-  for (int i = 0; i < oscnav::nav_solution_t::NUM_INS_STATES; ++i) out[i] = t.ins_error[i];
-  const bool warm = n > ON_S_WARMUP;
-  out[ON_S_B] = c * t.clock_phase;
-  out[ON_S_D] = c * (t.clock_freq_total - t.clock_x1f - (warm ? t.clock_df_w : 0.0));
-  out[ON_S_X1F] = c * t.clock_x1f;
-  out[ON_S_X2F] = c * t.clock_x2f;
-  if (warm) out[ON_S_WARMUP] = c * t.clock_df_w;
-}
 
 namespace {
 template <typename T>

@@ -14,6 +14,7 @@ extern "C" {
 #include "oscnav/gps_measurement_t.hpp"
 #include "oscnav/ins_t.hpp"
 #include "oscnav/truth_t.hpp"
+#include "oscnav_harness/truth_state.hpp"
 #include "oscnav_sim/scenario.hpp"
 #include "oscnav_sim/simulator.hpp"
 #include "receiver_file.hpp"
@@ -30,8 +31,8 @@ on_config config_for(const sim::Scenario& s);
 using sil::to_ephemeris;
 using sil::to_epoch;
 using sil::to_ins;
-// Truth error state in filter order (DESIGN 4.1), range units for the clock.
-void truth_state(const oscnav::truth_t& t, int32_t n, double* out);
+// Truth error state in filter order (one definition, shared with the in-process runner).
+using harness::truth_state;
 
 struct Replay {
   std::vector<pil_record> tape;        // every input, in log order

@@ -27,27 +27,26 @@ def test_no_host_sim_symbol_in_firmware_targets(target):
     assert not hits, hits[:10]
 
 
-def test_wall_check_fails_on_a_port_including_the_truth_simulator():
-    probe = ROOT / "firmware" / "ports" / "sil" / f"_wall_probe_{os.getpid()}.hpp"
-    probe.write_text('#pragma once\n#include "oscnav_sim/scenario.hpp"\n')
+def _wall_check_with(probe, text: str) -> subprocess.CompletedProcess:
+    """tools/check_firmware.sh with a temporary file `probe` holding `text` in the tree."""
+    probe.write_text(text)
     try:
-        res = subprocess.run(
+        return subprocess.run(
             ["bash", "tools/check_firmware.sh"], cwd=ROOT, capture_output=True, text=True
         )
     finally:
         probe.unlink()
+
+
+def test_wall_check_fails_on_a_port_including_the_truth_simulator():
+    probe = ROOT / "firmware" / "ports" / "sil" / f"_wall_probe_{os.getpid()}.hpp"
+    res = _wall_check_with(probe, '#pragma once\n#include "oscnav_sim/scenario.hpp"\n')
     assert res.returncode == 1, res.stdout + res.stderr
     assert probe.name in res.stdout and "must not include the truth simulator" in res.stderr
 
 
 def test_wall_check_fails_on_a_firmware_header_without_extern_c():
     probe = ROOT / "firmware" / "include" / "oscnav" / f"_guard_probe_{os.getpid()}.h"
-    probe.write_text("#ifndef P\n#define P\nint on_probe(void);\n#endif\n")
-    try:
-        res = subprocess.run(
-            ["bash", "tools/check_firmware.sh"], cwd=ROOT, capture_output=True, text=True
-        )
-    finally:
-        probe.unlink()
+    res = _wall_check_with(probe, "#ifndef P\n#define P\nint on_probe(void);\n#endif\n")
     assert res.returncode == 1, res.stdout + res.stderr
     assert probe.name in res.stderr and 'no extern "C" guard' in res.stderr

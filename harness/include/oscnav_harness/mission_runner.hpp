@@ -10,14 +10,11 @@
 #include <vector>
 
 #include "oscnav/truth_t.hpp"
+#include "oscnav_harness/truth_state.hpp"
 #include "oscnav_sim/scenario.hpp"
 #include "receiver_file.hpp"
 
 namespace oscnav::harness {
-
-// Truth error state in filter order (nav_solution_t::S_*), clock states in range units [m],
-// [m/s]: what the filter's estimate is compared with (NEES). n = 20 or 21 states.
-void truth_state(const oscnav::truth_t& t, int32_t n, double* out);
 
 // Everything the ensemble statistics need from one mission. "Samples" are the TRUTH messages
 // (1 Hz and every GNSS epoch) paired with the NAV_SOLUTION of the same INS sample (at an epoch

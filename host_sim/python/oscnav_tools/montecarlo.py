@@ -285,9 +285,10 @@ def _client(args):
     return Client(cluster), cluster
 
 
-def _progress(done, total, t0, stream):
+def _progress(done, present, total, t0, stream):
+    """done of total runs, present of them from an earlier start (not counted in runs/s)."""
     dt = max(time.monotonic() - t0, 1e-9)
-    rate = done / dt
+    rate = (done - present) / dt
     left = (total - done) / rate if rate > 0 else float("inf")
     width = 30
     filled = int(width * done / total) if total else width
@@ -372,12 +373,12 @@ def run_campaign(args, plans=None) -> int:
                     pure=False,
                 )  # fmt: skip
             )
-        done, t0 = total - todo, time.monotonic()
-        _progress(done, total, t0, sys.stderr)
-        base = done
+        present = done = total - todo
+        t0 = time.monotonic()
+        _progress(done, present, total, t0, sys.stderr)
         for fut in as_completed(futures):
-            base += fut.result()
-            _progress(base, total, t0, sys.stderr)
+            done += fut.result()
+            _progress(done, present, total, t0, sys.stderr)
         sys.stderr.write("\n")
     except KeyboardInterrupt:
         sys.stderr.write("\n[mc] interrupted: finished blocks are kept; run again to resume\n")
