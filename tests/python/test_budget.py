@@ -5,7 +5,7 @@ What must hold, and why the tolerances:
 - Superposition: every source draws from its own part of the random streams, whatever the
   others do, and the filter is linear in its measurements for fixed gains; so run by run the
   all-sources error minus the no-source floor is the sum of the sources' contributions. Only
-  rounding separates them: residual < 1e-6 relative (measured ~1e-15). Before the simulator drew
+  rounding separates them: residual < 1e-6 relative (measured 1e-9 to 5e-9). Before the simulator drew
   the receiver noise only when enabled, this was 30-50 %.
 - Variance additivity: the cross terms of independent sources vanish only on average; at 30
   runs the sum of the source variances over the all-sources variance scatters by ~5-15 %, so 1
