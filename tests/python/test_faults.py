@@ -102,20 +102,33 @@ def test_sil_node_survives_crash_and_lockout_messages(tmp_path):
 
 
 def test_soak_ten_missions_one_node_one_logger(tmp_path):
-    """10 missions back to back through one SIL node and one logger: resident memory flat
-    within 10 % (after the first mission, which includes the start-up allocations), no
-    message lost, the node's counters consistent with what was logged."""
+    """10 missions back to back through one SIL node and one logger: the node's resident
+    memory flat within 10 % and the logger's heap flat (after the first mission, which
+    includes the start-up allocations), no message lost, the node's counters consistent with
+    what was logged."""
     require_netns()
     from oscnav_tools import soak
 
     n = 10
     r = soak.run(BASELINE, tmp_path, missions=n)
     assert r["sim_rc"] == [0] * n and r["sil_rc"] == 0 and r["logger_rc"] == 0, r
-    for who in ("sil", "logger"):
-        rss = r["rss_kb"][who]
-        print(who, "RSS kB per mission:", rss)
-        assert max(rss[1:]) <= 1.10 * rss[1], (who, rss)
+    rss = r["rss_kb"]["sil"]
+    print("SIL node RSS kB per mission:", rss)
+    assert max(rss[1:]) <= 1.10 * rss[1], rss  # the node has no queue: fixed-size buffers
+    # The logger queues a burst when it is descheduled (its LCM queue holds up to 1e6 message
+    # copies); its resident size keeps that high-water mark, bounded by one mission's log bytes
+    # (the whole mission queued). A leak is judged on its heap in use after the queue drains:
+    # flat within 1/9 byte per message of a mission over the nine missions after the first
+    # (a leak of one byte per message would add a whole mission's count in each).
     logged = r["logged"]
+    per_mission_msgs = sum(logged.values()) / n
+    per_mission_kb = (tmp_path / "soak.lcmlog").stat().st_size / n / 1024
+    rss = r["rss_kb"]["logger"]
+    heap = r["logger_heap_in_use_bytes"]
+    print("logger RSS kB per mission:", rss, f"(one mission logs {per_mission_kb:.0f} kB)")
+    print("logger heap in use B per mission:", heap, f"({per_mission_msgs:.0f} msgs/mission)")
+    assert max(rss[1:]) <= rss[1] + per_mission_kb, rss
+    assert max(heap[1:]) - heap[1] <= per_mission_msgs, heap
     assert logged["INS"] == n * 24001 and logged["NAV_SOLUTION"] == n * 24001, logged
     assert logged["GPS_MEAS"] == n * 49 and logged["FILTER_DIAG"] == n * 49, logged
     assert logged["CAN_TX"] == n * 7 * (480 * 10 + 1), logged

@@ -3,7 +3,13 @@
 // Unlike lcm-logger it raises the subscription queue above LCM's default of 30 messages, so
 // the bursts of a lockstep SIL run are not dropped when the process is briefly descheduled.
 // Stops on SIGINT/SIGTERM; prints "[recorder] ready" once subscribed and a count at the end.
+// On SIGUSR1 it drains its queue, then prints "[recorder] stats messages N heap_in_use_bytes B":
+// the heap in use after the drain, which a leak raises and a transient backlog does not (the
+// resident size keeps the backlog's high-water mark, so it cannot tell the two apart).
+#include <malloc.h>
+
 #include <atomic>
+#include <cerrno>
 #include <csignal>
 #include <cstdio>
 #include <lcm/lcm-cpp.hpp>
@@ -11,7 +17,9 @@
 
 namespace {
 std::atomic<bool> g_stop{false};
+std::atomic<bool> g_stats{false};
 void on_signal(int) { g_stop = true; }
+void on_stats_signal(int) { g_stats = true; }
 
 struct Recorder {
   lcm::LogFile* log;
@@ -49,9 +57,19 @@ int main(int argc, char** argv) {
   sub->setQueueCapacity(1000000);
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  std::signal(SIGUSR1, on_stats_signal);
   std::fprintf(stderr, "[recorder] ready\n");
   while (!g_stop) {
-    if (lc.handleTimeout(100) < 0) break;
+    // A signal interrupts the wait (EINTR): that is the stats request, not an error.
+    if (lc.handleTimeout(100) < 0 && errno != EINTR) break;
+    if (g_stats.exchange(false)) {
+      while (lc.handleTimeout(0) > 0) {
+      }
+      const struct mallinfo2 mi = mallinfo2();
+      std::fprintf(stderr, "[recorder] stats messages %lld heap_in_use_bytes %zu\n",
+                   (long long)rec.n, mi.uordblks);
+      std::fflush(stderr);
+    }
   }
   while (lc.handleTimeout(0) > 0) {
   }

@@ -8,6 +8,7 @@ the messages logged per channel, and whether the node's counters add up.
 import argparse
 import json
 import os
+import signal
 import subprocess
 import sys
 import time
@@ -24,6 +25,23 @@ def _rss_kb(pid: int) -> int:
     return -1
 
 
+def _logger_heap(logger: subprocess.Popen, err: Path, k: int) -> int:
+    """Asks the recorder (SIGUSR1) to drain its queue and report its heap in use; returns it.
+    The resident size keeps the high-water mark of a transient backlog (a descheduled logger
+    queues a burst), the heap in use after the drain does not: a leak shows in the latter."""
+    logger.send_signal(signal.SIGUSR1)
+    tag = "[recorder] stats "
+    deadline = time.monotonic() + 30.0
+    while time.monotonic() < deadline:
+        lines = [ln for ln in err.read_text().splitlines() if ln.startswith(tag)]
+        if len(lines) > k:
+            return int(lines[k].split("heap_in_use_bytes ")[1].split()[0])
+        if logger.poll() is not None:
+            break
+        time.sleep(0.05)
+    raise RuntimeError(f"the recorder did not report its heap after mission {k + 1}: see {err}")
+
+
 def run_inner(scenario: Path, out: Path, missions: int, url: str, receiver: Path) -> int:
     for cmd in NETNS_SETUP:
         subprocess.run(cmd.split(), check=True)
@@ -31,13 +49,17 @@ def run_inner(scenario: Path, out: Path, missions: int, url: str, receiver: Path
     log = out / "soak.lcmlog"
     log.unlink(missing_ok=True)
     big = url + ("&" if "?" in url else "?") + "recv_buf_size=4194304"
-    procs, result = {}, {"missions": missions, "rss_kb": {"sil": [], "logger": []}, "sim_rc": []}
+    result = {"missions": missions, "rss_kb": {"sil": [], "logger": []}, "sim_rc": []}
+    result["logger_heap_in_use_bytes"] = []
+    procs = {}
+    logger_err = out / "logger.err"
     try:
         procs["logger"] = subprocess.Popen(
             [str(paths.RECORDER), "--url", big, str(log)],
-            stdout=(out / "logger.err").open("w"),
+            stdout=logger_err.open("w"),
             stderr=subprocess.STDOUT,
         )
+        _wait_for(logger_err, "[recorder] ready", procs["logger"], 10.0)
         sil_err = out / "sil.err"
         procs["sil"] = subprocess.Popen(
             [str(paths.SIL_NODE), "--receiver", str(receiver), "--url", big, "--quiet"]
@@ -63,9 +85,11 @@ def run_inner(scenario: Path, out: Path, missions: int, url: str, receiver: Path
             ][0]
             result["rss_kb"]["sil"].append(int(line.split("rss_kb ")[1].split()[0]))
             result["rss_kb"]["logger"].append(_rss_kb(procs["logger"].pid))
+            result["logger_heap_in_use_bytes"].append(_logger_heap(procs["logger"], logger_err, k))
             print(
                 f"[soak] mission {k + 1}/{missions}: SIL node {result['rss_kb']['sil'][-1]} kB, "
-                f"logger {result['rss_kb']['logger'][-1]} kB",
+                f"logger {result['rss_kb']['logger'][-1]} kB "
+                f"(heap in use {result['logger_heap_in_use_bytes'][-1]} B)",
                 file=sys.stderr,
                 flush=True,
             )
