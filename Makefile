@@ -19,7 +19,7 @@ export OSCNAV_OUT_DIR := $(value OUT)
 PYPATH    := $(CURDIR)/$(BUILD)/lcm_types/python/oscnav_lcm:$(CURDIR)/host_sim/python
 export PYTHONPATH := $(PYPATH)
 
-.PHONY: deps build firmware pil test sim sil spy bench fuzz clean format lint montecarlo
+.PHONY: deps build firmware pil test sim sil spy can candump bench fuzz clean format lint montecarlo
 
 deps:
 	@bash tools/deps.sh
@@ -29,8 +29,12 @@ $(BUILD)/build.ninja: CMakeLists.txt Makefile requirements.txt | deps
 	  -Dlcm_DIR="$$($(LCM_DIR_CMD))" -Dpybind11_DIR="$$($(PYBIND11_DIR_CMD))" \
 	  -DPython_EXECUTABLE=$(CURDIR)/$(PY) >/dev/null
 
-build: deps $(BUILD)/build.ninja
-	@cmake --build $(BUILD)
+# A build tree the user cannot write (another user's, e.g. a shared installation built by
+# root) is used as it is: its owner rebuilds it.
+build: deps
+	@if [ -e $(BUILD) ] && [ ! -w $(BUILD) ]; then \
+	  echo "[build] $(BUILD)/ is not writable by $$(id -un): using it as built (its owner runs make build)"; \
+	else $(MAKE) --no-print-directory $(BUILD)/build.ninja && cmake --build $(BUILD); fi
 
 firmware: build
 	@bash tools/build_firmware.sh
@@ -76,6 +80,22 @@ montecarlo: build
 # Live monitoring: lcm-spy with the generated types jar (every channel decodes).
 spy: build
 	@bash tools/spy.sh
+
+# CAN: the bridge forwards CAN_TX to a bus (vcan0 where the kernel has vcan, else UDP multicast
+# on loopback); CAN_LOG=<file.asc|.blf> also logs the frames; `make candump` is a second process
+# on that bus decoding the frames with the DBC. Both join a live `make sil` run, as `make spy`.
+unexport CAN_LOG CAN_INTERFACE CAN_CHANNEL
+export OSCNAV_CAN_LOG := $(value CAN_LOG)
+export OSCNAV_CAN_INTERFACE := $(value CAN_INTERFACE)
+export OSCNAV_CAN_CHANNEL := $(value CAN_CHANNEL)
+can: build
+	@bash tools/can.sh bridge $${OSCNAV_CAN_LOG:+--log "$$OSCNAV_CAN_LOG"} \
+	  $${OSCNAV_CAN_INTERFACE:+--interface "$$OSCNAV_CAN_INTERFACE"} \
+	  $${OSCNAV_CAN_CHANNEL:+--channel "$$OSCNAV_CAN_CHANNEL"}
+
+candump: build
+	@bash tools/can.sh monitor $${OSCNAV_CAN_INTERFACE:+--interface "$$OSCNAV_CAN_INTERFACE"} \
+	  $${OSCNAV_CAN_CHANNEL:+--channel "$$OSCNAV_CAN_CHANNEL"}
 
 # libFuzzer campaigns: each target FUZZ_SECONDS (default 120) under ASan/UBSan.
 unexport FUZZ_SECONDS

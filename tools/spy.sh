@@ -1,20 +1,37 @@
 #!/usr/bin/env bash
 # `make spy`: lcm-spy with the generated types jar. While a `make sil` run is live it joins
-# that run's private network namespace (the SIL chain never touches the host's network).
+# that run's private network namespace (the SIL chain never touches the host's network); the
+# terminal says which run it shows, its progress, and when it ends (oscnav_tools.spy_watch).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 export CLASSPATH="$PWD/build/lcm_types/oscnav_types.jar"
 source tools/venv_paths.sh
 SPY="$LCM_BIN/lcm-spy"
+PY="$PWD/.venv/bin/python"
+export PYTHONPATH="$PWD/build/lcm_types/python/oscnav_lcm:$PWD/host_sim/python${PYTHONPATH:+:$PYTHONPATH}"
 URL='udpm://239.255.76.67:7667?ttl=0'
 pidfile=out/sil/live_netns.pid
 if [ -z "${DISPLAY:-}" ] && [ -z "${WAYLAND_DISPLAY:-}" ]; then
   echo "make spy: no display (DISPLAY is not set): lcm-spy is a window; run it on a desktop, over ssh -X, or under Xvfb (xvfb-run make spy)" >&2
   exit 2
 fi
+join=()
+owner=()
 if [ -f "$pidfile" ] && kill -0 "$(cat "$pidfile")" 2>/dev/null; then
-  echo "make spy: joining the live SIL run's network namespace (pid $(cat "$pidfile"))"
-  exec nsenter -t "$(cat "$pidfile")" -n "$SPY" --lcm-url="$URL"
+  pid=$(cat "$pidfile")
+  join=(nsenter -t "$pid" -n)
+  # A normal user's run lives in a user namespace of its own (unshare -rn): join that first.
+  if [ "$(id -u)" -ne 0 ] && [ "$(readlink /proc/self/ns/user)" != "$(readlink "/proc/$pid/ns/user")" ]; then
+    join=(nsenter -t "$pid" -U -n --preserve-credentials)
+  fi
+  owner=(--owner "$pid")
+  echo "make spy: joining the live SIL run's network namespace (pid $pid)"
+else
+  echo "make spy: no live SIL run (start one: make sil REALTIME=1); listening on the host ($URL)"
 fi
-echo "make spy: no live SIL run; listening on the host ($URL)"
-exec "$SPY" --lcm-url="$URL"
+"${join[@]}" "$SPY" --lcm-url="$URL" &
+spy=$!
+"${join[@]}" "$PY" -m oscnav_tools.spy_watch --url "$URL" "${owner[@]}" &
+watch=$!
+trap 'kill "$spy" "$watch" 2>/dev/null || true' EXIT INT TERM HUP
+wait "$spy" || true

@@ -173,8 +173,17 @@ on_status on_load_ephemeris(on_filter* f, const on_ephemeris* e) {
   if (!f->initialized) return ON_ERR_NOT_INIT;
   const on_status st = on_ephemeris_check(e);
   if (st != ON_OK) return reject(f, ON_REJ_BAD_EPHEMERIS, st);
+  /* The navigation message repeats every 30 s; a data set is identified by its IODE
+   * (IS-GPS-200 20.3.4.4) and toe. A repeat of the held set is ignored and counted; a set
+   * with another IODE or toe is a new one and replaces it. */
+  const on_ephemeris* held = &f->eph->eph[e->prn];
+  if (f->eph->valid[e->prn] && held->iode == e->iode && held->toe == e->toe) {
+    f->diag.events[ON_EVT_EPHEMERIS_REPEAT]++;
+    return ON_OK;
+  }
   f->eph->eph[e->prn] = *e;
   f->eph->valid[e->prn] = 1;
+  f->diag.events[ON_EVT_EPHEMERIS_NEW]++;
   return ON_OK;
 }
 

@@ -7,6 +7,7 @@
 #include <optional>
 #include <string>
 
+#include "oscnav/on_can.h"
 #include "oscnav_harness/mission_runner.hpp"
 
 namespace py = pybind11;
@@ -78,6 +79,66 @@ py::dict run(const std::string& scenario, const std::string& receiver, std::opti
   return d;
 }
 
+// The firmware packer's own layout table, signal by signal (the DBC test compares it).
+py::list can_layout() {
+  int32_t n = 0;
+  const on_can_signal* table = on_can_layout(&n);
+  py::list out;
+  for (int32_t k = 0; k < n; ++k) {
+    py::dict d;
+    d["name"] = table[k].name;
+    d["frame_id"] = table[k].frame_id;
+    d["start_bit"] = table[k].start_bit;
+    d["length"] = table[k].length;
+    d["is_signed"] = static_cast<bool>(table[k].is_signed);
+    d["has_na"] = static_cast<bool>(table[k].has_na);
+    d["scale"] = table[k].scale;
+    d["offset"] = table[k].offset;
+    out.append(d);
+  }
+  return out;
+}
+
+// Packs one solution with the firmware's encoder (fresh counters): fields not given are 0.
+py::list can_encode(const py::dict& fields) {
+  on_solution s{};
+  on_diagnostics dg{};
+  auto get = [&](const char* k, double dflt) {
+    return fields.contains(k) ? fields[k].cast<double>() : dflt;
+  };
+  s.lat = get("lat", 0.0);
+  s.lon = get("lon", 0.0);
+  s.h = get("h", 0.0);
+  for (int i = 0; i < 3; ++i) {
+    const std::string v = "v_ned" + std::to_string(i), a = "attitude" + std::to_string(i);
+    const std::string p = "sigma_pos" + std::to_string(i);
+    s.v_ned[i] = get(v.c_str(), 0.0);
+    s.attitude[i] = get(a.c_str(), 0.0);
+    s.sigma_pos[i] = get(p.c_str(), 0.0);
+  }
+  s.clock_bias = get("clock_bias", 0.0);
+  s.clock_drift = get("clock_drift", 0.0);
+  s.hpl = get("hpl", 0.0);
+  s.vpl = get("vpl", 0.0);
+  s.health = static_cast<int32_t>(get("health", 0.0));
+  s.flags = static_cast<int32_t>(get("flags", 0.0));
+  s.status = static_cast<int32_t>(get("status", 0.0));
+  dg.gdop = static_cast<on_real>(get("gdop", 0.0));
+  dg.num_used_prn = static_cast<int32_t>(get("num_used_prn", 0.0));
+  dg.num_excluded = static_cast<int32_t>(get("num_excluded", 0.0));
+  dg.rejected[ON_REJ_GATE_PR] = static_cast<int64_t>(get("gate_rejections", 0.0));
+  on_can_encoder enc;
+  on_can_init(&enc);
+  on_can_frame fr[ON_CAN_NUM_FRAMES];
+  int32_t n = 0;
+  if (on_can_encode(&enc, &s, &dg, fr, ON_CAN_NUM_FRAMES, &n) != ON_OK)
+    throw std::runtime_error("on_can_encode failed");
+  py::list out;
+  for (int32_t i = 0; i < n; ++i)
+    out.append(py::make_tuple(fr[i].id, py::bytes(reinterpret_cast<const char*>(fr[i].data), 8)));
+  return out;
+}
+
 }  // namespace
 
 PYBIND11_MODULE(oscnav_mission, m) {
@@ -88,6 +149,10 @@ PYBIND11_MODULE(oscnav_mission, m) {
         "scenario's; truth='matched' draws the error truth from the filter's own model (per-epoch "
         "NEES/NIS only). Returns a dict of numpy arrays per sample and per GNSS epoch. Raises "
         "ValueError for a bad file or a scenario the runner cannot represent.");
+  m.def("can_layout", &can_layout, "The firmware CAN packer's layout table (on_can_layout).");
+  m.def("can_encode", &can_encode, py::arg("fields"),
+        "Packs one solution (a dict of on_solution/on_diagnostics fields; vectors as v_ned0.., "
+        "attitude0.., sigma_pos0..; gate_rejections) with the firmware encoder: [(id, bytes)].");
   py::register_exception_translator([](std::exception_ptr p) {
     try {
       if (p) std::rethrow_exception(p);

@@ -39,6 +39,10 @@ Simulator::Simulator(const Scenario& s)
   epoch_every_ = static_cast<int64_t>(std::llround(s.gps.interval_s / s.step_s));
   truth_every_ = std::max<int64_t>(1, std::llround(1.0 / (s.truth_rate_hz * s.step_s)));
   window_steps_ = std::max<int64_t>(1, std::llround(s.gps.prr_window_s / s.step_s));
+  // The LNAV frame (subframes 1-3: clock and ephemeris) repeats every 30 s (IS-GPS-200
+  // 20.3.2): the receiver's navigation-data layer re-broadcasts the sets it holds at that rate.
+  rebroadcast_every_ = std::max<int64_t>(1, std::llround(kLnavFramePeriodS / s.step_s));
+  broadcast_ = rx_->ephemerides();
   phase_ring_.assign(static_cast<size_t>(window_steps_ + 1), osc_.phase());
   df_a_now_ = acceleration_df(traj_.current());
 }
@@ -76,28 +80,40 @@ oscnav::gps_ephemeris_t Simulator::ephemeris_message(const GpsEphemeris& e, doub
 }
 
 void Simulator::start(MessageSink& sink) {
-  for (const GpsEphemeris& e : rx_->ephemerides()) sink.on_ephemeris(ephemeris_message(e, 0.0));
+  for (const GpsEphemeris& e : broadcast_) sink.on_ephemeris(ephemeris_message(e, 0.0));
   emit(sink, n_steps_ == 0);
 }
 
-// A broadcast-ephemeris fault starts (the erroneous set is broadcast, a new IODE) or ends
-// (the correct set again); the truth orbit and clock never change.
+// The set a satellite transmits at t: its true set with every active broadcast-ephemeris
+// fault applied (the truth orbit and clock never change).
+GpsEphemeris Simulator::broadcast_set(const GpsEphemeris& truth_set, double t) const {
+  GpsEphemeris b = truth_set;
+  for (const Fault& f : faults_.faults()) {
+    if (f.prn != truth_set.prn || !f.active(t)) continue;
+    if (f.kind == FaultKind::kEphemerisClock) b.af0 += f.size;
+    if (f.kind == FaultKind::kEphemerisOrbit) b.sqrt_a = std::sqrt(b.sqrt_a * b.sqrt_a + f.size);
+  }
+  return b;
+}
+
+// A broadcast-ephemeris fault starts (the erroneous set) or ends (the correct set again):
+// either is a new data set, so it carries a new IODE (IS-GPS-200 20.3.4.4), and it is sent at
+// once. Every 30 s all current sets are sent again, unchanged (a receiver ignores repeats).
 void Simulator::emit_ephemeris_faults(MessageSink& sink, double t_prev, double t) {
   for (const size_t i : faults_.ephemeris_transitions(t_prev, t)) {
     const Fault& f = faults_.faults()[i];
     if (f.prn == 0) continue;  // resolved at the first epoch; a t = 0 start needs a prn
-    for (const GpsEphemeris& e : rx_->ephemerides()) {
-      if (e.prn != f.prn) continue;
-      GpsEphemeris b = e;
-      b.iode = (e.iode + 1) % 256;
-      if (f.active(t)) {
-        if (f.kind == FaultKind::kEphemerisClock) b.af0 += f.size;
-        if (f.kind == FaultKind::kEphemerisOrbit)
-          b.sqrt_a = std::sqrt(e.sqrt_a * e.sqrt_a + f.size);
-      }
+    const std::vector<GpsEphemeris>& truth_sets = rx_->ephemerides();
+    for (size_t j = 0; j < truth_sets.size(); ++j) {
+      if (truth_sets[j].prn != f.prn) continue;
+      GpsEphemeris b = broadcast_set(truth_sets[j], t);
+      b.iode = (broadcast_[j].iode + 1) % 256;
+      broadcast_[j] = b;
       sink.on_ephemeris(ephemeris_message(b, t));
     }
   }
+  if (k_ % rebroadcast_every_ == 0)
+    for (const GpsEphemeris& e : broadcast_) sink.on_ephemeris(ephemeris_message(e, t));
 }
 
 bool Simulator::step(MessageSink& sink) {

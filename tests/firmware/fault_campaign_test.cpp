@@ -270,6 +270,10 @@ TEST(FaultCampaign, BroadcastClockErrorExcluded) {
   const int k = epochs_to_exclusion(m, 200.0, prn);
   EXPECT_GE(k, 1);
   EXPECT_LE(k, 3);
+  // 31 sets at t = 0 (the 2020-01-01 almanac), the faulty one at 200 s and the restored one at
+  // 350 s, each with a new IODE (the restored set is not taken for a repeat of the faulty one).
+  EXPECT_EQ(m.diag.events[ON_EVT_EPHEMERIS_NEW], 31 + 2);
+  EXPECT_EQ(m.diag.events[ON_EVT_EPHEMERIS_REPEAT], 31 * 16);
   expect_recovers(m, 350.0, 60.0, "af0 error");
 }
 

@@ -117,6 +117,36 @@ TEST_F(Fixture, EphemerisValidation) {
   EXPECT_EQ(on_load_ephemeris(&f, &e), ON_OK);
 }
 
+// The navigation message repeats every 30 s: a repeat of the held set (same IODE and toe) is
+// ignored and counted; a set with a new IODE replaces it, counted as new.
+TEST_F(Fixture, EphemerisRepeatIsIgnoredAndANewIodeAccepted) {
+  const on_ephemeris e = world().tape[0].u.ephemeris;
+  ASSERT_EQ(on_load_ephemeris(&f, &e), ON_OK);
+  EXPECT_EQ(f.diag.events[ON_EVT_EPHEMERIS_NEW], 1);
+  on_ephemeris repeat = e;
+  repeat.af0 += 1e-6;  // same IODE and toe: the held set is kept, whatever the other terms say
+  EXPECT_EQ(on_load_ephemeris(&f, &repeat), ON_OK);
+  EXPECT_EQ(on_load_ephemeris(&f, &e), ON_OK);
+  EXPECT_EQ(f.diag.events[ON_EVT_EPHEMERIS_REPEAT], 2);
+  EXPECT_EQ(f.diag.events[ON_EVT_EPHEMERIS_NEW], 1);
+  EXPECT_EQ(eph.eph[e.prn].af0, e.af0);
+  on_ephemeris changed = repeat;
+  changed.iode = (e.iode + 1) % 256;
+  EXPECT_EQ(on_load_ephemeris(&f, &changed), ON_OK);
+  EXPECT_EQ(f.diag.events[ON_EVT_EPHEMERIS_NEW], 2);
+  EXPECT_EQ(eph.eph[e.prn].af0, changed.af0);
+  EXPECT_EQ(eph.eph[e.prn].iode, changed.iode);
+  on_ephemeris new_toe = changed;
+  new_toe.toe += 7200.0;  // a new upload with a recycled IODE is still a new set
+  EXPECT_EQ(on_load_ephemeris(&f, &new_toe), ON_OK);
+  EXPECT_EQ(f.diag.events[ON_EVT_EPHEMERIS_NEW], 3);
+  EXPECT_EQ(eph.eph[e.prn].toe, new_toe.toe);
+  on_ephemeris bad_repeat = new_toe;
+  bad_repeat.sqrt_a = kNaN;  // a malformed copy is refused before the repeat test
+  EXPECT_EQ(on_load_ephemeris(&f, &bad_repeat), ON_ERR_BAD_EPHEMERIS);
+  EXPECT_EQ(f.diag.events[ON_EVT_EPHEMERIS_REPEAT], 2);
+}
+
 TEST_F(Fixture, InsSampleValidation) {
   (void)feed_until_epoch(3);
   const on_filter before = f;

@@ -235,6 +235,9 @@ TEST_F(Recovery, CleanRunRejectsNothing) {
   for (int r = 0; r < ON_REJ_COUNT; ++r)
     if (r != ON_REJ_GATE_PR && r != ON_REJ_GATE_PRR) EXPECT_EQ(f.diag.rejected[r], 0) << r;
   EXPECT_GT(f.diag.excluded_unhealthy, 0) << "the 2020-01-01 almanac has an unhealthy SV in view";
-  for (int k = 0; k < ON_EVT_COUNT; ++k)
+  for (int k = 0; k < ON_EVT_EPHEMERIS_NEW; ++k)
     if (k != ON_EVT_FAULT_DETECTED) EXPECT_EQ(f.diag.events[k], 0) << k;
+  // The ephemeris store's normal flow: each of the 31 sets once, then its 30-s repeats.
+  EXPECT_EQ(f.diag.events[ON_EVT_EPHEMERIS_NEW], 31);
+  EXPECT_EQ(f.diag.events[ON_EVT_EPHEMERIS_REPEAT], 31 * 16);
 }

@@ -45,14 +45,10 @@ def scenario(tmp_path):
 @pytest.fixture(scope="session")
 def baseline_run(tmp_path_factory):
     """One lockstep SIL run of the baseline over LCM in a private network namespace."""
-    import subprocess as sp
-
+    from netns import require_netns
     from oscnav_tools import lcmlog, sil
 
-    if sp.run(["unshare", "-n", "true"], capture_output=True).returncode != 0:
-        pytest.skip(
-            "SKIPPED LOUDLY: cannot create a network namespace (needs root or CAP_SYS_ADMIN)"
-        )
+    require_netns()
     out = tmp_path_factory.mktemp("sil_baseline")
     run = sil.run_scenario(BASELINE, out)
     return run, lcmlog.read(out / "run.lcmlog")

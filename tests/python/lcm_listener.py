@@ -22,7 +22,7 @@ def main() -> int:
     args = ap.parse_args()
     lc = lcm.LCM(args.url)
     counts, gaps, undecodable, done, first = {}, {}, {}, [False], {}
-    last_seq = {}
+    last_seq, first_utime, eph_utime_by_prn = {}, {}, {}
 
     def handler(channel, data):
         try:
@@ -32,6 +32,9 @@ def main() -> int:
             return
         counts[channel] = counts.get(channel, 0) + 1
         first.setdefault(channel, msg.seq)
+        first_utime.setdefault(channel, msg.utime)
+        if channel == "GPS_EPHEM":
+            eph_utime_by_prn.setdefault(str(msg.prn), msg.utime)
         if channel in last_seq and msg.seq != last_seq[channel] + 1:
             gaps[channel] = gaps.get(channel, 0) + 1
         last_seq[channel] = msg.seq
@@ -54,6 +57,8 @@ def main() -> int:
                 "undecodable": undecodable,
                 "done": done[0],
                 "first_seq": first,
+                "first_utime": first_utime,
+                "first_ephemeris_utime_by_prn": eph_utime_by_prn,
             }
         )
     )

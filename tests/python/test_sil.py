@@ -39,7 +39,14 @@ def test_baseline_lockstep_nothing_dropped_and_processes_exit(baseline_run):
     # rejected_input can serve as an alarm; nothing is excluded either.
     last = log.messages["FILTER_DIAG"][-1]
     assert last.rejected_input == 0 and last.excluded_unhealthy > 0, last.rejected_by_reason
-    assert last.excluded_fault == 0 and sum(last.events) == 0, list(last.events)
+    ev = lcmlog.TYPES["FILTER_DIAG"]
+    assert last.excluded_fault == 0 and sum(last.events[: ev.EVT_EPHEMERIS_NEW]) == 0, list(
+        last.events
+    )
+    # Every satellite's set is accepted once; the 30-s repeats (16 in 480 s) are ignored.
+    assert counts["GPS_EPHEM"] == 31 * 17  # 31 satellites at t = 0, 30 s, ..., 480 s
+    assert last.events[ev.EVT_EPHEMERIS_NEW] == 31, list(last.events)
+    assert last.events[ev.EVT_EPHEMERIS_REPEAT] == 31 * 16, list(last.events)
     _no_leftovers()
 
 

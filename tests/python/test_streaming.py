@@ -11,7 +11,7 @@ import sys
 import lcm
 import numpy as np
 import pytest
-from conftest import BASELINE, HOST_SIM, ROOT
+from conftest import BASELINE, BUILD, HOST_SIM, ROOT
 from netns import run_in_netns
 from oscnav_tools.lcmlog import TYPES
 
@@ -47,7 +47,8 @@ def test_baseline_log_has_every_channel_at_expected_count(baseline_log):
         "GPS_MEAS": int(duration / interval) + 1,
         "TRUTH": int(duration) + 1,  # 1 Hz; epochs fall on whole seconds
         "SIM_STATUS": int(duration) + 1,
-        "GPS_EPHEM": 31,  # every SV of the 2020-01-01 almanac
+        # every SV of the 2020-01-01 almanac at t = 0 and again every 30 s (the LNAV frame)
+        "GPS_EPHEM": 31 * (1 + int(duration / 30.0)),
     }
     for ch, n in expected.items():
         assert len(log[ch]) == n, ch
@@ -155,3 +156,62 @@ def test_live_lcm_in_private_network_namespace(tmp_path):
         "SIM_STATUS": 21,
     }
     assert summary["gaps"] == {} and summary["undecodable"] == {}
+
+
+def test_late_joining_subscriber_receives_every_ephemeris_within_30_s(tmp_path):
+    """The navigation message repeats every 30 s (IS-GPS-200 20.3.2) and so does GPS_EPHEM: a
+    monitor that joins a live run late has every satellite's ephemeris within 30 s of
+    simulated time after it joined."""
+    sc = tmp_path / "hold.toml"
+    sc.write_text(
+        f'[scenario]\nbase = "{BASELINE}"\nduration_s = 90.0\n'
+        '[[trajectory.segment]]\nname = "hold"\nphase = "calibration"\nduration_s = 90.0\n'
+        "accel_mps2 = 0.0\nturn_rate_dps = 0.0\nclimb_rate_mps = 0.0\n"
+    )
+    ready = tmp_path / "ready"
+    # 90 s at 20x real time: 4.5 s of wall time; the listener starts 1.5 s (30 s simulated)
+    # in, far past the t = 0 broadcast.
+    script = (
+        f"{HOST_SIM} --scenario {sc} --mode realtime --rate 20 --quiet & S=$!; sleep 1.5; "
+        f"{sys.executable} {ROOT / 'tests/python/lcm_listener.py'} --ready {ready} --timeout 30 "
+        f"> {tmp_path / 'listener.json'}; wait $S"
+    )
+    res = run_in_netns(script)
+    assert res.returncode == 0, res.stderr
+    summary = json.loads((tmp_path / "listener.json").read_text())
+    assert summary["done"], summary
+    joined_s = summary["first_utime"]["INS"] / 1e6
+    assert joined_s >= 5.0, f"the listener joined at {joined_s} s: not late (loaded machine?)"
+    eph = {int(p): u / 1e6 for p, u in summary["first_ephemeris_utime_by_prn"].items()}
+    log = tmp_path / "ref.lcmlog"
+    run_sim("--scenario", sc, "--mode", "log", "--log", log)
+    all_prns = {m.prn for _, m in read_log(log)["GPS_EPHEM"]}
+    assert set(eph) == all_prns, (sorted(eph), sorted(all_prns))
+    late = {p: t - joined_s for p, t in eph.items() if t - joined_s > 30.0}
+    print(f"joined at {joined_s:.1f} s; every ephemeris by {max(eph.values()) - joined_s:.1f} s")
+    assert not late, late
+
+
+def test_spy_watch_says_when_the_run_ends(tmp_path):
+    """`make spy`'s terminal half names the live run, prints its progress, and says when it
+    ends (SIM_STATUS done)."""
+    sc = tmp_path / "short.toml"
+    sc.write_text(
+        f'[scenario]\nbase = "{BASELINE}"\nname = "short_hold"\nduration_s = 20.0\n'
+        '[[trajectory.segment]]\nname = "hold"\nphase = "calibration"\nduration_s = 20.0\n'
+        "accel_mps2 = 0.0\nturn_rate_dps = 0.0\nclimb_rate_mps = 0.0\n"
+    )
+    out = tmp_path / "watch.txt"
+    script = (
+        f"PYTHONPATH={ROOT / 'host_sim/python'}:{BUILD / 'lcm_types/python/oscnav_lcm'} "
+        f"{sys.executable} -m oscnav_tools.spy_watch --every 0.2 --exit-on-end > {out} & W=$!; "
+        f"sleep 1.0; {HOST_SIM} --scenario {sc} --mode realtime --rate 20 --quiet; S=$?; "
+        "wait $W; exit $S"
+    )
+    res = run_in_netns(script)
+    assert res.returncode == 0, res.stderr
+    lines = out.read_text().splitlines()
+    print("\n".join(lines))
+    assert lines[0].startswith("[spy] live run: short_hold"), lines
+    assert any(": t = " in ln for ln in lines[1:-1]), "no progress line"
+    assert lines[-1].startswith("[spy] the run ended: short_hold at t = 20.0 s"), lines

@@ -68,7 +68,8 @@ typedef enum {
   ON_REJ_COUNT
 } on_reject_reason;
 
-/* Events of the recovery policy and the integrity monitor (index into on_diagnostics.events[]).
+/* Events of the recovery policy, the integrity monitor and the ephemeris store (index into
+ * on_diagnostics.events[]).
  * These are not rejections: the filter acted on the input (see docs/firmware.md). */
 typedef enum {
   ON_EVT_INS_GAP = 0,      /* INS gap > max_ins_gap and <= max_coast_s: propagated across it */
@@ -80,6 +81,8 @@ typedef enum {
   ON_EVT_FAULT_DETECTED,   /* integrity monitor: a satellite's innovation test fired */
   ON_EVT_FAULT_EXCLUDED,   /* ... and the satellite was excluded */
   ON_EVT_FAULT_UNEXCLUDED, /* ... and no exclusion was possible (health degraded) */
+  ON_EVT_EPHEMERIS_NEW,    /* an ephemeris set accepted: the first of its PRN or a new IODE/toe */
+  ON_EVT_EPHEMERIS_REPEAT, /* a repeat of the held set (same IODE and toe): ignored */
   ON_EVT_COUNT
 } on_event;
 

@@ -48,7 +48,9 @@ static_assert(+ON_EVT_INS_GAP == +Diag::EVT_INS_GAP && +ON_EVT_TIME_JUMP == +Dia
               +ON_EVT_REANCHOR == +Diag::EVT_REANCHOR && +ON_EVT_GNSS_GAP == +Diag::EVT_GNSS_GAP);
 static_assert(+ON_EVT_FAULT_DETECTED == +Diag::EVT_FAULT_DETECTED &&
               +ON_EVT_FAULT_EXCLUDED == +Diag::EVT_FAULT_EXCLUDED &&
-              +ON_EVT_FAULT_UNEXCLUDED == +Diag::EVT_FAULT_UNEXCLUDED);
+              +ON_EVT_FAULT_UNEXCLUDED == +Diag::EVT_FAULT_UNEXCLUDED &&
+              +ON_EVT_EPHEMERIS_NEW == +Diag::EVT_EPHEMERIS_NEW &&
+              +ON_EVT_EPHEMERIS_REPEAT == +Diag::EVT_EPHEMERIS_REPEAT);
 
 on_ins_sample to_ins(const oscnav::ins_t& m) {
   on_ins_sample s{};

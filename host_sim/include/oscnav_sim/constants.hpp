@@ -13,6 +13,8 @@ constexpr double kWgs84E2 = kWgs84F * (2.0 - kWgs84F);  // [-] first eccentricit
 constexpr double kRelativisticF = -4.442807633e-10;     // [s/m^0.5] IS-GPS-200 20.3.3.3.3.1
 constexpr double kStandardGravity = 9.80665;            // [m/s^2] one g, for g-sensitivity units
 constexpr double kSecondsPerWeek = 604800.0;
+constexpr double kLnavFramePeriodS =
+    30.0;  // [s] LNAV frame (5 subframes of 6 s), IS-GPS-200 20.3.2
 constexpr double kDegToRad = kPi / 180.0;
 
 }  // namespace oscnav::sim

@@ -56,6 +56,7 @@ class Simulator {
   oscnav::gps_ephemeris_t ephemeris_message(const GpsEphemeris& e, double t);
   void emit_ins(MessageSink& sink, bool final_step);
   void emit_ephemeris_faults(MessageSink& sink, double t_prev, double t);
+  GpsEphemeris broadcast_set(const GpsEphemeris& truth_set, double t) const;
 
   Scenario sc_;
   Trajectory traj_;
@@ -68,8 +69,10 @@ class Simulator {
   int64_t epoch_every_ = 1;
   int64_t truth_every_ = 1;
   int64_t window_steps_ = 1;
-  double df_a_now_ = 0.0;           // acceleration-induced frequency at the current step
-  std::vector<double> phase_ring_;  // dphi over the last window_steps_ + 1 steps
+  int64_t rebroadcast_every_ = 1;        // steps between GPS_EPHEM repeats (30 s)
+  std::vector<GpsEphemeris> broadcast_;  // what each satellite transmits now (faults included)
+  double df_a_now_ = 0.0;                // acceleration-induced frequency at the current step
+  std::vector<double> phase_ring_;       // dphi over the last window_steps_ + 1 steps
   FaultPlan faults_;
   bool have_held_ins_ = false;  // reorder fault: an INS message held back to swap with the next
   oscnav::ins_t held_ins_{};

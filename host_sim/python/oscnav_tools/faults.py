@@ -34,7 +34,12 @@ EVENTS = [
     "fault_detected",
     "fault_excluded",
     "fault_unexcluded",
+    "ephemeris_new",
+    "ephemeris_repeat",
 ]
+# The events that are the receiver's reaction to a fault (the ephemeris-store events are the
+# navigation message's normal flow: a new set every IODE change, a repeat every 30 s).
+REACTION_EVENTS = slice(0, EVENTS.index("ephemeris_new"))
 
 
 def fault_names() -> list:
@@ -79,7 +84,12 @@ def metrics(log, scenario: Path) -> dict:
     dt_diag = [t_of[d.utime] for d in diag]
 
     def counters(d):
-        return sum(d.events) + d.rejected_gate + d.num_excluded + sum(d.rejected_by_reason)
+        return (
+            sum(d.events[REACTION_EVENTS])
+            + d.rejected_gate
+            + d.num_excluded
+            + sum(d.rejected_by_reason)
+        )
 
     before = [counters(d) for d, td in zip(diag, dt_diag, strict=True) if td < start - 1e-6]
     base = before[-1] if before else 0

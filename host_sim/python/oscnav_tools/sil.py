@@ -31,9 +31,9 @@ import sys
 import time
 from pathlib import Path
 
-from . import faults, paths
+from . import faults, netns, paths
 
-NETNS_SETUP = ["ip link set lo up", "ip route add 224.0.0.0/4 dev lo"]
+NETNS_SETUP = netns.SETUP
 SPY_PID = paths.LIVE_PID
 DISK_ERRNOS = {errno.ENOSPC, errno.EDQUOT, errno.EROFS, errno.EACCES, errno.EPERM, errno.ENOENT}
 
@@ -89,6 +89,31 @@ def _can_chrt() -> bool:
     )
 
 
+def _write_spy_pid() -> bool:
+    """Tells `make spy` where the live run is (this process's pid: its network namespace is
+    the run's). A checkout the user cannot write (a shared, read-only tree) only loses that."""
+    try:
+        SPY_PID.parent.mkdir(parents=True, exist_ok=True)
+        SPY_PID.write_text(str(os.getpid()))
+    except OSError as e:
+        print(
+            f"[sil] warning: cannot write {SPY_PID} ({e.strerror}): make spy will not find "
+            "this run",
+            file=sys.stderr,
+        )
+        return False
+    return True
+
+
+def _remove_spy_pid() -> None:
+    """Removes the pid file if it is still this run's (a later run may have replaced it)."""
+    try:
+        if SPY_PID.read_text().strip() == str(os.getpid()):
+            SPY_PID.unlink()
+    except OSError:
+        pass
+
+
 def _raise_interrupt(*_):
     raise KeyboardInterrupt
 
@@ -105,9 +130,8 @@ def run_inner(
     for cmd in NETNS_SETUP:
         subprocess.run(cmd.split(), check=True)
     out.mkdir(parents=True, exist_ok=True)
-    # `make spy` joins this namespace (nsenter -t PID -n) while the run is live.
-    SPY_PID.parent.mkdir(parents=True, exist_ok=True)
-    SPY_PID.write_text(str(os.getpid()))
+    # `make spy` and `make can` join this namespace (nsenter -t PID) while the run is live.
+    spy_pid_written = _write_spy_pid()
     log = out / "run.lcmlog"
     if log.exists():
         log.unlink()
@@ -179,7 +203,8 @@ def run_inner(
             json.loads(summary[-1][len("[sil] summary ") :]) if summary else None
         )
         (out / "run.json").write_text(json.dumps(result, indent=1))
-        SPY_PID.unlink(missing_ok=True)
+        if spy_pid_written:
+            _remove_spy_pid()
     return 130 if result.get("interrupted") else 0
 
 
@@ -270,12 +295,13 @@ def run_scenario(
         probe.unlink()
     except OSError as e:
         raise OutputError(f"cannot write the output directory {out}: {e.strerror}") from e
-    if shutil.which("unshare") is None or shutil.which("ip") is None:
-        raise RunError("unshare (util-linux) and ip (iproute2) are needed; run `make deps`")
+    try:
+        prefix = list(netns.unshare_prefix())
+    except netns.NetnsUnavailable as e:
+        raise RunError(f"{scenario.stem}: {e}; nothing was run, {out} is unchanged") from e
     cmd = (
         [
-            "unshare",
-            "-n",
+            *prefix,
             "--",
             sys.executable,
             "-m",

@@ -14,7 +14,7 @@ import sys
 import time
 from pathlib import Path
 
-from . import lcmlog, paths
+from . import lcmlog, netns, paths
 from .sil import NETNS_SETUP, _terminate, _wait_for
 
 
@@ -110,7 +110,7 @@ def run_inner(scenario: Path, out: Path, missions: int, url: str, receiver: Path
 def run(scenario: Path, out: Path, missions: int = 10, url: str = paths.DEFAULT_URL) -> dict:
     """Runs the soak in a fresh network namespace; returns its result with the log counts."""
     receiver = paths.RECEIVERS / f"{paths.paired_receiver(paths.scenario_name(scenario))}.toml"
-    cmd = ["unshare", "-n", "--", sys.executable, "-m", "oscnav_tools.soak", "--inner"]
+    cmd = [*netns.unshare_prefix(), "--", sys.executable, "-m", "oscnav_tools.soak", "--inner"]
     cmd += ["--receiver-file", str(receiver)]
     cmd += ["--scenario-file", str(scenario), "--out", str(out), "--missions", str(missions)]
     env = dict(
