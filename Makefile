@@ -24,7 +24,7 @@ export PYTHONPATH := $(PYPATH)
 deps:
 	@bash tools/deps.sh
 
-$(BUILD)/build.ninja: CMakeLists.txt Makefile requirements.txt | deps
+$(BUILD)/build.ninja: CMakeLists.txt Makefile requirements.txt requirements-nodeps.txt | deps
 	@cmake -S . -B $(BUILD) -G Ninja -DCMAKE_BUILD_TYPE=$(BUILD_TYPE) \
 	  -Dlcm_DIR="$$($(LCM_DIR_CMD))" -Dpybind11_DIR="$$($(PYBIND11_DIR_CMD))" \
 	  -DPython_EXECUTABLE=$(CURDIR)/$(PY) >/dev/null

@@ -262,9 +262,9 @@ def pl_figure(rows: dict, path) -> None:
         ax.tick_params(labelsize=9)
     for ax in np.ravel(axes)[n:]:
         ax.axis("off")
-    np.ravel(axes)[0].legend(fontsize=9)
+    np.ravel(axes)[0].legend(fontsize=10)
     fig.supxlabel("mission time [s] (shaded: fault active)")
     fig.supylabel("[m]")
     fig.tight_layout()
-    fig.savefig(path, dpi=90)
+    fig.savefig(path, dpi=96)
     plt.close(fig)

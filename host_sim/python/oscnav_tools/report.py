@@ -5,6 +5,7 @@ beside our numbers, and the same numbers in out/report/summary.json."""
 import html
 import json
 import os
+from pathlib import Path
 
 import numpy as np
 
@@ -12,6 +13,19 @@ from . import analysis, faults, figures, lcmlog, paths
 
 PHASE_ORDER = ["calibration", "maneuver", "turns", "straight_level"]
 CALIBRATION_END_S = 60.0  # [s] end of the stationary clock calibration (paper Fig. 7)
+SHOCK_T_S = 330.0  # [s] scenarios/baseline.toml [oscillator.shock] t_s [assumed]
+
+
+# Reference runs a verdict is judged against (paired seeds): scenario -> [(world, receiver,
+# run name)]. Every statement needs the baseline; modified_all also the paper's filter flying
+# its all-environment world.
+def references(name: str) -> list:
+    refs = (
+        [] if name == "baseline" else [("baseline", paths.paired_receiver("baseline"), "baseline")]
+    )
+    if name == "modified_all":
+        refs.append(("modified_all", "paper", "modified_all__paper"))
+    return refs
 
 
 def run_kg_sweep(run_scenario) -> list:
@@ -95,7 +109,7 @@ def statements(errs: dict, sweep: list, accel_phase_budget=None, turn_sweep=()) 
     out = []
     b = errs.get("baseline")
 
-    def add(scenario, paper, measured, reproduces, why=""):
+    def add(scenario, paper, measured, reproduces, why="", values=None):
         out.append(
             {
                 "scenario": scenario,
@@ -103,6 +117,7 @@ def statements(errs: dict, sweep: list, accel_phase_budget=None, turn_sweep=()) 
                 "measured": measured,
                 "reproduces": bool(reproduces),
                 "note": why,
+                "values": values or {},  # the measured numbers, machine-readable
             }
         )
 
@@ -124,6 +139,7 @@ def statements(errs: dict, sweep: list, accel_phase_budget=None, turn_sweep=()) 
             "navigation RMS / baseline: " + ", ".join(f"{q} {r:.3f}" for q, r in ratios.items()),
             worst < 0.10,
             "within 10 % of baseline on every navigation quantity",
+            ratios,
         )
     e = errs.get("warmup")
     if e is not None:
@@ -148,6 +164,7 @@ def statements(errs: dict, sweep: list, accel_phase_budget=None, turn_sweep=()) 
                 if r["clock_phase_m"] <= 1.0
                 else ""
             ),
+            {k: r[k] for k in keys},
         )
     e = errs.get("acceleration")
     if e is not None:
@@ -187,54 +204,79 @@ def statements(errs: dict, sweep: list, accel_phase_budget=None, turn_sweep=()) 
             f"horizontal position peak {hp:.1f} m",
             ok,
             note,
+            {
+                "clock_phase_peak_m": phase_peak,
+                "horizontal_velocity_peak_mps": hv,
+                "horizontal_position_peak_m": hp,
+            },
         )
     e = errs.get("shock")
     if e is not None:
-        ts = 330.0
-        before = e.t < ts
-        after = (e.t > ts) & (e.t < ts + 20)
-        jump = float(
-            np.max(np.abs(e.freq[after])) - np.max(np.abs(e.freq[before & (e.t > ts - 60)]))
-        )
-        late = e.t > 350
-        grow = float(np.max(e.horiz_pos[late]) - e.horiz_pos[np.searchsorted(e.t, 350)])
+        # Paired with the baseline (same seed, the shock the only difference): the step
+        # c df = 0.30 m/s must show as a frequency-error jump of at least a third of it in
+        # the 20 s after t_s, the phase must grow beyond the baseline's, and the horizontal
+        # position error after 350 s must exceed the baseline's by 10 % (the paper's
+        # "diverge after t = 350 s").
+        ts = SHOCK_T_S
+        win = (e.t > ts) & (e.t <= ts + 20)
+        jump = float(np.max(np.abs(e.freq[win])) - np.max(np.abs(b.freq[win])))
+        after = e.t > ts
+        phase_ratio = float(np.max(np.abs(e.clock[after])) / np.max(np.abs(b.clock[after])))
+        late = e.t > 350.0
+        pos_ratio = _rms(e.horiz_pos, late) / max(_rms(b.horiz_pos, late), 1e-12)
         add(
             "shock",
             "jump in frequency error at t_s, phase growth, errors diverge after ~350 s",
-            f"frequency-error jump {jump:.2f} m/s, clock phase peak after t_s "
-            f"{float(np.max(np.abs(e.clock[e.t > ts]))):.1f} m, horizontal position growth after 350 s "
-            f"{grow:.1f} m",
-            jump > 0.1 and grow > 0,
-            "",
+            f"against the paired baseline: frequency-error jump {jump:+.2f} m/s in the 20 s "
+            f"after t_s; clock phase peak after t_s x{phase_ratio:.2f}; horizontal position "
+            f"RMS after 350 s x{pos_ratio:.2f}",
+            jump > 0.1 and phase_ratio > 1.1 and pos_ratio > 1.1,
+            "paired seeds: the shock is the only difference; thresholds: jump > 0.1 m/s (a "
+            "third of c df), phase and position x1.1",
+            {"jump_mps": jump, "phase_ratio": phase_ratio, "position_ratio": pos_ratio},
         )
     e = errs.get("modified_all")
+    ref = errs.get("modified_all__paper")
     if e is not None:
         hp_ratio = _rms(e.horiz_pos) / _rms(b.horiz_pos)
         last = e.t > e.t[-1] - 120
-        alt = _rms(e.pos[:, 2], last)
-        vv = _rms(e.vel[:, 2], last)
+        alt, vv = _rms(e.pos[:, 2], last), _rms(e.vel[:, 2], last)
+        if ref is not None:
+            alt_p, vv_p = _rms(ref.pos[:, 2], last), _rms(ref.vel[:, 2], last)
+            vs = f"; the paper filter in the same world: altitude {alt_p:.2f} m, vertical velocity {vv_p:.3f} m/s"
+            better = alt < alt_p and vv < vv_p
+        else:
+            vs, better = "; no paired paper-filter run (make sil runs it)", False
         add(
             "modified_all",
-            "horizontal errors like baseline; altitude settles at 4-5 m; vertical velocity ~0.05 m/s",
-            f"horizontal position RMS / baseline {hp_ratio:.2f}; last 120 s: altitude RMS {alt:.2f} m, "
-            f"vertical velocity RMS {vv:.3f} m/s",
-            0.67 <= hp_ratio <= 1.5 and alt <= 8 and vv <= 0.1,
-            "",
+            "horizontal errors like baseline; altitude settles at 4-5 m; vertical velocity "
+            "~0.05 m/s; both much smaller than with the original filter",
+            f"horizontal position RMS / baseline {hp_ratio:.2f}; last 120 s: altitude RMS "
+            f"{alt:.2f} m, vertical velocity RMS {vv:.3f} m/s{vs}",
+            0.67 <= hp_ratio <= 1.5 and alt <= 8 and vv <= 0.1 and better,
+            "paired seeds; 'smaller' is judged against the paper's filter flying the same "
+            "all-environment world",
+            {
+                "horizontal_position_ratio": hp_ratio,
+                "altitude_last120_m": alt,
+                "v_down_last120_mps": vv,
+            },
         )
     e = errs.get("modified_benign")
     if e is not None:
-        r = _rms(e.horiz_vel) / _rms(b.horiz_vel)
-        rp = _rms(e.clock) / _rms(b.clock)
+        # Paired with the baseline (the paper's filter in the same benign world, same seed):
+        # a degradation is any quantity's RMS above 1.05x the baseline's.
+        r = {q: _rms(f(e)) / max(_rms(f(b)), 1e-12) for q, f in analysis.QUANTITIES.items()}
+        worst = max(r, key=r.get)
         add(
             "modified_benign",
             "minor degradation in a benign environment",
-            f"horizontal velocity RMS / baseline {r:.2f}, clock phase RMS / baseline {rp:.2f}",
-            r >= 0.95,
-            ""
-            if r >= 0.95
-            else "no degradation measured: with the ovenized-crystal clock the extra frequency "
-            "noise (1.83e-3 (m/s)^2/s) lets each PRR correct the frequency state sooner, which "
-            "helps about as much as it costs; the paper's trade-off depends on its unstated clock levels",
+            "RMS / baseline: " + ", ".join(f"{q} {v:.3f}" for q, v in r.items()),
+            r[worst] > 1.05,
+            f"paired seeds (the filter the only difference); a degradation is a ratio above "
+            f"1.05; the largest is {worst} x{r[worst]:.2f} (the extra frequency noise makes the "
+            "frequency estimate follow the measurements more), while some improve (below 1)",
+            r,
         )
     return out
 
@@ -331,25 +373,72 @@ def _campaigns_html(report_dir) -> str:
     )
 
 
-def build(names, runs, sweep, check_log, turn_sweep=None, fault_rows=None) -> str:
+REPORT_FILES = ("*.png", "index.html", "summary.json")  # what a report writes (and replaces)
+
+
+def _clean(report_dir) -> None:
+    """Removes a previous report's own files (not subdirectories: one-scenario reports live
+    under the suite's), so no stale figure is left beside new ones."""
+    for pattern in REPORT_FILES:
+        for f in report_dir.glob(pattern):
+            if f.is_file():
+                f.unlink()
+
+
+def _scenario_info(run: dict, name: str) -> dict:
+    """What the report says of a scenario: its paper figure, description, shock and warm-up
+    times, oscillator h-parameters (from the scenario file with its base chain)."""
+    path = run.get("scenario") or (paths.SCENARIOS / f"{name}.toml")
+    st = paths.scenario_settings(path)
+    osc = st.get("oscillator", {})
+    desc = st.get("scenario", {}).get("description", "")
+    shock, warm = osc.get("shock", {}), osc.get("warmup", {})
+    return {
+        "description": desc,
+        "paper_figure": figures.paper_figure(desc),
+        "shock_t_s": shock.get("t_s") if shock.get("enabled") else None,
+        "warmup_s": 3.0 * warm.get("tau_s", 0.0) if warm.get("enabled") else None,
+        "h": (osc.get("h0", 0.0), osc.get("h_1", 0.0), osc.get("h_2", 0.0)),
+    }
+
+
+def build(
+    names, runs, sweep, check_log, turn_sweep=None, fault_rows=None, refs=(), report_dir=None
+) -> str:
+    """Writes the report (figures, index.html, summary.json) into report_dir (default
+    OUT/report) from the runs' logs under OUT/sil/; refs are reference runs the verdicts are
+    judged against (paired seeds), read but not shown as sections."""
     turn_sweep = turn_sweep or []
     fault_rows = fault_rows or {}
-    REPORT = paths.OUT / "report"  # noqa: N806 (follows --out-dir)
+    REPORT = Path(report_dir) if report_dir else paths.OUT / "report"  # noqa: N806
     REPORT.mkdir(parents=True, exist_ok=True)
-    errs, summ = {}, {}
+    _clean(REPORT)
+    errs, summ, info, allan = {}, {}, {}, {}
     for n in names:
         log = lcmlog.read(paths.OUT / "sil" / n / "run.lcmlog")
         counts = check_log(log, n)
         e = analysis.errors(log)
         errs[n] = e
         run = runs[n]
+        info[n] = _scenario_info(run, n)
+        fig = info[n]["paper_figure"]
         figures.scenario_figure(
             e,
-            f"{n} (receiver {run.get('receiver_name', '?')}): airborne user errors",
-            REPORT / f"{n}.png",
+            f"{n}"
+            + (f" (paper {fig})" if fig else "")
+            + f", receiver {run.get('receiver_name', '?')}",
+            REPORT / f"{_file_name(n)}.png",
+            scenario=n,
+            shock_t_s=info[n]["shock_t_s"],
+            warmup_s=info[n]["warmup_s"],
+        )
+        allan[n] = (
+            np.array([m.clock_phase for m in log.messages["TRUTH"]]),
+            info[n]["h"],
         )
         summ[n] = {
             "receiver": run.get("receiver_name", "?"),
+            "paper_figure": fig,
             "errors": analysis.summary(e),
             "within_3_sigma": analysis.within_sigma(e),
             "messages": counts,
@@ -357,7 +446,11 @@ def build(names, runs, sweep, check_log, turn_sweep=None, fault_rows=None) -> st
             "sil_wall_s": run["wall_s"],
             "sim_wall_s": run["sim_wall_s"],
         }
-    figures.comparison_figure(errs, REPORT / "comparison.png")
+    for r in refs:
+        if r not in errs:
+            errs[r] = analysis.errors(lcmlog.read(paths.OUT / "sil" / r / "run.lcmlog"))
+    figures.comparison_figure(summ, REPORT / "comparison.png")
+    figures.allan_figure(allan, REPORT / "allan.png")
     if sweep:
         figures.sweep_figure(sweep, REPORT / "kg_sweep.png")
     budget = None
@@ -373,6 +466,7 @@ def build(names, runs, sweep, check_log, turn_sweep=None, fault_rows=None) -> st
         json.dumps(
             {
                 "scenarios": summ,
+                "reference_runs": list(refs),
                 "paper_statements": stmts,
                 "kg_sweep": sweep,
                 "turn_sweep": turn_sweep,
@@ -388,7 +482,7 @@ def build(names, runs, sweep, check_log, turn_sweep=None, fault_rows=None) -> st
             indent=1,
         )
     )
-    page = _html(names, summ, stmts, sweep, turn_sweep)
+    page = _html(names, summ, stmts, sweep, turn_sweep, info, refs)
     if fault_rows:
         section = faults.html_section(fault_rows, "faults_pl.png")
         page = page.replace("</body></html>", section + "</body></html>")
@@ -401,17 +495,42 @@ def build(names, runs, sweep, check_log, turn_sweep=None, fault_rows=None) -> st
     return str(REPORT / "index.html")
 
 
-def _html(names, summ, stmts, sweep, turn_sweep) -> str:
+def _file_name(name: str) -> str:
+    """A scenario name as a file name (faults/x -> faults_x)."""
+    return name.replace("/", "_")
+
+
+def _figure(src: str, alt: str, caption: str) -> str:
+    """A figure shown at its natural size (fonts >= 10 pt as drawn), opening full size on click."""
+    esc = html.escape
+    return (
+        f"<figure><a href='{esc(src)}'><img src='{esc(src)}' alt='{esc(alt)}'></a>"
+        f"<figcaption>{caption}</figcaption></figure>"
+    )
+
+
+SCENARIO_CAPTION = (
+    "Each panel: estimation error (estimate minus truth, black) and the filter's &plusmn;1&sigma; "
+    "(red dashed); north and east are shown separately, each with its own &sigma;. The y-range "
+    "follows the errors and &sigma; from t = 20 s on (the third GNSS epoch); what is larger "
+    "before it is noted in the panel. Shaded: stationary calibration (blue), turns (orange)"
+)
+
+
+def _html(names, summ, stmts, sweep, turn_sweep, info=None, refs=()) -> str:
     esc = html.escape
     parts = [
         "<!doctype html><html><head><meta charset='utf-8'><title>oscnav SIL report</title>",
-        "<style>body{font-family:sans-serif;margin:2em;max-width:1400px}table{border-collapse:collapse;"
-        "font-size:12px}td,th{border:1px solid #bbb;padding:3px 6px}th{background:#eee}"
-        ".ok{color:#060}.no{color:#a00}img{max-width:100%}.grid{display:grid;"
-        "grid-template-columns:1fr 1fr;gap:1em}</style></head><body>",
+        "<style>body{font-family:sans-serif;margin:2em;font-size:15px;line-height:1.4}"
+        "table{border-collapse:collapse;font-size:14px}td,th{border:1px solid #bbb;"
+        "padding:3px 6px;vertical-align:top}th{background:#eee}.ok{color:#060}.no{color:#a00}"
+        "figure{margin:1em 0}img{display:block}figcaption{max-width:960px;font-size:14px;"
+        "color:#333}section{margin-top:2em}</style></head><body>",
         "<h1>oscnav: receiver oscillator errors and user navigation (Mealy, TASC) &mdash; SIL report</h1>",
         "<p>Each scenario ran through the truth simulator, LCM and the firmware filter (SIL node) in "
-        "lockstep; estimation error = estimate minus truth, beside the filter's 1-sigma.</p>",
+        "lockstep; estimation error = estimate minus truth, beside the filter's 1-sigma. Every "
+        "verdict is judged against the paired reference run (same seed, the cause the only "
+        "difference)" + (f": {', '.join(refs)}" if refs else "") + ".</p>",
         "<h2>Paper statements vs measured</h2><table><tr><th>scenario</th><th>paper</th>"
         "<th>measured</th><th>reproduces</th><th>note</th></tr>",
     ]
@@ -434,7 +553,15 @@ def _html(names, summ, stmts, sweep, turn_sweep) -> str:
                 f"<td>{r['horizontal_velocity_peak_mps']:.2f}</td><td>{r['horizontal_position_peak_m']:.1f}"
                 f"</td><td>{r['altitude_peak_m']:.1f}</td></tr>"
             )
-        parts.append("</table><img src='kg_sweep.png'>")
+        parts.append(
+            "</table>"
+            + _figure(
+                "kg_sweep.png",
+                "K_g sweep",
+                "Peaks after take-off against K_g; green: the paper's Fig. 10 values (200 m, "
+                "1 m/s, 60-70 m); y from zero.",
+            )
+        )
     if turn_sweep:
         parts.append(
             "<h2>Turn-length sweep (acceleration scenario, K_g as the paper)</h2><table><tr>"
@@ -456,17 +583,57 @@ def _html(names, summ, stmts, sweep, turn_sweep) -> str:
     )
     for r in _table_rows(summ):
         parts.append("<tr>" + "".join(f"<td>{esc(str(c))}</td>" for c in r) + "</tr>")
+    parts.append("</table><h2>All scenarios</h2>")
     parts.append(
-        "</table><h2>All scenarios</h2><img src='comparison.png'><h2>Per scenario</h2><div class='grid'>"
+        _figure(
+            "comparison.png",
+            "RMS per scenario",
+            "Small multiples: one panel per quantity, one bar per scenario (RMS over the "
+            "480-s mission); dotted: the baseline. The numbers are in the table above.",
+        )
     )
+    parts.append(
+        _figure(
+            "allan.png",
+            "Allan deviation",
+            "Overlapping Allan deviation (allantools) of each scenario's simulated oscillator, "
+            "from the 1-Hz truth clock phase of the one mission (480 s: few samples at long "
+            "tau), against its h-parameter model sigma_y^2 = h0/(2 tau) + 2 ln2 h_-1 + "
+            "(2 pi^2/3) h_-2 tau. The environmental scenarios depart from the model where "
+            "their effect (warm-up, acceleration, shock) dominates.",
+        )
+    )
+    parts.append("<h2>Per scenario</h2>")
+    info = info or {}
     for n in names:
         w = summ[n]["within_3_sigma"]
-        parts.append(
-            f"<div><h3>{esc(n)} (receiver {esc(summ[n]['receiver'])})</h3>"
-            f"<img src='{esc(n)}.png'><p>within 3 sigma: "
+        i = info.get(n, {})
+        fig = i.get("paper_figure")
+        head = f"{esc(n)}: paper {fig}" if fig else f"{esc(n)}: no paper figure"
+        extra = []
+        if i.get("shock_t_s") is not None:
+            extra.append(
+                f"purple: the shock at t_s = {i['shock_t_s']:g} s, dotted: t = 350 s, after "
+                "which the paper sees the errors diverge"
+            )
+        if i.get("warmup_s"):
+            extra.append(f"green: the warm-up decay, 3 tau_w = {i['warmup_s']:.0f} s")
+        if n in figures.PAPER_VALUES:
+            extra.append("green dotted: the paper's stated value")
+        caption = (
+            f"<b>{esc(i.get('description', ''))}</b>. "
+            + SCENARIO_CAPTION
+            + ("; " + "; ".join(extra) if extra else "")
+            + ". Within 3&sigma;: "
             + ", ".join(f"{k} {100 * v:.0f}%" for k, v in w.items())
             + f"; messages logged {sum(summ[n]['messages'].values())}, dropped 0; "
-            f"SIL wall {summ[n]['sil_wall_s']:.1f} s</p></div>"
+            f"SIL wall {summ[n]['sil_wall_s']:.1f} s."
         )
-    parts.append("</div></body></html>")
+        parts.append(
+            f"<section id='{esc(_file_name(n))}'><h3>{head} (receiver "
+            f"{esc(summ[n]['receiver'])})</h3>"
+            + _figure(f"{_file_name(n)}.png", f"{n} errors", caption)
+            + "</section>"
+        )
+    parts.append("</body></html>")
     return "\n".join(parts)

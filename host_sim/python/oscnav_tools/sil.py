@@ -373,6 +373,34 @@ def run_scenario(
     return run
 
 
+def _reference_runs(ok: list, runs: dict, url: str, failed: list) -> list:
+    """Runs what the verdicts of the runs in ok are judged against (report.references: the
+    baseline, the paper's filter in the all-environment world), lockstep, same seed; returns
+    the reference names that ran (those in ok not repeated)."""
+    from . import report  # noqa: PLC0415
+
+    needed = []
+    for n in ok:
+        for world, rx, ref in report.references(n):
+            if ref not in ok and ref not in [r for _, _, r in needed]:
+                needed.append((world, rx, ref))
+    done = []
+    for world, rx, ref in needed:
+        if ref not in runs:
+            print(f"[sil] reference run {ref} ({world} flown by {rx}) for the verdicts", flush=True)
+            try:
+                runs[ref] = run_scenario(
+                    scenario_path(world), paths.OUT / "sil" / ref, False, url,
+                    receiver=receiver_path(rx),
+                )  # fmt: skip
+            except RunError as e:
+                print(f"make sil: error: {e}", file=sys.stderr)
+                failed.append(ref)
+                continue
+        done.append(ref)
+    return done
+
+
 def check_log(log, name: str) -> dict:
     """Zero dropped messages, by sequence numbers, on every channel of the log."""
     problems = log.sequence_problems()
@@ -476,6 +504,7 @@ def main(argv=None) -> int:
                 flush=True,
             )
         ok = [n for n in names if n in runs and not n.startswith("faults/")]
+        refs = _reference_runs(ok, runs, args.url, failed)
         sweep = (
             [] if args.no_sweep or "acceleration" not in ok else report.run_kg_sweep(run_scenario)
         )
@@ -491,7 +520,15 @@ def main(argv=None) -> int:
                 failed=failed,
                 recoverable=(RunError,),
             )
-        path = report.build(ok, runs, sweep, check_log, turns, fault_rows) if ok else None
+        # One scenario's (or a few's) report goes beside the suite's, never over it.
+        report_dir = paths.OUT / "report"
+        if args.scenario and not args.out_dir:
+            report_dir = report_dir / "+".join(n.replace("/", "_") for n in names)
+        path = (
+            report.build(ok, runs, sweep, check_log, turns, fault_rows, refs, report_dir)
+            if ok
+            else None
+        )
     except (OutputError, OSError) as e:
         if isinstance(e, OSError) and e.errno not in DISK_ERRNOS:
             raise
