@@ -5,13 +5,15 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 
+# Names that exist on Debian 12 and 13 alike (tools/check_deps_on.sh <suite> checks a release's
+# index): the clang/libclang-rt-dev metapackages, not a versioned clang.
 DEB_PACKAGES=(
   cmake ninja-build g++ make pkg-config
   libeigen3-dev libtomlplusplus-dev libgtest-dev
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
-  cppcheck clang-format clang-14 libclang-rt-14-dev
+  cppcheck clang-format clang libclang-rt-dev
   default-jdk-headless iproute2 util-linux procps
-  python3 python3-venv python3-dev
+  python3 python3-venv python3-dev chromium
 )
 
 SUDO=""
@@ -36,7 +38,11 @@ for cand in python3.11 python3; do
     PY=$(command -v "$cand"); break
   fi
 done
-if [ -z "$PY" ]; then echo "[deps] error: Python 3.11 not found" >&2; exit 1; fi
+if [ -z "$PY" ]; then
+  echo "[deps] error: Python 3.11 not found: oscnav's tooling is pinned to 3.11 (Debian 12's python3)." >&2
+  echo "[deps] Debian 13 ships 3.13 only: install a 3.11 (uv python install 3.11, or pyenv) and put python3.11 on PATH." >&2
+  exit 1
+fi
 
 stamp=.venv/.requirements.sha256
 want=$(cat requirements.txt requirements-nodeps.txt | sha256sum | cut -d' ' -f1)

@@ -15,10 +15,10 @@ case "${1:-}" in
   --bench) mode=bench; secs=10 ;;
   *) [[ "$secs" =~ ^[1-9][0-9]{0,5}$ ]] || { echo "fuzz: seconds must be a whole number, got '$secs'" >&2; exit 2; } ;;
 esac
-CC_BIN=$(command -v clang-14 || command -v clang || true)
-CXX_BIN=$(command -v clang++-14 || command -v clang++ || true)
+CC_BIN=$(command -v clang || command -v clang-14 || true)
+CXX_BIN=$(command -v clang++ || command -v clang++-14 || true)
 if [ -z "$CC_BIN" ] || [ -z "$CXX_BIN" ]; then
-  echo "fuzz: clang not found (make deps installs clang-14 and libclang-rt-14-dev)" >&2
+  echo "fuzz: clang not found (make deps installs clang and libclang-rt-dev)" >&2
   exit 2
 fi
 source tools/venv_paths.sh

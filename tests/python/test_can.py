@@ -14,6 +14,7 @@ from conftest import BASELINE, BUILD, HOST_SIM, ROOT
 from crccheck.crc import Crc8SaeJ1850
 from netns import run_in_netns
 from oscnav_tools import can_bridge, paths
+from oscnav_tools.montecarlo import _import_mission
 
 DEG = 180.0 / math.pi
 FLAG_BITS = ["FlagCoasting", "FlagRecovering", "FlagFault", "FlagExcluded", "FlagPlUnavailable"]
@@ -87,7 +88,7 @@ def test_bridge_forwards_to_a_virtual_bus_and_logs_asc_and_blf(baseline_run, tmp
 
 
 def _mission_module():
-    return pytest.importorskip("oscnav_mission", reason="SKIPPED LOUDLY: harness module not built")
+    return _import_mission()  # built by make build; not built is an error, not a skip
 
 
 def test_firmware_packer_layout_equals_the_dbc():

@@ -21,8 +21,9 @@ import pytest
 from conftest import ROOT
 from netns import require_netns
 from oscnav_tools import analysis, figures, paths, report
+from oscnav_tools.montecarlo import _import_mission
 
-mission = pytest.importorskip("oscnav_mission", reason="SKIPPED LOUDLY: harness module not built")
+mission = _import_mission()  # built by make build (build/harness/python); not built is an error
 
 
 def _errors(scenario: Path, receiver: str | Path):

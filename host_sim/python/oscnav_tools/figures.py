@@ -79,11 +79,11 @@ def _shade(ax, e, warmup_s: float | None) -> None:
         ax.axvspan(0.0, warmup_s, color=WARMUP_SHADE[0], lw=0, zorder=0, alpha=0.7)
 
 
-def _limits(err, sig, t, extra=0.0) -> tuple:
+def _limits(err, sig, t) -> tuple:
     """y-range from the errors and sigma after SETTLE_S (the sigma at t = 0 would flatten
     the rest), and the largest value left off scale before it."""
     late = t >= SETTLE_S
-    span = max(np.max(np.abs(err[late])), np.max(sig[late]), extra) * 1.15
+    span = max(np.max(np.abs(err[late])), np.max(sig[late])) * 1.15
     early = max(np.max(np.abs(err[~late])), np.max(sig[~late])) if np.any(~late) else 0.0
     return max(span, 1e-6), early if early > span else None
 
@@ -98,20 +98,28 @@ def scenario_figure(e, title: str, path, scenario: str = "", shock_t_s=None, war
         ax.plot(e.t, err, color="k", lw=1.0)
         ax.plot(e.t, sig, color="tab:red", lw=0.9, ls="--")
         ax.plot(e.t, -sig, color="tab:red", lw=0.9, ls="--")
-        values = [(v, lab) for k, v, lab in paper if k == key]
-        for v, lab in values:
-            for sgn in (1, -1):
-                ax.axhline(sgn * v, color="tab:green", lw=1.2, ls=":")
-            ax.text(e.t[-1], v, lab, color="tab:green", ha="right", va="bottom")
         if shock_t_s is not None:
             ax.axvline(shock_t_s, color="tab:purple", lw=1.2)
             ax.axvline(350.0, color="tab:purple", lw=0.9, ls=":")
-        span, clipped = _limits(err, sig, e.t, max((v for v, _ in values), default=0.0))
+        span, clipped = _limits(err, sig, e.t)
+        # The paper's value: drawn where it fits within 3x the errors' range (then the range
+        # takes it in); far above, it is named at the top edge, not allowed to flatten ours.
+        for v, lab in [(v, lab) for k, v, lab in paper if k == key]:
+            if v <= 3.0 * span:
+                span = max(span, 1.1 * v)
+                for sgn in (1, -1):
+                    ax.axhline(sgn * v, color="tab:green", lw=1.2, ls=":")
+                ax.text(e.t[-1], v, lab, color="tab:green", ha="right", va="bottom")
+            else:
+                ax.text(
+                    0.99, 0.97, f"{lab} ({v / span:.0f}x this axis)",
+                    transform=ax.transAxes, ha="right", va="top", color="tab:green",
+                )  # fmt: skip
         ax.set_ylim(-span, span)
         if clipped is not None:
             ax.text(
-                0.01, 0.97, f"off scale before {SETTLE_S:.0f} s: up to {clipped:.3g}",
-                transform=ax.transAxes, va="top", color="0.35",
+                0.01, 0.03, f"off scale before {SETTLE_S:.0f} s: up to {clipped:.3g}",
+                transform=ax.transAxes, va="bottom", color="0.35",
             )  # fmt: skip
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
