@@ -29,7 +29,8 @@ if [ -f "$pidfile" ] && kill -0 "$(cat "$pidfile")" 2>/dev/null; then
 else
   echo "make spy: no live SIL run (start one: make sil REALTIME=1); listening on the host ($URL)"
 fi
-"${join[@]}" "$SPY" --lcm-url="$URL" &
+# lcm-spy's class scan reports every jar class it cannot load (3 lines each): not for the user
+"${join[@]}" "$SPY" --lcm-url="$URL" 2> >(grep --line-buffered -v -E '^(ClassDiscoverer: |[[:space:]]+(jar|class): )' >&2) &
 spy=$!
 "${join[@]}" "$PY" -m oscnav_tools.spy_watch --url "$URL" "${owner[@]}" &
 watch=$!

@@ -22,6 +22,12 @@ from . import paths
 from .can_bridge import bus_choice, describe
 
 
+def _fmt(values: dict, name: str, decimals: int) -> str:
+    """A decoded signal at its DBC resolution, or its name (NotAvailable) as it is."""
+    v = values.get(name)
+    return f"{v:.{decimals}f}" if isinstance(v, float) else str(v)
+
+
 def crc_ok(msg: can.Message) -> bool:
     from crccheck.crc import Crc8SaeJ1850  # noqa: PLC0415 (only the monitor needs it)
 
@@ -80,10 +86,10 @@ def main(argv=None) -> int:
             if not args.json and now - t_last_print >= 1.0 and "Hpl" in last:
                 t_last_print = now
                 print(
-                    f"[can] lat {last.get('Latitude')} lon {last.get('Longitude')} "
-                    f"alt {last.get('Altitude')} m  v_N {last.get('VelNorth')} "
-                    f"v_E {last.get('VelEast')} m/s  health {last.get('Health')}  "
-                    f"HPL {last.get('Hpl')} m  ({n} frames)",
+                    f"[can] lat {_fmt(last, 'Latitude', 7)} lon {_fmt(last, 'Longitude', 7)} "
+                    f"alt {_fmt(last, 'Altitude', 1)} m  v_N {_fmt(last, 'VelNorth', 2)} "
+                    f"v_E {_fmt(last, 'VelEast', 2)} m/s  health {last.get('Health')}  "
+                    f"HPL {_fmt(last, 'Hpl', 1)} m  ({n} frames)",
                     flush=True,
                 )
     finally:
