@@ -13,7 +13,7 @@ DEB_PACKAGES=(
   gcc-arm-none-eabi libnewlib-arm-none-eabi qemu-system-arm
   cppcheck clang-format clang libclang-rt-dev
   default-jdk-headless iproute2 util-linux procps
-  python3 python3-venv python3-dev chromium
+  python3 python3-venv python3-dev chromium rtklib
 )
 
 SUDO=""
