@@ -19,7 +19,7 @@ export OSCNAV_OUT_DIR := $(value OUT)
 PYPATH    := $(CURDIR)/$(BUILD)/lcm_types/python/oscnav_lcm:$(CURDIR)/host_sim/python
 export PYTHONPATH := $(PYPATH)
 
-.PHONY: deps build firmware pil test sim sil spy can candump bench fuzz clean format lint montecarlo
+.PHONY: deps build firmware pil test sim sil spy can candump bench fuzz clean format lint montecarlo tradeoff
 
 deps:
 	@bash tools/deps.sh
@@ -76,6 +76,15 @@ montecarlo: build
 	  $${OSCNAV_OUT_DIR:+--out-dir "$$OSCNAV_OUT_DIR"}
 	@exec env PYTHONPATH=$(CURDIR)/host_sim/python $(PY) -m oscnav_tools.ensemble \
 	  "$${OSCNAV_OUT_DIR:-out/mc}/$${OSCNAV_CAMPAIGN:-default}"
+
+# The modified filter's trade-off (issue 13): its knobs over a benign and a harsh world on
+# ensembles, the Pareto front (out/mc/<CAMPAIGN or tradeoff>/index.html). N= runs (default 20).
+tradeoff: build
+	@exec env PYTHONPATH=$(CURDIR)/host_sim/python $(PY) -m oscnav_tools.tradeoff \
+	  $${OSCNAV_N:+-n "$$OSCNAV_N"} --campaign "$${OSCNAV_CAMPAIGN:-tradeoff}" \
+	  $${OSCNAV_WORKERS:+--workers "$$OSCNAV_WORKERS"} \
+	  $${OSCNAV_SCHEDULER:+--scheduler "$$OSCNAV_SCHEDULER"} \
+	  $${OSCNAV_OUT_DIR:+--out-dir "$$OSCNAV_OUT_DIR"}
 
 # Live monitoring: lcm-spy with the generated types jar (every channel decodes).
 spy: build

@@ -1,0 +1,223 @@
+"""The modified filter's trade-off mapped (issue 13, item 3): its knobs swept over a benign
+world (the baseline) and a harsh one (every environmental source on, the paper's Fig. 12), on
+Monte Carlo ensembles paired by seed (the same seeds in both worlds and for every filter), and
+the Pareto front of benign error against harsh error per quantity, with the paper's two
+filters marked.
+
+Knobs (receiver-file keys, each variant a receiver file under <campaign>/receivers/):
+  clock.extra_freq_noise  0, then 0.1x..10x the paper's 1.83e-3 (m/s)^2/s on a log grid
+  filter.kind             modified (warm-up state on) or paper (off)
+  initial_sigma.warmup_mps, clock.warmup_tau_s   the warm-up state's prior and time constant
+
+  python -m oscnav_tools.tradeoff [-n 20] [--campaign tradeoff] [--grid full|small]
+      [--workers N] [--scheduler tcp://...]
+
+Writes <campaign>/tradeoff.json (every filter's ensemble RMS per quantity and world, the
+front) and index.html with the Pareto figure and table (the SIL report links it).
+"""
+
+import argparse
+import html
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+
+from . import montecarlo, paths
+
+PAPER_Q = 1.83e-3  # [(m/s)^2/s] the paper's extra frequency noise
+WORLDS = {"benign": "baseline", "harsh": "modified_all"}
+QUANTITIES = {
+    "horizontal_position_m": ("err_n", "err_e"),
+    "altitude_m": ("err_alt",),
+    "vertical_velocity_mps": ("err_vd",),
+    "clock_phase_m": ("err_clock",),
+}
+GRIDS = {
+    # full: 7 noise levels x (modified with 3 priors x 3 time constants, + paper kind) = 70
+    "full": {
+        "q_scale": [0.0, 0.1, 0.3, 1.0, 3.0, 10.0, 0.03],
+        "warmup_mps": [1.5, 3.05, 6.1],
+        "warmup_tau_s": [50.0, 100.0, 200.0],
+    },
+    # small: for the test suite
+    "small": {"q_scale": [0.0, 1.0, 10.0], "warmup_mps": [3.05], "warmup_tau_s": [100.0]},
+}
+
+
+PAPER_WARMUP = (3.05, 100.0)  # [m/s], [s] the modified filter's warm-up prior and tau_w
+
+
+def variants(grid: dict) -> list:
+    """(name, receiver-file overrides) of every filter of the grid, the paper's two first
+    (receivers/paper.toml, receivers/modified.toml; the grid's copies of them are skipped)."""
+    out = [("paper", None), ("modified", None)]
+    for q in grid["q_scale"]:
+        noise = q * PAPER_Q
+        if q != 0.0:  # q = 0 without the warm-up state is the paper's filter
+            out.append((f"nowarm_q{q:g}", {"filter": {"kind": "paper"}, "clock": {"extra_freq_noise": noise}}))  # fmt: skip
+        for s in grid["warmup_mps"]:
+            for tau in grid["warmup_tau_s"]:
+                if q == 1.0 and (s, tau) == PAPER_WARMUP:
+                    continue  # the modified filter itself
+                out.append(
+                    (
+                        f"warm_q{q:g}_s{s:g}_tau{tau:g}",
+                        {
+                            "filter": {"kind": "modified"},
+                            "clock": {"extra_freq_noise": noise, "warmup_tau_s": tau},
+                            "initial_sigma": {"warmup_mps": s},
+                        },
+                    )
+                )
+    return out
+
+
+def write_receiver(name: str, overrides: dict, path: Path) -> None:
+    lines = [
+        f"# trade-off variant {name} (oscnav_tools.tradeoff): the paper's receiver with overrides",
+        "[receiver]",
+        f'base = "{(paths.RECEIVERS / "paper.toml").resolve()}"',
+        f'name = "{name}"',
+        f'description = "trade-off variant {name}"',
+    ]
+    for table, kv in overrides.items():
+        lines.append(f"[{table}]")
+        lines += [f"{k} = {json.dumps(v) if isinstance(v, str) else repr(float(v))}" for k, v in kv.items()]  # fmt: skip
+    path.parent.mkdir(parents=True, exist_ok=True)
+    text = "\n".join(lines) + "\n"
+    if not path.exists() or path.read_text() != text:
+        path.write_text(text)
+
+
+def pareto_front(points: np.ndarray) -> np.ndarray:
+    """Indices of the non-dominated points (minimise both columns): no other point is <= in
+    both and < in one."""
+    keep = []
+    for i, p in enumerate(points):
+        dominated = np.any(np.all(points <= p, axis=1) & np.any(points < p, axis=1))
+        if not dominated:
+            keep.append(i)
+    return np.array(keep, dtype=int)
+
+
+def ensemble_rms(root: Path, world: str, receiver: str) -> dict:
+    """Per quantity: the RMS over every sample of every run (the ensemble's RMS error)."""
+    t = montecarlo.read_pair(root, world, receiver, "samples")
+    out = {}
+    for q, cols in QUANTITIES.items():
+        sq = sum(t.column(c).to_numpy() ** 2 for c in cols)
+        out[q] = float(np.sqrt(np.mean(sq)))
+    out["runs"] = int(len(np.unique(t.column("run").to_numpy())))
+    return out
+
+
+def analyse(root: Path, names: list) -> dict:
+    rms = {name: {w: ensemble_rms(root, sc, name) for w, sc in WORLDS.items()} for name in names}
+    fronts = {}
+    for q in QUANTITIES:
+        pts = np.array([[rms[n]["benign"][q], rms[n]["harsh"][q]] for n in names])
+        fronts[q] = [names[i] for i in pareto_front(pts)]
+    return {"runs": rms[names[0]]["benign"]["runs"], "rms": rms, "front": fronts}
+
+
+def figure(res: dict, path: Path) -> None:
+    from . import figures  # noqa: PLC0415  (matplotlib, report styling)
+
+    plt = figures.plt
+    fig, axes = plt.subplots(2, 2, figsize=(10.0, 8.5))
+    names = list(res["rms"])
+    for ax, q in zip(axes.flat, QUANTITIES, strict=True):
+        b = np.array([res["rms"][n]["benign"][q] for n in names])
+        h = np.array([res["rms"][n]["harsh"][q] for n in names])
+        ax.scatter(b, h, s=14, color="0.6", label="variants")
+        front = [names.index(n) for n in res["front"][q]]
+        order = sorted(front, key=lambda i: b[i])
+        ax.plot(b[order], h[order], "o-", color="tab:blue", ms=5, label="Pareto front")
+        for n, mk, col in (("paper", "s", "tab:red"), ("modified", "D", "tab:green")):
+            i = names.index(n)
+            ax.scatter([b[i]], [h[i]], marker=mk, s=60, color=col, zorder=5, label=f"{n} filter")
+        ax.set_xlabel(f"benign (baseline) RMS {q}")
+        ax.set_ylabel(f"harsh (all sources) RMS {q}")
+        ax.set_yscale("log")
+        ax.grid(alpha=0.3, which="both")
+    axes.flat[0].legend(loc="upper right")
+    fig.suptitle(
+        f"Modified-filter trade-off, {res['runs']} runs per filter and world (paired seeds)"
+    )
+    fig.tight_layout()
+    fig.savefig(path, dpi=figures.DPI)
+    plt.close(fig)
+
+
+def write_html(res: dict, path: Path) -> None:
+    esc = html.escape
+    parts = [
+        "<!doctype html><html><head><meta charset='utf-8'><title>oscnav trade-off</title>",
+        "<style>body{font-family:sans-serif;margin:2em;font-size:15px}table{border-collapse:"
+        "collapse;font-size:14px}td,th{border:1px solid #bbb;padding:3px 6px}</style></head><body>",
+        f"<h1>The modified filter's trade-off: benign vs harsh, {res['runs']} runs each</h1>",
+        "<p>Ensemble RMS over every sample of every run; the same seeds for every filter and "
+        "both worlds. The paper's filter (20 states) and its modified filter (21 states, "
+        f"q = {PAPER_Q:g} (m/s)<sup>2</sup>/s) are marked.</p>",
+        "<a href='tradeoff.png'><img src='tradeoff.png' alt='Pareto fronts'></a>",
+    ]
+    for q, front in res["front"].items():
+        parts.append(f"<h2>{esc(q)}: Pareto front</h2><table><tr><th>filter</th>"
+                     "<th>benign RMS</th><th>harsh RMS</th></tr>")  # fmt: skip
+        for n in sorted(front, key=lambda n: res["rms"][n]["benign"][q]):
+            r = res["rms"][n]
+            parts.append(f"<tr><td>{esc(n)}</td><td>{r['benign'][q]:.4g}</td><td>{r['harsh'][q]:.4g}</td></tr>")  # fmt: skip
+        for n in ("paper", "modified"):
+            if n not in front:
+                r = res["rms"][n]
+                parts.append(f"<tr><td><i>{n} (off the front)</i></td><td>{r['benign'][q]:.4g}</td><td>{r['harsh'][q]:.4g}</td></tr>")  # fmt: skip
+        parts.append("</table>")
+    parts.append("</body></html>")
+    path.write_text("\n".join(parts))
+
+
+def main(argv=None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("-n", type=int, default=20, help="runs per filter and world (default 20)")
+    ap.add_argument("--campaign", default="tradeoff")
+    ap.add_argument("--grid", choices=sorted(GRIDS), default="full")
+    ap.add_argument("--workers", type=int, default=0)
+    ap.add_argument("--scheduler")
+    ap.add_argument("--block", type=int, default=10)
+    ap.add_argument("--out-dir")
+    a = ap.parse_args(argv)
+    root = Path(a.out_dir or paths.OUT / "mc") / a.campaign
+    plans, names = [], []
+    for name, over in variants(GRIDS[a.grid]):
+        rf = paths.RECEIVERS / f"{name}.toml"
+        if over is not None:
+            rf = root / "receivers" / f"{name}.toml"
+            write_receiver(name, over, rf)
+        names.append(name)
+        for sc in WORLDS.values():
+            plans.append(montecarlo.PairPlan(sc, name, paths.SCENARIOS / f"{sc}.toml", rf))
+    argv_mc = ["-n", str(a.n), "--campaign", a.campaign, "--block", str(a.block)]
+    argv_mc += ["--workers", str(a.workers)] + (["--scheduler", a.scheduler] if a.scheduler else [])
+    argv_mc += ["--out-dir", str(root.parent)]
+    print(f"[tradeoff] {len(names)} filters x {len(WORLDS)} worlds x {a.n} runs", flush=True)
+    rc = montecarlo.run_campaign(montecarlo.parser().parse_args(argv_mc), plans)
+    if rc:
+        return rc
+    res = analyse(root, names)
+    (root / "tradeoff.json").write_text(json.dumps(res, indent=1))
+    figure(res, root / "tradeoff.png")
+    write_html(res, root / "index.html")
+    for q, front in res["front"].items():
+        p, m = res["rms"]["paper"], res["rms"]["modified"]
+        print(
+            f"  {q}: paper {p['benign'][q]:.3g}/{p['harsh'][q]:.3g}, modified "
+            f"{m['benign'][q]:.3g}/{m['harsh'][q]:.3g} (benign/harsh); front: {', '.join(front)}"
+        )
+    print(f"[tradeoff] {root / 'tradeoff.json'}, {root / 'index.html'}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
