@@ -388,6 +388,47 @@ def _campaign_statements() -> tuple[str, list]:
     return files[-1].parent.name, json.loads(files[-1].read_text())
 
 
+def _tradeoff_result() -> dict:
+    """The newest trade-off campaign's result under out/mc (make tradeoff), or {}."""
+    mc = paths.OUT / "mc"
+    files = (
+        sorted(mc.glob("*/tradeoff.json"), key=lambda p: p.stat().st_mtime) if mc.is_dir() else []
+    )
+    if not files:
+        return {}
+    res = json.loads(files[-1].read_text())
+    res["campaign"] = files[-1].parent.name
+    return res
+
+
+def _tradeoff_html(report_dir) -> str:
+    """The filter-design section: the trade-off campaign's Pareto fronts (make tradeoff)."""
+    res = _tradeoff_result()
+    if not res:
+        return (
+            "<h2>Filter design: the benign/harsh trade-off</h2><p>No trade-off campaign yet: "
+            "<code>make tradeoff</code> sweeps the modified filter's knobs on ensembles.</p>"
+        )
+    page = paths.OUT / "mc" / res["campaign"] / "index.html"
+    rows = []
+    for q, front in res["front"].items():
+        p, m = res["rms"]["paper"], res["rms"]["modified"]
+        rows.append(
+            f"<tr><td>{html.escape(q)}</td><td>{p['benign'][q]:.3g} / {p['harsh'][q]:.3g}</td>"
+            f"<td>{m['benign'][q]:.3g} / {m['harsh'][q]:.3g}</td><td>{len(front)}: "
+            + html.escape(", ".join(front[:6]) + (" ..." if len(front) > 6 else ""))
+            + "</td></tr>"
+        )
+    return (
+        "<h2>Filter design: the benign/harsh trade-off</h2><p>The modified filter's knobs "
+        f"swept on ensembles ({res['runs']} runs per filter and world, paired seeds; campaign "
+        f"<a href='{os.path.relpath(page, report_dir)}'>{html.escape(res['campaign'])}</a>, "
+        "its Pareto figure and tables). Ensemble RMS, benign (baseline) / harsh (every "
+        "environmental source):</p><table><tr><th>quantity</th><th>paper filter</th>"
+        "<th>modified filter</th><th>Pareto front</th></tr>" + "".join(rows) + "</table>"
+    )
+
+
 def _campaigns_html(report_dir) -> str:
     """Links to the Monte Carlo campaigns under out/mc (make montecarlo), beside the single
     runs, and the newest campaign's statements with their intervals."""
@@ -521,6 +562,8 @@ def build(
                 "ensemble_statements": dict(
                     zip(["campaign", "statements"], _campaign_statements(), strict=False)
                 ),
+                # the newest trade-off campaign (make tradeoff): the Pareto fronts
+                "tradeoff": _tradeoff_result(),
                 "faults": {
                     n: {k: v for k, v in r.items() if not k.startswith("_")}
                     for n, r in fault_rows.items()
@@ -533,6 +576,7 @@ def build(
     if fault_rows:
         section = faults.html_section(fault_rows, "faults_pl.png")
         page = page.replace("</body></html>", section + "</body></html>")
+    page = page.replace("</body></html>", _tradeoff_html(REPORT) + "</body></html>")
     page = page.replace("</body></html>", _campaigns_html(REPORT) + "</body></html>")
     (REPORT / "index.html").write_text(page)
     print_table(summ)
