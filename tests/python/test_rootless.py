@@ -4,9 +4,10 @@ user namespace of its own (unshare -rn).
 
 Run as root, the test drops to `nobody` (uid 65534, no capabilities) with setpriv; run as a
 normal user, it runs as that user. The build tree stays root's: `make` uses a build tree its
-user cannot write as it is (see the Makefile's build rule). Where the project's interpreter
-sits under a directory `nobody` cannot enter (a pyenv under /root), the test shows it that one
-directory through a private mount namespace, and changes nothing on the machine."""
+user cannot write as it is (see the Makefile's build rule). Where the checkout or the
+project's interpreter sits under a directory `nobody` cannot enter (a clone in a mktemp
+directory, a pyenv under /root), the test shows it those directories through a private mount
+namespace (a 0755 tmpfs with their entries bound back), and changes nothing on the machine."""
 
 import os
 import shlex
@@ -23,12 +24,33 @@ from oscnav_tools import netns
 NOBODY = 65534
 
 
-def _blocking_ancestor(path: Path) -> Path | None:
-    """The first ancestor of path that other users cannot enter (no o+x), if any."""
-    for d in reversed(path.parents):
-        if d != Path("/") and not os.stat(d).st_mode & 0o001:
-            return d
-    return None
+def _blocked(path: Path) -> list:
+    """The directories on the way to path (itself included) other users cannot enter."""
+    return [
+        d for d in [*reversed(path.parents), path]
+        if d != Path("/") and d.is_dir() and not os.stat(d).st_mode & 0o001
+    ]  # fmt: skip
+
+
+def _expose(d: Path, work: Path, k: int) -> str:
+    """Shell lines that, in a private mount namespace, put a 0755 tmpfs over directory d and
+    bind its entries back into it: an unprivileged user can then enter d (the files keep
+    their own permissions; nothing changes outside the namespace)."""
+    keep = work / f"keep{k}"
+    lines = [f"mkdir -p {keep}"]
+    for e in sorted(d.iterdir()):
+        mk = "mkdir -p" if e.is_dir() and not e.is_symlink() else "touch"
+        if e.is_symlink():
+            continue  # a symlink is recreated as it is below
+        lines.append(f"{mk} {keep / e.name} && mount --bind {shlex.quote(str(e))} {keep / e.name}")
+    lines.append(f"mount -t tmpfs -o mode=755 tmpfs {shlex.quote(str(d))}")
+    for e in sorted(d.iterdir()):
+        if e.is_symlink():
+            lines.append(f"ln -s {shlex.quote(os.readlink(e))} {shlex.quote(str(e))}")
+            continue
+        mk = "mkdir -p" if e.is_dir() else "touch"
+        lines.append(f"{mk} {shlex.quote(str(e))} && mount --move {keep / e.name} {shlex.quote(str(e))}")  # fmt: skip
+    return " && ".join(lines) + " && "
 
 
 def _as_unprivileged(cmd: str, home: Path) -> subprocess.CompletedProcess:
@@ -39,17 +61,8 @@ def _as_unprivileged(cmd: str, home: Path) -> subprocess.CompletedProcess:
         return subprocess.run(
             ["bash", "-c", env + cmd], capture_output=True, text=True, timeout=900
         )
-    base = Path(sys.base_prefix).resolve()
-    setup = ""
-    blocked = _blocking_ancestor(base)
-    if blocked is not None:
-        child = blocked / base.relative_to(blocked).parts[0]
-        keep = home / "keep"
-        setup = (
-            f"mkdir -p {keep} && mount --bind {child} {keep} && "
-            f"mount -t tmpfs -o mode=755 tmpfs {blocked} && mkdir -p {child} && "
-            f"mount --move {keep} {child} && "
-        )
+    need = set(_blocked(Path(sys.base_prefix).resolve())) | set(_blocked(ROOT))
+    setup = "".join(_expose(d, home, k) for k, d in enumerate(sorted(need)))
     drop = f"setpriv --reuid={NOBODY} --regid={NOBODY} --clear-groups --inh-caps=-all "
     return subprocess.run(
         ["unshare", "-m", "--propagation", "private", "--", "bash", "-c", setup + drop + env + cmd],
