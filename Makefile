@@ -19,7 +19,7 @@ export OSCNAV_OUT_DIR := $(value OUT)
 PYPATH    := $(CURDIR)/$(BUILD)/lcm_types/python/oscnav_lcm:$(CURDIR)/host_sim/python
 export PYTHONPATH := $(PYPATH)
 
-.PHONY: deps build firmware pil test sim sil spy can candump bench fuzz clean format lint montecarlo tradeoff
+.PHONY: deps build firmware pil test sim sil spy can candump bench fuzz clean format lint montecarlo tradeoff replay
 
 deps:
 	@bash tools/deps.sh
@@ -84,6 +84,20 @@ tradeoff: build
 	  $${OSCNAV_N:+-n "$$OSCNAV_N"} --campaign "$${OSCNAV_CAMPAIGN:-tradeoff}" \
 	  $${OSCNAV_WORKERS:+--workers "$$OSCNAV_WORKERS"} \
 	  $${OSCNAV_SCHEDULER:+--scheduler "$$OSCNAV_SCHEDULER"} \
+	  $${OSCNAV_OUT_DIR:+--out-dir "$$OSCNAV_OUT_DIR"}
+
+# Real receiver data through the firmware over LCM, beside RTKLIB (issue 14): OBS= and NAV=
+# RINEX files (default: station 0759 of data/real), REF="X Y Z" the reference position (ECEF,
+# m; default: the observation header's), RECEIVER= a receiver file (default trimble_5700).
+# Writes out/replay/<obs name>/ (index.html, summary.json, the run's log).
+unexport OBS NAV REF
+export OSCNAV_OBS := $(value OBS)
+export OSCNAV_NAV := $(value NAV)
+export OSCNAV_REF := $(value REF)
+replay: build
+	@exec env PYTHONPATH=$(CURDIR)/host_sim/python $(PY) -m oscnav_tools.replay \
+	  --obs "$${OSCNAV_OBS:-data/real/07590920.05o}" --nav "$${OSCNAV_NAV:-data/real/07590920.05n}" \
+	  $${OSCNAV_REF:+--ref "$$OSCNAV_REF"} $${OSCNAV_RECEIVER:+--receiver "$$OSCNAV_RECEIVER"} \
 	  $${OSCNAV_OUT_DIR:+--out-dir "$$OSCNAV_OUT_DIR"}
 
 # Live monitoring: lcm-spy with the generated types jar (every channel decodes).

@@ -4,6 +4,7 @@ add_library(oscnav_sim STATIC
   src/baro.cpp
   src/faults.cpp
   src/geodesy.cpp
+  src/gnss_replay.cpp
   src/gnss_receiver.cpp
   src/gps_ephemeris.cpp
   src/lcm_output.cpp

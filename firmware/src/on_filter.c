@@ -385,17 +385,33 @@ static on_status validate_epoch(const on_filter* f, const on_gnss_epoch* e, on_r
   return ON_OK;
 }
 
-/* Predicted range/rate from the INS position, light time and Sagnac (IS-GPS-200 20.3.3.4.3). */
+/* Predicted range/rate (IS-GPS-200 20.3.3.4.3: light time, Sagnac), linearised about the
+ * corrected position and velocity (INS minus the current error estimate), not the raw INS
+ * output: the measurement rows stay INS-relative (z = H x + v, x = INS errors), but their
+ * second-order terms, which grow with the INS drift, vanish. They matter for the range rate:
+ * a position error dr turns the line of sight by dr / rho, so a free INS drifting 2 km
+ * (an hour static, 0.01 deg/h gyros) would bias each satellite's predicted rate by up to
+ * |v_sat| dr / rho = 3 km/s x 2 km / 20,000 km = 0.3 m/s. Hence
+ *   z_pr  = pr  - (rho(r^) - c dt_sv)      + u . x_r     (x_r: NED position error, down = -h)
+ *   z_prr = prr - (rate(r^, v^) - c dt_sv') + u . x_v,
+ * which equal pr - rho(r_ins) + ... to first order and are exact at r^ = r_true. */
 static on_status channel_geometry(const on_filter* f, const on_gnss_epoch* e, const on_channel* c,
                                   on_geometry* out) {
   const on_ephemeris* eph = &f->eph->eph[c->prn];
   const on_ins_sample* s = &f->ins;
+  on_local_earth le;
+  on_local_earth_at(s->lat, s->h, &le);
+  const double xr[3] = {(double)f->x[ON_S_RN], (double)f->x[ON_S_RE], -(double)f->x[ON_S_H]};
+  const double xv[3] = {(double)f->x[ON_S_VN], (double)f->x[ON_S_VE], (double)f->x[ON_S_VD]};
+  const double lat = s->lat - xr[0] / le.rm;
+  const double lon = wrap_lon(s->lon - xr[1] / (le.rn * le.cos_lat));
   double ru[3], cen[9];
-  on_geodetic_to_ecef(s->lat, s->lon, s->h, ru);
-  on_ecef_to_ned(s->lat, s->lon, cen);
+  on_geodetic_to_ecef(lat, lon, s->h + xr[2], ru);
+  on_ecef_to_ned(lat, lon, cen);
   double vu[3];
   for (int i = 0; i < 3; ++i)
-    vu[i] = cen[i] * s->v_ned[0] + cen[3 + i] * s->v_ned[1] + cen[6 + i] * s->v_ned[2];
+    vu[i] = cen[i] * (s->v_ned[0] - xv[0]) + cen[3 + i] * (s->v_ned[1] - xv[1]) +
+            cen[6 + i] * (s->v_ned[2] - xv[2]);
   on_sat_state sat;
   double t_tx = e->rx_tow - c->pr / ON_C;
   for (int it = 0; it < 2; ++it) { /* transmit time corrected by the SV clock */
@@ -428,8 +444,13 @@ static on_status channel_geometry(const on_filter* f, const on_gnss_epoch* e, co
     out->u_ned[i] = cen[3 * i] * u[0] + cen[3 * i + 1] * u[1] + cen[3 * i + 2] * u[2];
   out->prn = c->prn;
   out->flags = c->flags;
-  out->z_pr = c->pr - (rho - ON_C * sat.clock);
-  out->z_prr = c->prr - (rate - ON_C * sat.clock_rate);
+  double ux = 0.0, uv = 0.0;
+  for (int i = 0; i < 3; ++i) {
+    ux += out->u_ned[i] * xr[i];
+    uv += out->u_ned[i] * xv[i];
+  }
+  out->z_pr = c->pr - (rho - ON_C * sat.clock) + ux;
+  out->z_prr = c->prr - (rate - ON_C * sat.clock_rate) + uv;
   return ON_OK;
 }
 

@@ -1,14 +1,19 @@
 // host_sim: runs a scenario of the truth simulator and puts its messages on LCM.
 //   host_sim --scenario scenarios/baseline.toml [--mode fast|realtime|log] [--log out.lcmlog]
 //            [--url udpm://239.255.76.67:7667?ttl=0] [--rate 1.0] [--seed N] [--quiet]
+//            [--gnss-replay FILE]
+// --gnss-replay: GPS_EPHEM and GPS_MEAS come from a recording (gnss_replay.hpp, written by
+// oscnav_tools.replay) instead of the simulated receiver; the rest of the world is simulated.
 // Exit codes: 0 ok, 2 bad arguments or scenario, 3 LCM/output failure, 4 lockstep timeout,
 // 1 other error.
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <thread>
 
+#include "oscnav_sim/gnss_replay.hpp"
 #include "oscnav_sim/lcm_output.hpp"
 #include "oscnav_sim/scenario.hpp"
 #include "oscnav_sim/simulator.hpp"
@@ -19,6 +24,7 @@ struct Options {
   std::string scenario;
   std::string mode = "fast";
   std::string log_path;
+  std::string gnss_replay;
   std::string url = "udpm://239.255.76.67:7667?ttl=0";
   double rate = 1.0;
   long long seed = -1;
@@ -34,11 +40,13 @@ void usage() {
       "usage: host_sim --scenario FILE [--mode fast|realtime|log] [--log FILE]\n"
       "                [--url LCM_URL] [--rate X] [--seed N] [--quiet] [--lockstep "
       "[--lockstep-timeout S]]\n"
+      "                [--gnss-replay FILE]\n"
       "  fast      publish on LCM as fast as possible\n"
       "  realtime  publish paced at X times wall-clock rate (--rate, default 1)\n"
       "  log       write an LCM event log (--log) stamped with simulated time\n"
       "  --lockstep  (fast mode) flow control: wait for the SIL node's NAV_SOLUTION of the\n"
-      "              INS sample --lockstep-window (default 4, 1 = strict) samples back\n");
+      "              INS sample --lockstep-window (default 4, 1 = strict) samples back\n"
+      "  --gnss-replay  GPS_EPHEM and GPS_MEAS from a recording (oscnav_tools.replay)\n");
 }
 
 bool parse(int argc, char** argv, Options& o) {
@@ -81,6 +89,9 @@ bool parse(int argc, char** argv, Options& o) {
         std::fprintf(stderr, "host_sim: --seed must be a non-negative integer, got '%s'\n", v);
         return false;
       }
+    } else if (a == "--gnss-replay") {
+      if (!(v = value("--gnss-replay"))) return false;
+      o.gnss_replay = v;
     } else if (a == "--quiet") {
       o.quiet = true;
     } else if (a == "--lockstep") {
@@ -129,12 +140,14 @@ inline bool lockstep_wait(oscnav::sim::LcmPublishSink& sink, const Options& o) {
 inline bool lockstep_wait(oscnav::sim::LcmLogSink&, const Options&) { return true; }
 
 template <typename Sink>
-int run(oscnav::sim::Simulator& sim, Sink& sink, const Options& o) {
+int run(oscnav::sim::Simulator& sim, Sink& sink, const Options& o,
+        oscnav::sim::GnssReplaySink* replay) {
   using clock = std::chrono::steady_clock;
+  oscnav::sim::MessageSink& out = replay ? static_cast<oscnav::sim::MessageSink&>(*replay) : sink;
   const auto wall0 = clock::now();
   auto last_print = wall0;
   const double duration = sim.scenario().duration_s;
-  sim.start(sink);
+  sim.start(out);
   int last_decile = -1;
   bool more = true;
   while (more) {
@@ -144,7 +157,7 @@ int run(oscnav::sim::Simulator& sim, Sink& sink, const Options& o) {
                    sim.time(), o.lockstep_timeout_s);
       return 4;
     }
-    more = sim.step(sink);
+    more = sim.step(out);
     if (o.mode == "realtime") {
       const auto due = wall0 + std::chrono::duration<double>(sim.time() / o.rate);
       std::this_thread::sleep_until(due);
@@ -166,6 +179,21 @@ int run(oscnav::sim::Simulator& sim, Sink& sink, const Options& o) {
     for (const auto& [ch, n] : sink.counts().sent)
       std::fprintf(stderr, " %s=%lld", ch.c_str(), static_cast<long long>(n));
     std::fprintf(stderr, "\n");
+    if (replay)
+      std::fprintf(stderr,
+                   "[host_sim] GNSS replay: %lld of %lld recorded epochs sent, %lld simulated "
+                   "GNSS messages replaced\n",
+                   static_cast<long long>(replay->epochs_sent()),
+                   static_cast<long long>(replay->epochs_total()),
+                   static_cast<long long>(replay->simulated_dropped()));
+  }
+  if (replay && replay->epochs_sent() != replay->epochs_total()) {
+    std::fprintf(stderr,
+                 "host_sim: error: the scenario ended before the recording: %lld of %lld epochs "
+                 "sent (make the scenario's duration cover the recording)\n",
+                 static_cast<long long>(replay->epochs_sent()),
+                 static_cast<long long>(replay->epochs_total()));
+    return 2;
   }
   if (sink.failures() > 0) {
     std::fprintf(stderr, "host_sim: error: %lld messages failed to publish/write\n",
@@ -187,6 +215,12 @@ int main(int argc, char** argv) {
     oscnav::sim::Scenario sc = oscnav::sim::load_scenario(o.scenario);
     if (o.seed >= 0) sc.seed = static_cast<uint64_t>(o.seed);
     oscnav::sim::Simulator sim(sc);
+    std::unique_ptr<oscnav::sim::GnssReplaySink> replay;
+    auto with_replay = [&](oscnav::sim::MessageSink& inner) {
+      if (!o.gnss_replay.empty())
+        replay = std::make_unique<oscnav::sim::GnssReplaySink>(
+            inner, oscnav::sim::load_replay(o.gnss_replay), sc.step_s);
+    };
     if (o.mode == "log") {
       oscnav::sim::LcmLogSink sink(o.log_path);
       if (!sink.good()) {
@@ -194,7 +228,8 @@ int main(int argc, char** argv) {
                      o.log_path.c_str());
         return 3;
       }
-      return run(sim, sink, o);
+      with_replay(sink);
+      return run(sim, sink, o, replay.get());
     }
     oscnav::sim::LcmPublishSink sink(o.url);
     if (!sink.good()) {
@@ -202,7 +237,11 @@ int main(int argc, char** argv) {
       return 3;
     }
     if (o.lockstep) sink.enable_lockstep();
-    return run(sim, sink, o);
+    with_replay(sink);
+    return run(sim, sink, o, replay.get());
+  } catch (const oscnav::sim::ReplayError& e) {
+    std::fprintf(stderr, "host_sim: GNSS replay file error: %s\n", e.what());
+    return 2;
   } catch (const oscnav::sim::ScenarioError& e) {
     std::fprintf(stderr, "host_sim: scenario error: %s\n", e.what());
     return 2;

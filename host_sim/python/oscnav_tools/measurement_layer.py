@@ -103,13 +103,29 @@ def satellite_positions(nav_path, gps_s: float, prns: list) -> dict:
 _nav_cache: dict = {}
 
 
+def instantaneous_range_rates(obs) -> np.ndarray:
+    """Range rate [m/s] at each epoch's time tag, what the filter's pseudo-range-rate model
+    is (an instantaneous rate): the phase rates of rinex_input.range_rates are means over the
+    interval before the epoch, centred half an interval back, off by the line-of-sight
+    acceleration times T/2 (~0.1 m/s^2 x 15 s = 1.5 m/s at 30 s). Extrapolating the last two
+    means linearly to the epoch, r(t_k) = (3 r_k - r_(k-1)) / 2, is the causal second-order
+    backward difference of the phase, (3 phi_k - 4 phi_(k-1) + phi_(k-2)) lambda / 2T: its
+    error is the jerk times T^2/3, below 0.01 m/s here. NaN where either mean was refused."""
+    mean, _ = rinex_input.range_rates(obs)
+    out = np.full(mean.shape, np.nan)
+    out[2:] = 1.5 * mean[2:] - 0.5 * mean[1:-1]
+    return out
+
+
 def corrected_epochs(obs, nav, rx_ecef=None, mask_deg: float = MASK_DEG) -> list:
     """Per epoch: GPS week and time of week of the receiver's time tag, and per satellite
     above the mask the pseudo-range less the Klobuchar and Saastamoinen delays, the range rate
-    (NaN where refused), the elevation, and the two corrections."""
+    at the time tag (instantaneous_range_rates; NaN where refused), the elevation, and the two
+    corrections. rx_ecef: the receiver's approximate position for the corrections and the mask
+    (default: the RINEX header's, what a receiver has from its last fix)."""
     rx = np.asarray(obs.position if rx_ecef is None else rx_ecef, dtype=float)
     lat, lon, h = ecef_to_geodetic(rx)
-    rate, _ = rinex_input.range_rates(obs)
+    rate = instantaneous_range_rates(obs)
     out = []
     for k, t in enumerate(obs.gps_s):
         week, tow = int(t // 604800.0), float(t % 604800.0)

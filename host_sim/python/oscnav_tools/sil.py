@@ -125,8 +125,10 @@ def run_inner(
     url: str,
     inject: str | None = None,
     receiver: Path | None = None,
+    gnss_replay: Path | None = None,
 ) -> int:
-    """Runs logger + SIL + host_sim; writes out/run.json. Must run inside the namespace."""
+    """Runs logger + SIL + host_sim; writes out/run.json. Must run inside the namespace.
+    gnss_replay: host_sim takes GPS_EPHEM and GPS_MEAS from this recording (replay.py)."""
     for cmd in NETNS_SETUP:
         subprocess.run(cmd.split(), check=True)
     out.mkdir(parents=True, exist_ok=True)
@@ -176,8 +178,10 @@ def run_inner(
         )
         sim_err = (out / "host_sim.err").open("w")
         t_sim = time.monotonic()
+        replay = ["--gnss-replay", str(gnss_replay)] if gnss_replay else []
         procs["host_sim"] = subprocess.Popen(
-            [str(paths.HOST_SIM), "--scenario", str(scenario), "--url", url, *mode], stderr=sim_err
+            [str(paths.HOST_SIM), "--scenario", str(scenario), "--url", url, *mode, *replay],
+            stderr=sim_err,
         )
         result["host_sim_rc"] = procs["host_sim"].wait()
         if "injector" in procs:
@@ -279,6 +283,7 @@ def run_scenario(
     expect_input_faults: bool = False,
     receiver: Path | None = None,
     progress=None,
+    gnss_replay: Path | None = None,
 ) -> dict:
     """Runs one scenario flown by one receiver (a receivers/*.toml file; default: the
     scenario's pair in suite.toml, else paper) in a fresh network namespace; raises RunError
@@ -317,6 +322,7 @@ def run_scenario(
         ]
         + (["--realtime"] if realtime else [])
         + (["--inject", "attack" if inject == "attack" else "basic"] if inject else [])
+        + (["--gnss-replay", str(gnss_replay)] if gnss_replay else [])
     )
     env = dict(
         os.environ,
@@ -428,6 +434,7 @@ def main(argv=None) -> int:
     ap.add_argument("--inner", help=argparse.SUPPRESS)
     ap.add_argument("--out", help=argparse.SUPPRESS)
     ap.add_argument("--inject", choices=["basic", "attack"], help=argparse.SUPPRESS)
+    ap.add_argument("--gnss-replay", help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.inner:
         for sig in (signal.SIGTERM, signal.SIGHUP):
@@ -440,6 +447,7 @@ def main(argv=None) -> int:
                 args.url,
                 args.inject,
                 Path(args.receiver) if args.receiver else None,
+                Path(args.gnss_replay) if args.gnss_replay else None,
             )
         except OSError as e:
             print(

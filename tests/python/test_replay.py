@@ -1,0 +1,138 @@
+"""Real data through the real chain (issue 14, item 2 and its acceptance): station 0759's hour
+of RINEX observations, corrected by the measurement layer, replayed by host_sim over LCM to the
+firmware's SIL node (a static-site INS beside it), analysed against the station's position
+and set beside RTKLIB's single-point solution of the same files, in the same job.
+
+Bounds, and why:
+- oscnav's horizontal and vertical RMS within 1.5x RTKLIB's (the issue's regression bound;
+  the goal is at or below RTKLIB's, which the filter does not reach: see the report's
+  verdict and the issue note);
+- the filter's sigma honest on real data: at least SIGMA3_BOUND (95 %) of epochs inside
+  +-3 sigma on each axis (a Gaussian would give 99.7 %; the ranging errors left by the
+  broadcast ionosphere are slowly correlated and the filter treats them as white, so 99 % is
+  the goal, not the bound);
+- every recorded epoch reaches the firmware and no input is refused."""
+
+import math
+import os
+import subprocess
+import sys
+
+import pytest
+from conftest import ROOT
+from oscnav_tools import replay
+
+OBS = ROOT / "data" / "real" / "07590920.05o"
+NAV = ROOT / "data" / "real" / "07590920.05n"
+OTHER_DAY_NAV = ROOT / "data" / "real" / "brdc1820.10n"
+
+
+@pytest.fixture(scope="module")
+def summary(tmp_path_factory):
+    out = tmp_path_factory.mktemp("replay")
+    return replay.run(OBS, NAV, out_root=out), out
+
+
+def test_replay_of_station_0759_beside_rtklib(summary):
+    s, out = summary
+    r, q = s["oscnav"]["all"], s["rtklib"]["stats"]
+    print(
+        f"\nstation 0759, {r['epochs']} epochs:  oscnav H RMS {r['horizontal_rms_m']:.2f} m "
+        f"(max {r['horizontal_max_m']:.2f}), V RMS {r['vertical_rms_m']:.2f} m "
+        f"(max {r['vertical_max_m']:.2f})  |  RTKLIB H RMS {q['horizontal_rms_m']:.2f} m "
+        f"(max {q['horizontal_max_m']:.2f}), V RMS {q['vertical_rms_m']:.2f} m "
+        f"(max {q['vertical_max_m']:.2f})"
+    )
+    assert q["epochs"] == 120 and abs(q["horizontal_rms_m"] - 0.52) < 0.03  # RTKLIB as published
+    assert r["epochs"] >= 119  # every epoch but possibly the first (no fix before it)
+    assert r["horizontal_rms_m"] <= 1.5 * q["horizontal_rms_m"], s["verdict"]
+    assert r["vertical_rms_m"] <= 1.5 * q["vertical_rms_m"], s["verdict"]
+    page = (out / s["name"] / "index.html").read_text()
+    assert "Real data" in page and all((out / s["name"] / f).is_file() for f in s["figures"])
+
+
+def test_replay_sigma_is_honest_on_real_data(summary):
+    s, _ = summary
+    inside = s["oscnav"]["all"]["inside_3sigma"]
+    print(f"\ninside 3 sigma: {inside}")
+    for axis, frac in inside.items():
+        assert frac >= replay.SIGMA3_BOUND, (axis, frac)
+
+
+def test_replay_every_epoch_reaches_the_firmware(summary):
+    s, _ = summary
+    c = s["oscnav"]["counters"]
+    assert c["epochs"] == 120
+    assert c["rejected_input"] == 0
+    # the gate may refuse a few measurements of real data; a handful per hour, not a habit
+    assert c["rejected_gate"] <= 20, c
+    assert len({k.split(":")[0] for k in s["oscnav"]["innovations"]}) >= 8  # satellites used
+
+
+def _cli(*args):
+    env = dict(os.environ, PYTHONPATH=str(ROOT / "host_sim" / "python"))
+    return subprocess.run(
+        [sys.executable, "-m", "oscnav_tools.replay", *map(str, args)],
+        capture_output=True, text=True, timeout=300, env=env,
+    )  # fmt: skip
+
+
+def test_replay_refuses_bad_inputs_and_writes_nothing(tmp_path):
+    cut = tmp_path / "cut.05o"
+    cut.write_text(OBS.read_text()[:40000])  # ends inside a line
+    out = tmp_path / "out"
+    cases = [
+        (["--obs", cut, "--nav", NAV], 1, "truncated"),
+        (["--obs", OBS, "--nav", OTHER_DAY_NAV], 1, "of another day"),
+        (["--obs", tmp_path / "missing.05o", "--nav", NAV], 1, "no such file"),
+        (["--obs", OBS, "--nav", NAV, "--ref", "1 2"], 2, "REF must be three numbers"),
+        (["--obs", OBS, "--nav", NAV, "--ref", "1 2 3"], 1, "not a point on the Earth"),
+        (["--obs", OBS, "--nav", NAV, "--receiver", "../paper"], 1, "no receiver"),
+    ]
+    for args, rc, message in cases:
+        r = _cli(*args, "--out-dir", out)
+        assert r.returncode == rc, (args, r.stdout, r.stderr)
+        assert message in r.stderr and "Traceback" not in r.stderr, r.stderr
+        assert not out.exists(), args  # nothing half-written
+
+
+def test_host_sim_refuses_a_malformed_replay_file(tmp_path):
+    from oscnav_tools import paths
+
+    good = "oscnav-gnss-replay 1\nE 0 5 0 1316 7 " + " ".join(["1"] * 21) + "\n"
+    cases = {
+        "not an oscnav GNSS replay file": "hello\n",
+        "bad pseudorange": good + "M 0 1316 518400 1 5 nan 0 0 0.5 1\n",
+        "prn out of range": good + "M 0 1316 518400 1 40 2e7 0 0 0.5 1\n",
+        "epoch times must increase": good + "M 10 1316 1 0\nM 5 1316 2 0\n",
+        "extra field": good + "M 0 1316 518400 0 7\n",
+    }
+    for what, text in cases.items():
+        f = tmp_path / "bad.gnss"
+        f.write_text(text)
+        r = subprocess.run(
+            [str(paths.HOST_SIM), "--scenario", str(paths.SCENARIOS / "static_site.toml"),
+             "--mode", "log", "--log", str(tmp_path / "x.lcmlog"), "--gnss-replay", str(f)],
+            capture_output=True, text=True, timeout=60,
+        )  # fmt: skip
+        assert r.returncode == 2, (what, r.stderr)
+        assert what in r.stderr and "bad.gnss:" in r.stderr, (what, r.stderr)
+
+
+def test_instantaneous_range_rate_is_the_rate_at_the_time_tag():
+    """The phase-differenced means lag the epoch by T/2; the extrapolated rate agrees with the
+    mean rate of the next interval's first half to second order: check against the central
+    difference of the phase over (k-1, k+1), the rate at t_k to O(T^2)."""
+    import numpy as np
+    from oscnav_tools import measurement_layer, rinex_input
+
+    obs = rinex_input.load_observations(OBS)
+    inst = measurement_layer.instantaneous_range_rates(obs)
+    mean, _ = rinex_input.range_rates(obs)
+    central = 0.5 * (mean[1:-1] + mean[2:])  # (phi_(k+1) - phi_(k-1)) / 2T at k = 1..n-2
+    d = inst[1:-1] - central
+    lag = mean[1:-1] - central  # what the plain mean is off by
+    ok = np.isfinite(d) & np.isfinite(lag)
+    assert ok.sum() > 500
+    assert math.sqrt(np.mean(d[ok] ** 2)) < 0.02  # [m/s]: jerk x T^2 terms and phase noise
+    assert math.sqrt(np.mean(lag[ok] ** 2)) > 0.3  # the half-interval lag it removes
