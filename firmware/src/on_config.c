@@ -82,6 +82,7 @@ on_status on_config_default(on_config* cfg, on_filter_kind kind) {
   cfg->r_pr = (on_real)7.5;       /* [paper] */
   cfg->r_prr = (on_real)0.15;     /* [paper] */
   cfg->gate_chi2 = (on_real)25.0; /* 5-sigma scalar gate */
+  cfg->pr_elevation_weight = 0;   /* [paper] one sigma for every satellite */
   cfg->max_ins_gap = (on_real)0.5;
   cfg->max_epoch_lag = (on_real)0.05;
   cfg->max_ins_backstep = (on_real)1.0;
@@ -124,6 +125,7 @@ on_status on_config_validate(const on_config* cfg) {
   if (!positive(cfg->baro_k1) || !positive(cfg->baro_k2)) return ON_ERR_CONFIG;
   if (!positive(cfg->r_pr) || !positive(cfg->r_prr) || !positive(cfg->gate_chi2))
     return ON_ERR_CONFIG;
+  if (cfg->pr_elevation_weight != 0 && cfg->pr_elevation_weight != 1) return ON_ERR_CONFIG;
   if (!positive(cfg->max_ins_gap) || !positive(cfg->max_epoch_lag) ||
       !positive(cfg->max_ins_backstep) || !positive(cfg->max_ins_speed) ||
       !(cfg->max_coast_s >= cfg->max_ins_gap) || !isfinite((double)cfg->max_coast_s) ||

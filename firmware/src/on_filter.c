@@ -501,6 +501,17 @@ void on_begin_epoch(on_filter* f) {
   f->diag.nis = ON_R(0.0);
 }
 
+/* Pseudo-range noise variance [m^2] of a satellite seen along u_ned (unit line of sight, NED):
+ * r_pr^2, or with elevation weighting r_pr^2 (1 + 1 / sin^2 el) / 2 (sin el = -u_down, kept
+ * >= sin 2 deg so a satellite at the horizon stays finite). */
+static on_real pr_variance(const on_config* cfg, const double u_ned[3]) {
+  const double r2 = (double)cfg->r_pr * (double)cfg->r_pr;
+  if (!cfg->pr_elevation_weight) return (on_real)r2;
+  double se = -u_ned[2];
+  if (se < 0.0349) se = 0.0349;
+  return (on_real)(0.5 * r2 * (1.0 + 1.0 / (se * se)));
+}
+
 /* on_update_scalar, also reporting the diagnostics row it wrote (-1 = none). */
 static on_status update_scalar_row(on_filter* f, int32_t prn, int32_t type, const double u_ned[3],
                                    double z, int32_t* row) {
@@ -515,10 +526,10 @@ static on_status update_scalar_row(on_filter* f, int32_t prn, int32_t type, cons
   } else {
     on_model_h_prr(&f->cfg, f->n, u_ned, &f->scratch_h);
   }
-  const on_real r = type == ON_MEAS_PR ? f->cfg.r_pr : f->cfg.r_prr;
+  const on_real r2 = type == ON_MEAS_PR ? pr_variance(&f->cfg, u_ned) : f->cfg.r_prr * f->cfg.r_prr;
   const on_sparse_row* h = &f->scratch_h;
   const on_real nu = (on_real)z - on_sparse_dot(h, f->x);
-  const on_real s = on_ud_innovation_variance(&f->ud, f->n, h, r * r, f->scratch_f, f->scratch_v);
+  const on_real s = on_ud_innovation_variance(&f->ud, f->n, h, r2, f->scratch_f, f->scratch_v);
   on_diagnostics* d = &f->diag;
   const int32_t k = d->num_meas++;
   *row = k;
@@ -539,7 +550,7 @@ static on_status update_scalar_row(on_filter* f, int32_t prn, int32_t type, cons
     return ON_OK; /* rejected by the gate: counted, the estimate is untouched */
   }
   const on_status st =
-      on_ud_scalar_update(&f->ud, f->n, f->x, nu, r * r, f->scratch_f, f->scratch_v, f->scratch_k);
+      on_ud_scalar_update(&f->ud, f->n, f->x, nu, r2, f->scratch_f, f->scratch_v, f->scratch_k);
   if (st != ON_OK) {
     d->rejected[failure_reason(st)]++;
     return st;
@@ -617,10 +628,9 @@ static int32_t integrity_prefit(on_filter* f, const int32_t* sel, int32_t num_se
     const on_geometry* g = &f->geo[sel[k]];
     if (!(g->flags & ON_CH_PR_VALID)) continue;
     on_model_h_pr(&f->cfg, f->n, g->u_ned, &f->scratch_h);
-    const on_real r = f->cfg.r_pr;
     const on_real nu = (on_real)g->z_pr - on_sparse_dot(&f->scratch_h, f->x);
-    const on_real sv =
-        on_ud_innovation_variance(&f->ud, f->n, &f->scratch_h, r * r, f->scratch_f, f->scratch_v);
+    const on_real sv = on_ud_innovation_variance(
+        &f->ud, f->n, &f->scratch_h, pr_variance(&f->cfg, g->u_ned), f->scratch_f, f->scratch_v);
     if (!isfinite((double)nu) || !(sv > ON_R(0.0))) continue;
     /* Gain rows K_r = (U D U' h')_r / S = (U v)_r / S for north, east, altitude. */
     on_real kr[3];

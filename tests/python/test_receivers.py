@@ -45,6 +45,10 @@ def test_mismatched_receiver_runs_and_differs_as_expected(baseline_run, tmp_path
             ":5: key 'measurements.pr_sigma_m': expected a number",
         ),
         ("[filter]\nnum_select = 13\n", ":5: key 'filter.num_select': value 13 out of range"),
+        (
+            "[measurements]\nelevation_weighting = 1\n",
+            ":5: key 'measurements.elevation_weighting': expected true or false",
+        ),
     ],
 )
 def test_bad_receiver_file_stops_make_sil_with_file_line_key(tmp_path, body, expect):

@@ -7,10 +7,9 @@ Bounds, and why:
 - oscnav's horizontal and vertical RMS within 1.5x RTKLIB's (the issue's regression bound;
   the goal is at or below RTKLIB's, which the filter does not reach: see the report's
   verdict and the issue note);
-- the filter's sigma honest on real data: at least SIGMA3_BOUND (95 %) of epochs inside
-  +-3 sigma on each axis (a Gaussian would give 99.7 %; the ranging errors left by the
-  broadcast ionosphere are slowly correlated and the filter treats them as white, so 99 % is
-  the goal, not the bound);
+- the filter's sigma honest on real data: at least SIGMA3_BOUND (99 %, the issue's goal) of
+  epochs inside +-3 sigma on each axis (a Gaussian would give 99.7 %; measured 100 %, the
+  largest up error 2.85 sigma: one epoch may flip on another libm, two fail);
 - every recorded epoch reaches the firmware and no input is refused."""
 
 import math
@@ -65,7 +64,7 @@ def test_replay_every_epoch_reaches_the_firmware(summary):
     assert c["epochs"] == 120
     assert c["rejected_input"] == 0
     # the gate may refuse a few measurements of real data; a handful per hour, not a habit
-    assert c["rejected_gate"] <= 20, c
+    assert c["rejected_gate"] <= 5, c  # measured: 0
     assert len({k.split(":")[0] for k in s["oscnav"]["innovations"]}) >= 8  # satellites used
 
 

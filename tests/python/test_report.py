@@ -165,7 +165,7 @@ def _screenshot(page: Path, out: Path) -> None:
 @pytest.fixture(scope="module")
 def suite_report(tmp_path_factory):
     """The suite through the SIL chain (no fault campaign, no sweeps: the report's scenario
-    sections are what this test reads), into a temporary OUT."""
+    sections and its real-data section are what this test reads), into a temporary OUT."""
     require_netns()
     out = tmp_path_factory.mktemp("report_out")
     env = dict(os.environ, OSCNAV_OUT=str(out))
@@ -183,7 +183,9 @@ def test_report_in_a_headless_browser(suite_report):
     rep = out / "report"
     page = _browse(rep)
     print(json.dumps(page, indent=1)[:3000])
-    assert len(page["imgs"]) >= len(paths.SUITE) + 2
+    assert len(page["imgs"]) >= len(paths.SUITE) + 4  # + comparison, Allan, 2 of real data
+    assert any(i["src"].startswith("real_") for i in page["imgs"]), "no real-data figures"
+    assert "Real data: 07590920_05o" in (rep / "index.html").read_text()
     for img in page["imgs"]:
         assert img["ok"], f"image did not load: {img['src']}"
         assert img["shown"] >= img["natural"] - 1, f"{img['src']} shown scaled down: fonts < 10 pt"

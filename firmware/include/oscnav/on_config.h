@@ -59,9 +59,12 @@ typedef struct {
   on_real baro_k1; /* [1/s] */
   on_real baro_k2; /* [1/s^2] */
   /* Measurement noise and gates. */
-  on_real r_pr;      /* [m] 1-sigma pseudo-range noise assumed */
-  on_real r_prr;     /* [m/s] 1-sigma pseudo-range-rate noise assumed */
-  on_real gate_chi2; /* [-] scalar innovation gate on nu^2 / S (e.g. 3.5^2) */
+  on_real r_pr;                /* [m] 1-sigma pseudo-range noise assumed */
+  on_real r_prr;               /* [m/s] 1-sigma pseudo-range-rate noise assumed */
+  on_real gate_chi2;           /* [-] scalar innovation gate on nu^2 / S (e.g. 3.5^2) */
+  int32_t pr_elevation_weight; /* [-] 0: every pseudo-range has sigma r_pr (paper); 1: sigma^2 =
+                                  r_pr^2 (1 + 1 / sin^2 el) / 2 (RTKLIB's a = b elevation model:
+                                  r_pr at the zenith, 2.8 r_pr at 15 deg, 4.1 r_pr at 10 deg) */
   /* Input validation limits. */
   on_real max_ins_gap;      /* [s] longer INS gaps are bridged and reported (ON_EVT_INS_GAP) */
   on_real max_epoch_lag;    /* [s] largest |INS time - GNSS epoch time| accepted */

@@ -44,6 +44,11 @@ class Reader {
   Reader(const toml::table& t, std::string prefix, std::string file, std::set<std::string>* used,
          const Origins* origins)
       : t_(t), prefix_(std::move(prefix)), file_(std::move(file)), used_(used), origins_(origins) {}
+  bool boolean(const std::string& key) const {
+    const toml::node& n = require(key);
+    if (!n.is_boolean()) fail(n, key, "expected true or false, got " + type_name(n));
+    return n.value<bool>().value();
+  }
   double number(const std::string& key, double lo, double hi) const {
     const toml::node& n = require(key);
     if (!n.is_number()) fail(n, key, "expected a number, got " + type_name(n));
@@ -190,6 +195,7 @@ void read_ins(const Reader& root, on_config& c) {
   const Reader m = root.table("measurements");
   c.r_pr = static_cast<on_real>(m.number("pr_sigma_m", 0.01, 1e3));
   c.r_prr = static_cast<on_real>(m.number("prr_sigma_mps", 1e-4, 100.0));
+  c.pr_elevation_weight = m.boolean("elevation_weighting") ? 1 : 0;
 }
 
 void read_initial_sigma(const Reader& root, on_config& c) {

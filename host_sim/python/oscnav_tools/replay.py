@@ -41,9 +41,11 @@ from . import measurement_layer, paths, rinex_input, rtklib
 
 C = 299792458.0
 DEFAULT_RECEIVER = "trimble_5700"
+SHIPPED_OBS = paths.ROOT / "data" / "real" / "07590920.05o"  # GEONET 0759 (data/real/README.md)
+SHIPPED_NAV = paths.ROOT / "data" / "real" / "07590920.05n"
 SITE_WORLD = paths.SCENARIOS / "static_site.toml"
 EPH_LEAD_S = 7200.0  # a set is transmitted from toe - 2 h (the start of its 4-h fit interval)
-SIGMA3_BOUND = 0.95  # the suite's check of the 3-sigma fraction per axis (the goal is 0.99)
+SIGMA3_BOUND = 0.99  # the suite's check of the 3-sigma fraction per axis (the issue's goal)
 CONVERGED_S = 300.0  # the statistics "after convergence" leave out the first 5 minutes
 
 
@@ -241,9 +243,9 @@ def figures(res: dict, rtk: dict | None, out: Path, name: str) -> list:
         ax.fill_between(t, -3 * sig[:, i], 3 * sig[:, i], color="0.88", label="filter ±3σ")
         ax.plot(t, sig[:, i], "k--", lw=0.8, label="filter ±σ")
         ax.plot(t, -sig[:, i], "k--", lw=0.8)
-        ax.plot(t, neu[:, i], "C0", lw=1.3, label="oscnav (firmware, SIL)")
+        ax.plot(t, neu[:, i], color="tab:blue", lw=1.4, label="oscnav (firmware, SIL)")
         if rtk is not None:
-            ax.plot(np.array(rtk["t_s"]) / 60.0, np.array(rtk["neu_m"])[:, i], "C3.", ms=3,
+            ax.plot(np.array(rtk["t_s"]) / 60.0, np.array(rtk["neu_m"])[:, i], ".", color="tab:red", ms=3,
                     label="RTKLIB single point")  # fmt: skip
         ax.set_ylabel(f"{lab} error [m]")
         lim = max(
@@ -301,8 +303,8 @@ def section_html(summary: dict, img_prefix: str = "") -> str:
     ins = r["all"]["inside_3sigma"]
     c = r["counters"]
     verdict = summary["verdict"]
-    figs = "".join(
-        f'<a href="{img_prefix}{f}"><img src="{img_prefix}{f}" style="max-width:100%"></a>'
+    figs = "".join(  # natural size (fonts >= 10 pt as drawn), full size on click
+        f'<figure><a href="{img_prefix}{f}"><img src="{img_prefix}{f}" alt="{f}"></a></figure>'
         for f in summary["figures"]
     )
     return f"""
@@ -312,7 +314,7 @@ def section_html(summary: dict, img_prefix: str = "") -> str:
 <tr><th>solution</th><th>epochs</th><th>horizontal RMS [m]</th><th>horizontal max [m]</th>
 <th>vertical RMS [m]</th><th>vertical max [m]</th></tr>{rows}</table>
 <p>Filter σ honesty: fraction of epochs with the error inside ±3σ: north {ins["N"]:.1%}, east
-{ins["E"]:.1%}, up {ins["U"]:.1%} (goal 99 %, the suite checks ≥ {SIGMA3_BOUND:.0%}).
+{ins["E"]:.1%}, up {ins["U"]:.1%} (the suite checks ≥ {SIGMA3_BOUND:.0%} per axis).
 Counters: {c["epochs"]} epochs, {c["rejected_gate"]} measurements gated, {c["rejected_input"]}
 inputs refused, {c["excluded_fault"]} satellite-epochs excluded by the integrity monitor.</p>
 <p><b>Verdict:</b> {html.escape(verdict)}</p>

@@ -401,6 +401,52 @@ def _tradeoff_result() -> dict:
     return res
 
 
+def _real_data() -> tuple:
+    """The newest replay of real data under out/replay (make replay; the full `make sil` runs
+    station 0759): (its summary.json, the directory), or ({}, None)."""
+    root = paths.OUT / "replay"
+    files = (
+        sorted(root.glob("*/summary.json"), key=lambda p: p.stat().st_mtime)
+        if root.is_dir()
+        else []
+    )
+    if not files:
+        return {}, None
+    return json.loads(files[-1].read_text()), files[-1].parent
+
+
+def _real_data_summary(summ: dict) -> dict:
+    """The replay's numbers for the report's summary.json (no time series)."""
+    if not summ:
+        return {}
+    r = summ["oscnav"]
+    return {
+        "name": summ["name"],
+        "receiver": summ["receiver"],
+        "oscnav": {k: r[k] for k in ("all", "after_convergence", "counters")},
+        "rtklib": (summ.get("rtklib") or {}).get("stats"),
+        "verdict": summ["verdict"],
+    }
+
+
+def _real_data_html(report_dir) -> str:
+    """The real-data section: the replay's table, figures (copied beside the report's, so
+    the page stands alone) and verdict."""
+    import shutil  # noqa: PLC0415
+
+    from . import replay  # noqa: PLC0415
+
+    summ, where = _real_data()
+    if not summ:
+        return (
+            '<h2 id="real-data">Real data</h2><p>No replay yet: <code>make replay</code> runs '
+            "station 0759's RINEX hour through the firmware beside RTKLIB.</p>"
+        )
+    for f in summ["figures"]:
+        shutil.copyfile(where / f, Path(report_dir) / f"real_{f}")
+    return replay.section_html(summ, img_prefix="real_")
+
+
 def _tradeoff_html(report_dir) -> str:
     """The filter-design section: the trade-off campaign's Pareto fronts (make tradeoff)."""
     res = _tradeoff_result()
@@ -564,6 +610,8 @@ def build(
                 ),
                 # the newest trade-off campaign (make tradeoff): the Pareto fronts
                 "tradeoff": _tradeoff_result(),
+                # the newest replay of real data (make replay): oscnav beside RTKLIB
+                "real_data": _real_data_summary(_real_data()[0]),
                 "faults": {
                     n: {k: v for k, v in r.items() if not k.startswith("_")}
                     for n, r in fault_rows.items()
@@ -576,6 +624,7 @@ def build(
     if fault_rows:
         section = faults.html_section(fault_rows, "faults_pl.png")
         page = page.replace("</body></html>", section + "</body></html>")
+    page = page.replace("</body></html>", _real_data_html(REPORT) + "</body></html>")
     page = page.replace("</body></html>", _tradeoff_html(REPORT) + "</body></html>")
     page = page.replace("</body></html>", _campaigns_html(REPORT) + "</body></html>")
     (REPORT / "index.html").write_text(page)

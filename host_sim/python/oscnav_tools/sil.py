@@ -7,11 +7,14 @@ that nothing was dropped, stops every process (on success, failure and Ctrl-C al
 analyses the log. Logs go to out/sil/<scenario>/run.lcmlog, the report to out/report/.
 
   python -m oscnav_tools.sil [--scenario NAME ...] [--realtime] [--no-sweep] [--no-faults]
+                             [--no-replay]
                              [--out-dir DIR]
 
 A scenario is a name under scenarios/ (e.g. `baseline`, `faults/clock_jump`); anything that
 resolves outside scenarios/ is refused. The full suite also runs the fault campaign
-(scenarios/faults/) for the report's "faults and integrity" section unless --no-faults.
+(scenarios/faults/) for the report's "faults and integrity" section unless --no-faults, and
+the replay of real data (replay.py: station 0759 beside RTKLIB) for its "real data" section
+unless --no-replay.
 SIGINT, SIGTERM and SIGHUP stop every process of the run and remove its namespace and pid file;
 so does the death of the parent (make). A full disk or an unwritable output directory gives
 one message and exit status 1. Exit status: 0 ok, 1 a run failed, 2 bad arguments, 130
@@ -429,6 +432,9 @@ def main(argv=None) -> int:
         help="receiver name under receivers/ (default: each scenario's pair in suite.toml, else paper)",
     )
     ap.add_argument("--no-faults", action="store_true", help="skip the fault campaign")
+    ap.add_argument(
+        "--no-replay", action="store_true", help="skip the real-data replay (station 0759)"
+    )
     ap.add_argument("--out-dir", help="output root instead of out/ (logs, report)")
     ap.add_argument("--url", default=paths.DEFAULT_URL)
     ap.add_argument("--inner", help=argparse.SUPPRESS)
@@ -477,11 +483,12 @@ def main(argv=None) -> int:
             )
             return 2
     with_faults = not args.scenario and not args.no_faults and not args.realtime
+    with_replay = not args.scenario and not args.no_replay and not args.realtime
     for sig in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(sig, _raise_interrupt)
     _die_with_parent()
     runs, failed = {}, []
-    total = len(names) + (len(faults.fault_names()) if with_faults else 0)
+    total = len(names) + (len(faults.fault_names()) if with_faults else 0) + with_replay
     try:
         for i, n in enumerate(names, 1):
             print(
@@ -528,6 +535,17 @@ def main(argv=None) -> int:
                 failed=failed,
                 recoverable=(RunError,),
             )
+        if with_replay:  # the full suite: real data too (station 0759 beside RTKLIB)
+            from . import replay  # noqa: PLC0415
+
+            print("[sil] real data: station 0759 replayed through the firmware", flush=True)
+            try:
+                replay.run(replay.SHIPPED_OBS, replay.SHIPPED_NAV, out_root=paths.OUT / "replay",
+                           progress=lambda m: print(m, flush=True))  # fmt: skip
+            except (RunError, replay.ReplayError, replay.rtklib.RtklibError,
+                    replay.rinex_input.RinexError) as e:  # fmt: skip
+                print(f"make sil: error: real-data replay: {e}", file=sys.stderr)
+                failed.append("replay")
         # One scenario's (or a few's) report goes beside the suite's, never over it.
         report_dir = paths.OUT / "report"
         if args.scenario and not args.out_dir:
