@@ -1,6 +1,7 @@
 """Real receiver data in (issue 14, item 1): RINEX read with georinex, the L1 range rate from
 differenced carrier phase with its gap, loss-of-lock and cycle-slip checks, and bad inputs
-refused with a clear message and a non-zero exit, nothing half-written."""
+refused with a clear message and a non-zero exit, nothing half-written; RINEX 3.03 (written
+from the 2.10 data) reads the same, and its L1 Doppler, where present, gives the range rate."""
 
 import os
 import subprocess
@@ -103,3 +104,61 @@ def test_bad_inputs_are_refused_and_nothing_is_written(tmp_path):
     assert r.returncode == 0, r.stderr
     d = np.load(tmp_path / "ok" / "epochs.npz")
     assert d["pr"].shape == (120, 11)
+
+
+def _rinex3_copy(obs: "ri.Observations", path, with_doppler: bool) -> None:
+    """The 2.10 file's L1 data written as RINEX 3.03 (C1C L1C [D1C]), so the 3.x path reads
+    the same numbers; the Doppler is the code-independent phase rate, negated (RINEX sign)."""
+    rate, _ = ri.range_rates(obs)
+    types = ["C1C", "L1C"] + (["D1C"] if with_doppler else [])
+    head = [
+        f"{'3.03':>9}{'':11}{'OBSERVATION DATA':<20}{'G':<20}RINEX VERSION / TYPE",
+        f"{'0759':<60}MARKER NAME",
+        "".join(f"{v:14.4f}" for v in obs.position) + f"{'':18}APPROX POSITION XYZ",
+        f"G{len(types):5d}" + "".join(f" {t}" for t in types) + f"{'':{54 - 4 * len(types)}}"
+        "SYS / # / OBS TYPES",
+        f"{obs.interval_s:10.3f}{'':50}INTERVAL",
+        f"{'2005':>6}{'4':>6}{'2':>6}{'0':>6}{'0':>6}{0.0:13.7f}{'GPS':>8}{'':9}TIME OF FIRST OBS",
+        f"{'':60}END OF HEADER",
+    ]
+    out = [ln for ln in head]
+    for k, t in enumerate(obs.time):
+        ts = str(np.datetime_as_string(t, unit="us"))  # the time tags jitter by 1 ms
+        y, mo, d = ts[:10].split("-")
+        hh, mm, ss = ts[11:].split(":")
+        sats = [j for j, _ in enumerate(obs.sv) if np.isfinite(obs.pr[k, j])]
+        out.append(f"> {y} {mo} {d} {hh} {mm}{float(ss):11.7f}  0{len(sats):3d}")
+        for j in sats:
+            vals = [obs.pr[k, j], obs.phase[k, j]]
+            if with_doppler:
+                vals.append(-rate[k, j] / ri.LAMBDA_L1 if np.isfinite(rate[k, j]) else np.nan)
+            line = f"G{obs.sv[j]:02d}"
+            for v in vals:
+                line += f"{v:14.3f}  " if np.isfinite(v) else f"{'':16}"
+            out.append(line.rstrip())
+    path.write_text("\n".join(out) + "\n")
+
+
+def test_rinex3_with_doppler_reads_like_rinex2(obs, tmp_path):
+    from oscnav_tools import measurement_layer as ml
+
+    f3 = tmp_path / "0759_303.rnx"
+    _rinex3_copy(obs, f3, with_doppler=True)
+    o3 = ri.load_observations(f3)
+    assert o3.sv == obs.sv and o3.pr.shape == obs.pr.shape
+    ok = np.isfinite(obs.pr)
+    assert np.allclose(o3.pr[ok], obs.pr[ok], atol=2e-3)  # 3 decimals in the copy
+    assert o3.doppler is not None and np.allclose(o3.gps_s, obs.gps_s)
+    # with a Doppler, the layer's rate is the Doppler's (the time tag's rate), not the
+    # differenced phase's extrapolation
+    rate3 = ml.instantaneous_range_rates(o3)
+    mean, _ = ri.range_rates(obs)
+    fin = np.isfinite(mean)
+    assert np.allclose(rate3[fin], mean[fin], atol=2e-3 * ri.LAMBDA_L1)
+    f3n = tmp_path / "0759_303_nodop.rnx"
+    _rinex3_copy(obs, f3n, with_doppler=False)
+    o3n = ri.load_observations(f3n)
+    assert o3n.doppler is None
+    r2, r3 = ml.instantaneous_range_rates(obs), ml.instantaneous_range_rates(o3n)
+    both = np.isfinite(r2) & np.isfinite(r3)
+    assert both.sum() > 500 and np.allclose(r2[both], r3[both], atol=1e-3)

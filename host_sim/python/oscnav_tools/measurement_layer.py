@@ -110,10 +110,15 @@ def instantaneous_range_rates(obs) -> np.ndarray:
     acceleration times T/2 (~0.1 m/s^2 x 15 s = 1.5 m/s at 30 s). Extrapolating the last two
     means linearly to the epoch, r(t_k) = (3 r_k - r_(k-1)) / 2, is the causal second-order
     backward difference of the phase, (3 phi_k - 4 phi_(k-1) + phi_(k-2)) lambda / 2T: its
-    error is the jerk times T^2/3, below 0.01 m/s here. NaN where either mean was refused."""
+    error is the jerk times T^2/3, below 0.01 m/s here. NaN where either mean was refused.
+    Where the file has an L1 Doppler (D1 / D1C), the Doppler is used instead."""
     mean, _ = rinex_input.range_rates(obs)
     out = np.full(mean.shape, np.nan)
     out[2:] = 1.5 * mean[2:] - 0.5 * mean[1:-1]
+    if obs.doppler is not None:  # a measured Doppler is the rate at the time tag itself
+        # RINEX Doppler is positive for an approaching satellite (RINEX 3.04, 5.9)
+        dop = -np.asarray(obs.doppler, dtype=float) * rinex_input.LAMBDA_L1
+        out = np.where(np.isfinite(dop), dop, out)
     return out
 
 
