@@ -112,3 +112,14 @@ def test_e2e_sil_test_as_an_unprivileged_user(home):
     print(res.stdout[-3000:], res.stderr[-2000:])
     assert res.returncode == 0, res.stdout[-3000:]
     assert "1 passed" in res.stdout and "skipped" not in res.stdout
+
+
+def test_make_replay_as_an_unprivileged_user(home):
+    """The real-data replay (issue 14) is a user-facing command too: same chain, same rules."""
+    out = home / "out_replay"
+    res = _as_unprivileged(f"id -u; make -C {ROOT} replay OUT={out}", home)
+    print(res.stdout[-2000:], res.stderr[-2000:])
+    assert res.returncode == 0, res.stderr[-3000:]
+    assert int(res.stdout.split()[0]) != 0, "the command ran as root"
+    assert "RTKLIB single point" in res.stdout and "inside 3 sigma" in res.stdout
+    assert (out / "07590920_05o" / "index.html").exists()

@@ -32,6 +32,7 @@ import html
 import json
 import math
 import shutil
+import signal
 import sys
 from pathlib import Path
 
@@ -445,6 +446,11 @@ def main(argv=None) -> int:
             return 2
     from . import sil  # noqa: PLC0415
 
+    # SIGTERM / SIGHUP (and the death of make) stop the run like Ctrl-C: every process of it
+    # is stopped and its namespace removed (sil.run_scenario).
+    for sig in (signal.SIGTERM, signal.SIGHUP):
+        signal.signal(sig, sil._raise_interrupt)
+    sil._die_with_parent()
     try:
         s = run(Path(args.obs), Path(args.nav), ref, args.receiver,
                 Path(args.out_dir) if args.out_dir else None, not args.no_rtklib)  # fmt: skip
