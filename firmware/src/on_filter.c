@@ -395,8 +395,15 @@ static on_status validate_epoch(const on_filter* f, const on_gnss_epoch* e, on_r
  *   z_pr  = pr  - (rho(r^) - c dt_sv)      + u . x_r     (x_r: NED position error, down = -h)
  *   z_prr = prr - (rate(r^, v^) - c dt_sv') + u . x_v,
  * which equal pr - rho(r_ins) + ... to first order and are exact at r^ = r_true. */
-static on_status channel_geometry(const on_filter* f, const on_gnss_epoch* e, const on_channel* c,
-                                  on_geometry* out) {
+/* Kept out of line: its locals then live only while a channel is computed, not through the
+ * whole epoch (on_gnss_epoch_in's frame is on the worst-case stack path, 2 KiB target). */
+#if defined(__GNUC__)
+#define ON_OUT_OF_LINE __attribute__((noinline))
+#else
+#define ON_OUT_OF_LINE
+#endif
+static ON_OUT_OF_LINE on_status channel_geometry(const on_filter* f, const on_gnss_epoch* e,
+                                                 const on_channel* c, on_geometry* out) {
   const on_ephemeris* eph = &f->eph->eph[c->prn];
   const on_ins_sample* s = &f->ins;
   on_local_earth le;
