@@ -135,3 +135,50 @@ def test_instantaneous_range_rate_is_the_rate_at_the_time_tag():
     assert ok.sum() > 500
     assert math.sqrt(np.mean(d[ok] ** 2)) < 0.02  # [m/s]: jerk x T^2 terms and phase noise
     assert math.sqrt(np.mean(lag[ok] ** 2)) > 0.3  # the half-interval lag it removes
+
+
+def test_host_sim_replays_ephemerides_and_epochs_on_time(tmp_path):
+    """GnssReplaySink's schedule: a set is sent when it becomes available and re-sent every
+    30 s (the LNAV frame), the set that became available last is the one repeated; each epoch
+    is sent once, with the INS sample nearest its time (within half a step) and its recorded
+    time tag; the simulated receiver sends nothing."""
+    from oscnav_tools import lcmlog, paths
+
+    terms = " ".join(["0"] * 21)
+    text = (
+        "oscnav-gnss-replay 1\n"
+        f"E -100 5 0 1316 7 {terms}\n"  # available before the start: sent at t = 0
+        f"E 45.01 5 0 1316 8 {terms}\n"  # a newer set: sent at the 45.00-s sample (half a step)
+        f"E 40 5 0 1316 6 {terms}\n"  # file order does not matter: sent at 40 s
+        f"E 50 9 0 1316 3 {terms}\n"  # another satellite from 50 s
+        "M 0 1316 518400.0 1 5 2.1e7 0 40 0.8 1\n"
+        "M 10.0003 1316 518410.0003 1 5 2.1e7 1.5 40 0.8 3\n"
+    )
+    f = tmp_path / "r.gnss"
+    f.write_text(text)
+    scen = tmp_path / "s.toml"
+    scen.write_text(
+        f'[scenario]\nbase = "{paths.SCENARIOS / "static_site.toml"}"\nduration_s = 70.0\n'
+        '[trajectory]\n[[trajectory.segment]]\nname = "static"\nphase = "calibration"\n'
+        "duration_s = 70.0\naccel_mps2 = 0.0\nturn_rate_dps = 0.0\nclimb_rate_mps = 0.0\n"
+    )
+    log_path = tmp_path / "x.lcmlog"
+    r = subprocess.run(
+        [str(paths.HOST_SIM), "--scenario", str(scen), "--mode", "log", "--log", str(log_path),
+         "--gnss-replay", str(f)],
+        capture_output=True, text=True, timeout=60,
+    )  # fmt: skip
+    assert r.returncode == 0, r.stderr
+    assert "2 of 2 recorded epochs sent" in r.stderr
+    log = lcmlog.read(log_path)
+    sent = [(round(m.utime * 1e-6, 2), m.prn, m.iode) for m in log.messages["GPS_EPHEM"]]
+    assert sent[0] == (0.0, 5, 7)
+    assert (30.0, 5, 7) in sent  # the 30-s repeat of the set in force
+    assert (40.0, 5, 6) in sent and (45.0, 5, 8) in sent  # each sent as it arrives
+    assert (50.0, 9, 3) in sent
+    assert (60.0, 5, 8) in sent and (60.0, 9, 3) in sent and (60.0, 5, 6) not in sent
+    assert {p for _, p, _ in sent} == {5, 9}  # nothing of the simulated receiver
+    assert [m.seq for m in log.messages["GPS_EPHEM"]] == list(range(len(sent)))
+    meas = log.messages["GPS_MEAS"]
+    assert [round(m.utime * 1e-6, 2) for m in meas] == [0.0, 10.0]
+    assert meas[1].rx_tow == 518410.0003 and meas[1].flags[0] == 3 and meas[0].seq == 0
