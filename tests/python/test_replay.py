@@ -141,7 +141,8 @@ def test_host_sim_replays_ephemerides_and_epochs_on_time(tmp_path):
     """GnssReplaySink's schedule: a set is sent when it becomes available and re-sent every
     30 s (the LNAV frame), the set that became available last is the one repeated; each epoch
     is sent once, with the INS sample nearest its time (within half a step) and its recorded
-    time tag; the simulated receiver sends nothing."""
+    time tag; the simulated receiver sends nothing. And lcmlog.scan, the replay's light log
+    reader, against a full read and a log with one message cut out."""
     from oscnav_tools import lcmlog, paths
 
     terms = " ".join(["0"] * 21)
@@ -182,3 +183,23 @@ def test_host_sim_replays_ephemerides_and_epochs_on_time(tmp_path):
     meas = log.messages["GPS_MEAS"]
     assert [round(m.utime * 1e-6, 2) for m in meas] == [0.0, 10.0]
     assert meas[1].rx_tow == 518410.0003 and meas[1].flags[0] == 3 and meas[0].seq == 0
+    # the replay's analysis reads the log with lcmlog.scan (sequence numbers of everything,
+    # decoding only what it keeps): it agrees with a full read and sees a dropped message
+    import lcm
+
+    full = lcmlog.read(log_path)
+    light = lcmlog.scan(log_path, lambda ch, _: ch == "GPS_MEAS")
+    assert light.sequence_problems() == full.sequence_problems() == {}
+    assert [m.rx_tow for m in light.messages["GPS_MEAS"]] == [m.rx_tow for m in meas]
+    assert not light.messages["INS"] and len(light.sequences["INS"]) == len(full.messages["INS"])
+    cut = tmp_path / "cut.lcmlog"
+    src, dst = lcm.EventLog(str(log_path), "r"), lcm.EventLog(str(cut), "w", overwrite=True)
+    n_ins = 0
+    for ev in src:
+        n_ins += ev.channel == "INS"
+        if not (ev.channel == "INS" and n_ins == 100):
+            dst.write_event(ev.timestamp, ev.channel, ev.data)
+    dst.close()
+    assert lcmlog.scan(cut, lambda *_: False).sequence_problems() == {
+        "INS": {"missing": 1, "repeated": 0}
+    }

@@ -37,11 +37,13 @@ class Log:
     undecodable: dict = field(default_factory=dict)
     unknown_channels: dict = field(default_factory=dict)
 
+    sequences: dict | None = None  # scan(): every message's sequence number, per channel
+
     def sequence_problems(self) -> dict:
         """Per channel: messages missing or repeated according to the sequence numbers."""
         out = {}
         for ch, msgs in self.messages.items():
-            seqs = [m.seq for m in msgs]
+            seqs = self.sequences[ch] if self.sequences is not None else [m.seq for m in msgs]
             if not seqs:
                 continue
             missing = sum(max(0, b - a - 1) for a, b in zip(seqs, seqs[1:], strict=False))
@@ -66,4 +68,30 @@ def read(path) -> Log:
             continue
         log.messages[ev.channel].append(msg)
         log.stamps[ev.channel].append(ev.timestamp)
+    return log
+
+
+def scan(path, keep) -> Log:
+    """A long log without decoding every message: each message's sequence number and utime
+    are read from their fixed place (every oscnav type begins with int64 utime, int64 seq,
+    after LCM's 8-byte fingerprint), so sequence_problems() covers every channel, but only
+    the messages keep(channel, utime) accepts are decoded and kept. A message whose
+    fingerprint is not its channel's type counts as undecodable."""
+    log = Log()
+    seqs = {ch: [] for ch in TYPES}
+    for ev in lcm.EventLog(str(path), "r"):
+        t = TYPES.get(ev.channel)
+        if t is None:
+            log.unknown_channels[ev.channel] = log.unknown_channels.get(ev.channel, 0) + 1
+            continue
+        data = ev.data
+        if len(data) < 24 or data[:8] != t._get_packed_fingerprint():
+            log.undecodable[ev.channel] = log.undecodable.get(ev.channel, 0) + 1
+            continue
+        utime = int.from_bytes(data[8:16], "big", signed=True)
+        seqs[ev.channel].append(int.from_bytes(data[16:24], "big", signed=True))
+        if keep(ev.channel, utime):
+            log.messages[ev.channel].append(t.decode(data))
+            log.stamps[ev.channel].append(ev.timestamp)
+    log.sequences = seqs
     return log

@@ -140,6 +140,11 @@ def prepare(obs_path: Path, nav_path: Path, ref=None) -> dict:
     obs = rinex_input.load_observations(obs_path)
     nav = rinex_input.load_navigation(nav_path)
     consistency = rinex_input.check_consistent(obs, nav)
+    if ref is None and not np.all(np.isfinite(obs.position)):
+        raise ReplayError(
+            f"{obs_path}: no APPROX POSITION XYZ in the header: give the reference, "
+            'REF="X Y Z" (ECEF, m)'
+        )
     ref = obs.position if ref is None else np.asarray(ref, dtype=float)
     if ref.shape != (3,) or not np.all(np.isfinite(ref)) or not 6.0e6 < np.linalg.norm(ref) < 6.5e6:
         raise ReplayError(
@@ -180,17 +185,38 @@ def _stats(neu: np.ndarray, sig: np.ndarray) -> dict:
     }
 
 
-def analyse(log, ref, t0_gps_s: float) -> dict:
-    """Errors of the filter's solution at each epoch (the NAV_SOLUTION of the epoch's INS
-    sample: the first after the update) against the reference, in north, east, up."""
-    from . import lcmlog  # noqa: PLC0415,F401
+def _read_log(path):
+    """The run's log, decoding only what the analysis reads: every FILTER_DIAG and the
+    NAV_SOLUTION right after each epoch (an hour holds 180,000 of them; a day 4 million).
+    Log order is the SIL node's: an epoch's FILTER_DIAG, then the next INS sample's
+    solution, the first with the update in it."""
+    from . import lcmlog  # noqa: PLC0415
 
-    sols = {m.utime: m for m in log.messages["NAV_SOLUTION"]}
+    want = [False]
+
+    def keep(channel, utime):
+        if channel == "FILTER_DIAG":
+            want[0] = True
+            return True
+        if channel == "NAV_SOLUTION" and want[0]:
+            want[0] = False
+            return True
+        return False
+
+    return lcmlog.scan(path, keep)
+
+
+def analyse(log, ref, t0_gps_s: float) -> dict:
+    """Errors of the filter's solution at each epoch (the first NAV_SOLUTION after the
+    epoch's update, one INS step later) against the reference, in north, east, up."""
+    navs = sorted(log.messages["NAV_SOLUTION"], key=lambda m: m.utime)
     diags = log.messages["FILTER_DIAG"]
+    nav_t = np.array([m.utime for m in navs], dtype=np.int64)
     basis = _ned_basis(ref)
     rows, sig, times = [], [], []
     for d in diags:
-        s = sols.get(d.utime)
+        k = int(np.searchsorted(nav_t, d.utime, side="right"))  # first solution after it
+        s = navs[k] if k < len(navs) else None
         if s is None or d.status != 0 or s.health == 2:  # HEALTH_INVALID: no fix yet
             continue
         ned = basis @ (_geodetic_to_ecef(s.lat, s.lon, s.h) - ref)
@@ -225,7 +251,7 @@ def analyse(log, ref, t0_gps_s: float) -> dict:
             "rejected_by_reason": list(last.rejected_by_reason),
             "events": list(last.events),
         },
-        "clock_bias_m": [s.clock_bias for s in (sols.get(d.utime) for d in diags) if s],
+        "clock_bias_m": [m.clock_bias for m in navs],
     }
 
 
@@ -346,8 +372,9 @@ def verdict(r: dict, rtk: dict | None) -> str:
             " What the filter does not model: the ionosphere the broadcast model leaves is "
             "slowly correlated (tens of minutes) and the filter treats it as white noise, so it "
             "averages it in instead of estimating it (range-bias states per satellite would, "
-            "issue 13); and the baro-damped vertical channel is only as good as its baro model "
-            "(with a perfect baro the vertical RMS here is 1.21 m)."
+            "issue 13). The vertical channel of the simulated INS is damped by a simulated baro "
+            "altimeter (the station has none): its errors, not the GNSS data, set most of the "
+            "vertical error (README: with a perfect baro the vertical RMS is below RTKLIB's)."
         )
     return text
 
@@ -355,7 +382,7 @@ def verdict(r: dict, rtk: dict | None) -> str:
 # ---------------------------------------------------------------- driver
 def run(obs_path: Path, nav_path: Path, ref=None, receiver: str = DEFAULT_RECEIVER,
         out_root: Path | None = None, with_rtklib: bool = True, progress=print) -> dict:  # fmt: skip
-    from . import lcmlog, sil  # noqa: PLC0415
+    from . import sil  # noqa: PLC0415
 
     rx_file = sil.receiver_path(receiver)
     if rx_file is None:
@@ -377,9 +404,11 @@ def run(obs_path: Path, nav_path: Path, ref=None, receiver: str = DEFAULT_RECEIV
         f"({n_rate} with a range rate), {len(ephs)} ephemeris sets; running the SIL chain"
     )
     runinfo = sil.run_scenario(out / "scenario.toml", out, receiver=rx_file,
-                               gnss_replay=out / "replay.gnss")  # fmt: skip
-    log = lcmlog.read(out / "run.lcmlog")
-    sil.check_log(log, name)
+                               gnss_replay=out / "replay.gnss", progress=progress)  # fmt: skip
+    log = _read_log(out / "run.lcmlog")
+    problems = log.sequence_problems()
+    if problems or log.undecodable:
+        raise ReplayError(f"{name}: messages dropped or undecodable: {problems} {log.undecodable}")
     res = analyse(log, ref, t0)
     rtk = None
     if with_rtklib:

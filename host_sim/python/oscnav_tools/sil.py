@@ -271,9 +271,10 @@ class LiveProgress:
         except OSError:
             sil = []
         warnings = sum(1 for ln in sil if not ln.startswith("[sil]"))
+        epochs = f"{int(t // self.epoch_s) + 1} GNSS epochs sent, " if self.epoch_s else ""
         emit(
-            f"[live] {name}: t = {t:6.1f} / {dur:.0f} s, {int(t // self.epoch_s) + 1} GNSS "
-            f"epochs sent, SIL input warnings {warnings} (watch it: make spy)"
+            f"[live] {name}: t = {t:6.1f} / {dur:.0f} s, {epochs}SIL input warnings {warnings} "
+            "(watch it: make spy)"
         )
 
 
@@ -293,7 +294,7 @@ def run_scenario(
     with a clear message. expect_input_faults: the scenario injects faults, so the SIL node's
     input counters may move (duplicates, late samples, refused samples) without that being a
     failure. progress: a callable given a line of live progress now and then (real-time runs
-    only; the CLI prints them)."""
+    and replays; the CLI prints them)."""
     if receiver is None:
         receiver = paths.RECEIVERS / f"{paths.paired_receiver(paths.scenario_name(scenario))}.toml"
     try:
@@ -336,7 +337,12 @@ def run_scenario(
     # The inner run's own stderr is a few lines at most (its processes write to files).
     proc = subprocess.Popen(cmd, env=env, start_new_session=True, stderr=subprocess.PIPE, text=True)
     parent = os.getppid()
-    live = LiveProgress(out) if realtime and progress else None
+    # progress: real-time runs and replays (an hour of recording takes a minute in lockstep)
+    live = None
+    if progress and gnss_replay:  # the recording's epochs are not on the 10-s grid
+        live = LiveProgress(out, epoch_s=0.0, every=5.0)
+    elif progress and realtime:
+        live = LiveProgress(out)
     try:
         while True:
             try:
