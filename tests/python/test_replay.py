@@ -9,7 +9,7 @@ Bounds, and why:
   verdict and the issue note);
 - the filter's sigma honest on real data: at least SIGMA3_BOUND (99 %, the issue's goal) of
   epochs inside +-3 sigma on each axis (a Gaussian would give 99.7 %; measured 100 %, the
-  largest up error 2.85 sigma: one epoch may flip on another libm, two fail);
+  largest up error 2.72 sigma: one epoch may flip on another libm, two fail);
 - every recorded epoch reaches the firmware and no input is refused."""
 
 import math
