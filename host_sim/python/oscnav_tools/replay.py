@@ -158,12 +158,6 @@ def prepare(obs_path: Path, nav_path: Path, ref=None) -> dict:
 
 
 # ---------------------------------------------------------------- analysis
-def _ned_basis(ref) -> np.ndarray:
-    lat, lon, _ = rtklib.ecef_to_geodetic(ref)
-    sl, cl, so, co = math.sin(lat), math.cos(lat), math.sin(lon), math.cos(lon)
-    return np.array([[-sl * co, -sl * so, cl], [-so, co, 0.0], [-cl * co, -cl * so, -sl]])
-
-
 def _geodetic_to_ecef(lat, lon, h) -> np.ndarray:
     a, f = rtklib.WGS84_A, rtklib.WGS84_F
     e2 = f * (2.0 - f)
@@ -173,14 +167,11 @@ def _geodetic_to_ecef(lat, lon, h) -> np.ndarray:
 
 
 def _stats(neu: np.ndarray, sig: np.ndarray) -> dict:
-    h = np.hypot(neu[:, 0], neu[:, 1])
+    """RMS and maximum errors (rtklib.statistics: the same figures as RTKLIB's row) and the
+    fraction of epochs inside 3 sigma per axis."""
     inside = np.abs(neu) <= 3.0 * sig
     return {
-        "epochs": int(len(neu)),
-        "horizontal_rms_m": float(np.sqrt(np.mean(h**2))),
-        "horizontal_max_m": float(np.max(h)),
-        "vertical_rms_m": float(np.sqrt(np.mean(neu[:, 2] ** 2))),
-        "vertical_max_m": float(np.max(np.abs(neu[:, 2]))),
+        **rtklib.statistics(neu),
         "inside_3sigma": {ax: float(np.mean(inside[:, i])) for i, ax in enumerate("NEU")},
     }
 
@@ -212,20 +203,19 @@ def analyse(log, ref, t0_gps_s: float) -> dict:
     navs = sorted(log.messages["NAV_SOLUTION"], key=lambda m: m.utime)
     diags = log.messages["FILTER_DIAG"]
     nav_t = np.array([m.utime for m in navs], dtype=np.int64)
-    basis = _ned_basis(ref)
-    rows, sig, times = [], [], []
+    ecef, sig, times = [], [], []
     for d in diags:
         k = int(np.searchsorted(nav_t, d.utime, side="right"))  # first solution after it
         s = navs[k] if k < len(navs) else None
         if s is None or d.status != 0 or s.health == 2:  # HEALTH_INVALID: no fix yet
             continue
-        ned = basis @ (_geodetic_to_ecef(s.lat, s.lon, s.h) - ref)
-        rows.append([ned[0], ned[1], -ned[2]])
+        ecef.append(_geodetic_to_ecef(s.lat, s.lon, s.h))
         sig.append(list(s.sigma_pos_ned))
         times.append(d.utime * 1e-6)
-    if not rows:
+    if not ecef:
         raise ReplayError("the filter produced no solution at any epoch")
-    neu, sig, t = np.array(rows), np.array(sig), np.array(times)
+    enu = rtklib.enu_errors(np.array(ecef), ref)
+    neu, sig, t = enu[:, [1, 0, 2]], np.array(sig), np.array(times)
     late = t >= CONVERGED_S
     innov = {}
     for d in diags:
