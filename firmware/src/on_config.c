@@ -5,8 +5,18 @@
 #include "oscnav/on_geodesy.h"
 #include "oscnav/on_integrity.h"
 
-int32_t on_config_num_states(const on_config* cfg) {
+int32_t on_config_num_base_states(const on_config* cfg) {
   return cfg->kind == ON_FILTER_MODIFIED ? ON_S_WARMUP + 1 : ON_S_WARMUP;
+}
+
+on_real on_config_initial_sigma(const on_config* cfg, int32_t i) {
+  if (i < 0 || i >= ON_MAX_STATES) return ON_R(0.0);
+  return i < on_config_num_base_states(cfg) ? cfg->p0_sigma[i] : cfg->range_bias_sigma;
+}
+
+int32_t on_config_num_states(const on_config* cfg) {
+  const int32_t slots = cfg->range_bias_slots;
+  return on_config_num_base_states(cfg) + (slots > 0 && slots <= ON_MAX_RANGE_BIAS ? slots : 0);
 }
 
 /* The flicker-FM shaping filter the receiver assumes (paper Table 1 states x1f, x2f):
@@ -79,10 +89,13 @@ on_status on_config_default(on_config* cfg, on_filter_kind kind) {
   cfg->warmup_tau = (on_real)100.0; /* [paper] */
   cfg->baro_k1 = (on_real)0.02;
   cfg->baro_k2 = (on_real)1e-4;
-  cfg->r_pr = (on_real)7.5;       /* [paper] */
-  cfg->r_prr = (on_real)0.15;     /* [paper] */
-  cfg->gate_chi2 = (on_real)25.0; /* 5-sigma scalar gate */
-  cfg->pr_elevation_weight = 0;   /* [paper] one sigma for every satellite */
+  cfg->r_pr = (on_real)7.5;              /* [paper] */
+  cfg->r_prr = (on_real)0.15;            /* [paper] */
+  cfg->gate_chi2 = (on_real)25.0;        /* 5-sigma scalar gate */
+  cfg->pr_elevation_weight = 0;          /* [paper] one sigma for every satellite */
+  cfg->range_bias_slots = 0;             /* [paper] ranging errors treated as white */
+  cfg->range_bias_sigma = (on_real)4.5;  /* [assumed] satellite clock, orbit, iono, tropo */
+  cfg->range_bias_tau = (on_real)1800.0; /* [assumed] the ionosphere's, the fastest of them */
   cfg->max_ins_gap = (on_real)0.5;
   cfg->max_epoch_lag = (on_real)0.05;
   cfg->max_ins_backstep = (on_real)1.0;
@@ -107,34 +120,78 @@ on_status on_config_default(on_config* cfg, on_filter_kind kind) {
 static int positive(on_real v) { return isfinite((double)v) && v > ON_R(0.0); }
 static int nonneg(on_real v) { return isfinite((double)v) && v >= ON_R(0.0); }
 
+/* Each rule as (condition that must hold, the reason given when it does not). */
+#define ON_REQUIRE(ok, why) \
+  do {                      \
+    if (!(ok)) return why;  \
+  } while (0)
+
+static const char* filter_problem(const on_config* cfg) {
+  ON_REQUIRE(cfg->kind == ON_FILTER_PAPER || cfg->kind == ON_FILTER_MODIFIED,
+             "kind: must be ON_FILTER_PAPER or ON_FILTER_MODIFIED");
+  ON_REQUIRE(cfg->num_select >= 4 && cfg->num_select <= ON_MAX_CHANNELS,
+             "num_select: must be 4 .. ON_MAX_CHANNELS (12)");
+  ON_REQUIRE(cfg->range_bias_slots >= 0 && cfg->range_bias_slots <= ON_MAX_RANGE_BIAS,
+             "range_bias_slots: must be 0 .. ON_MAX_RANGE_BIAS (12)");
+  ON_REQUIRE(cfg->range_bias_slots == 0 || cfg->range_bias_slots >= cfg->num_select,
+             "range_bias_slots: must be 0 or >= num_select (a slot per selected satellite)");
+  if (cfg->range_bias_slots > 0) {
+    ON_REQUIRE(positive(cfg->range_bias_sigma), "range_bias_sigma: must be finite and > 0");
+    ON_REQUIRE(positive(cfg->range_bias_tau), "range_bias_tau: must be finite and > 0");
+  }
+  const int32_t n = on_config_num_base_states(cfg);
+  for (int32_t i = 0; i < n; ++i)
+    ON_REQUIRE(positive(cfg->p0_sigma[i]), "p0_sigma: every initial sigma must be finite and > 0");
+  return 0;
+}
+
+static const char* model_problem(const on_config* cfg) {
+  ON_REQUIRE(nonneg(cfg->q_accel) && nonneg(cfg->q_gyro_rw),
+             "q_accel, q_gyro_rw: must be finite and >= 0");
+  ON_REQUIRE(nonneg(cfg->q_b) && nonneg(cfg->q_d) && nonneg(cfg->q_x1f) && nonneg(cfg->q_x2f),
+             "clock process noise (q_b, q_d, q_x1f, q_x2f): must be finite and >= 0");
+  ON_REQUIRE(positive(cfg->baro_sigma) && positive(cfg->baro_tau),
+             "baro_sigma, baro_tau: must be finite and > 0");
+  ON_REQUIRE(positive(cfg->warmup_tau), "warmup_tau: must be finite and > 0");
+  ON_REQUIRE(
+      positive(cfg->flicker_b1) && positive(cfg->flicker_b2) && cfg->flicker_b1 != cfg->flicker_b2,
+      "flicker_b1, flicker_b2: must be finite, > 0 and distinct");
+  ON_REQUIRE(positive(cfg->baro_k1) && positive(cfg->baro_k2),
+             "baro_k1, baro_k2: must be finite and > 0");
+  ON_REQUIRE(positive(cfg->r_pr) && positive(cfg->r_prr), "r_pr, r_prr: must be finite and > 0");
+  ON_REQUIRE(positive(cfg->gate_chi2), "gate_chi2: must be finite and > 0");
+  ON_REQUIRE(cfg->pr_elevation_weight == 0 || cfg->pr_elevation_weight == 1,
+             "pr_elevation_weight: must be 0 or 1");
+  return 0;
+}
+
+static const char* limits_problem(const on_config* cfg) {
+  ON_REQUIRE(positive(cfg->max_ins_gap) && positive(cfg->max_epoch_lag) &&
+                 positive(cfg->max_ins_backstep) && positive(cfg->max_ins_speed),
+             "max_ins_gap, max_epoch_lag, max_ins_backstep, max_ins_speed: must be finite, > 0");
+  ON_REQUIRE(cfg->max_coast_s >= cfg->max_ins_gap && cfg->max_coast_s <= ON_R(3600.0),
+             "max_coast_s: must be >= max_ins_gap and <= 3600 s");
+  ON_REQUIRE(cfg->fde_window >= 1 && cfg->fde_window <= ON_FDE_WINDOW_MAX,
+             "fde_window: must be 1 .. ON_FDE_WINDOW_MAX");
+  ON_REQUIRE(positive(cfg->fde_threshold) && positive(cfg->fde_readmit) &&
+                 cfg->fde_readmit < cfg->fde_threshold,
+             "fde_threshold, fde_readmit: must be finite, > 0, readmit < threshold");
+  ON_REQUIRE(cfg->fde_min_exclude >= 4 && cfg->fde_min_exclude <= ON_MAX_CHANNELS,
+             "fde_min_exclude: must be 4 .. ON_MAX_CHANNELS");
+  ON_REQUIRE(positive(cfg->pl_k_h) && positive(cfg->pl_k_v),
+             "pl_k_h, pl_k_v: must be finite and > 0");
+  return 0;
+}
+
+const char* on_config_problem(const on_config* cfg) {
+  if (!cfg) return "cfg: NULL";
+  const char* why = filter_problem(cfg);
+  if (!why) why = model_problem(cfg);
+  if (!why) why = limits_problem(cfg);
+  return why;
+}
+
 on_status on_config_validate(const on_config* cfg) {
   if (!cfg) return ON_ERR_NULL;
-  if (cfg->kind != ON_FILTER_PAPER && cfg->kind != ON_FILTER_MODIFIED) return ON_ERR_CONFIG;
-  if (cfg->num_select < 4 || cfg->num_select > ON_MAX_CHANNELS) return ON_ERR_CONFIG;
-  const int32_t n = on_config_num_states(cfg);
-  for (int32_t i = 0; i < n; ++i)
-    if (!positive(cfg->p0_sigma[i])) return ON_ERR_CONFIG;
-  if (!nonneg(cfg->q_accel) || !nonneg(cfg->q_gyro_rw) || !nonneg(cfg->q_b) || !nonneg(cfg->q_d) ||
-      !nonneg(cfg->q_x1f) || !nonneg(cfg->q_x2f))
-    return ON_ERR_CONFIG;
-  if (!positive(cfg->baro_sigma) || !positive(cfg->baro_tau) || !positive(cfg->warmup_tau))
-    return ON_ERR_CONFIG;
-  if (!positive(cfg->flicker_b1) || !positive(cfg->flicker_b2) ||
-      cfg->flicker_b1 == cfg->flicker_b2)
-    return ON_ERR_CONFIG;
-  if (!positive(cfg->baro_k1) || !positive(cfg->baro_k2)) return ON_ERR_CONFIG;
-  if (!positive(cfg->r_pr) || !positive(cfg->r_prr) || !positive(cfg->gate_chi2))
-    return ON_ERR_CONFIG;
-  if (cfg->pr_elevation_weight != 0 && cfg->pr_elevation_weight != 1) return ON_ERR_CONFIG;
-  if (!positive(cfg->max_ins_gap) || !positive(cfg->max_epoch_lag) ||
-      !positive(cfg->max_ins_backstep) || !positive(cfg->max_ins_speed) ||
-      !(cfg->max_coast_s >= cfg->max_ins_gap) || !isfinite((double)cfg->max_coast_s) ||
-      cfg->max_coast_s > ON_R(3600.0))
-    return ON_ERR_CONFIG;
-  if (cfg->fde_window < 1 || cfg->fde_window > ON_FDE_WINDOW_MAX || !positive(cfg->fde_threshold) ||
-      !positive(cfg->fde_readmit) || !(cfg->fde_readmit < cfg->fde_threshold) ||
-      cfg->fde_min_exclude < 4 || cfg->fde_min_exclude > ON_MAX_CHANNELS ||
-      !positive(cfg->pl_k_h) || !positive(cfg->pl_k_v))
-    return ON_ERR_CONFIG;
-  return ON_OK;
+  return on_config_problem(cfg) ? ON_ERR_CONFIG : ON_OK;
 }

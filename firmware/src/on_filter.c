@@ -94,7 +94,7 @@ static void update_sigma(on_filter* f) {
    * (negative) correlation of d and x1f is counted; a diagonal sum would overstate sigma.
    * With P = U D U': h P h' = sum_j d_j (U' h)_j^2, (U' h)_j = sum of U[i][j] over the
    * frequency states i <= j (U unit upper triangular). */
-  const int32_t last = f->n > ON_S_WARMUP ? ON_S_WARMUP : ON_S_X1F;
+  const int32_t last = f->cfg.kind == ON_FILTER_MODIFIED ? ON_S_WARMUP : ON_S_X1F;
   double hph = 0.0;
   for (int32_t j = ON_S_D; j < f->n; ++j) {
     double uh = 0.0;
@@ -130,8 +130,8 @@ static void update_solution(on_filter* f) {
       cbn[3 * i + j] = sk[3 * i] * cbp[j] + sk[3 * i + 1] * cbp[3 + j] + sk[3 * i + 2] * cbp[6 + j];
   euler_from_dcm(cbn, o->attitude);
   o->clock_bias = (double)x[ON_S_B];
-  o->clock_drift =
-      (double)x[ON_S_D] + (double)x[ON_S_X1F] + (f->n > ON_S_WARMUP ? (double)x[ON_S_WARMUP] : 0.0);
+  o->clock_drift = (double)x[ON_S_D] + (double)x[ON_S_X1F] +
+                   (f->cfg.kind == ON_FILTER_MODIFIED ? (double)x[ON_S_WARMUP] : 0.0);
   o->num_states = f->n;
   for (int32_t i = 0; i < f->n; ++i) o->state[i] = x[i];
   int32_t flags = f->diag.num_excluded > 0 ? ON_FLAG_EXCLUDED : 0;
@@ -158,7 +158,11 @@ on_status on_init(on_filter* f, const on_config* cfg, on_ephemeris_store* eph) {
   f->cfg = *cfg;
   f->eph = eph;
   f->n = on_config_num_states(cfg);
-  on_ud_init_diag(&f->ud, f->n, cfg->p0_sigma);
+  f->nb = on_config_num_base_states(cfg);
+  on_real sigma[ON_MAX_STATES];
+  for (int32_t i = 0; i < f->n; ++i)
+    sigma[i] = on_config_initial_sigma(cfg, i); /* range-bias slots start free, at the prior */
+  on_ud_init_diag(&f->ud, f->n, sigma);
   f->clock.dt = -1.0;
   on_fde_init(&f->fde);
   f->initialized = 1;
@@ -519,6 +523,55 @@ static on_real pr_variance(const on_config* cfg, const double u_ned[3]) {
   return (on_real)(0.5 * r2 * (1.0 + 1.0 / (se * se)));
 }
 
+int32_t on_range_bias_state(const on_filter* f, int32_t prn) {
+  if (!f || prn < 1 || prn > ON_MAX_SV) return -1;
+  for (int32_t k = 0; k < f->n - f->nb; ++k)
+    if (f->bias_prn[k] == prn) return f->nb + k;
+  return -1;
+}
+
+static int32_t in_list(const int32_t* v, int32_t n, int32_t x) {
+  for (int32_t i = 0; i < n; ++i)
+    if (v[i] == x) return 1;
+  return 0;
+}
+
+/* Slot k back to the prior: estimate 0, variance sigma_r^2, no correlation. */
+static on_status reset_slot(on_filter* f, int32_t k) {
+  const on_real var = f->cfg.range_bias_sigma * f->cfg.range_bias_sigma;
+  const on_status st = on_ud_reset_state(&f->ud, f->n, f->nb + k, var, &f->work.ud);
+  if (st != ON_OK) return st;
+  f->x[f->nb + k] = ON_R(0.0);
+  f->x_out[f->nb + k] = ON_R(0.0);
+  return ON_OK;
+}
+
+on_status on_range_bias_follow(on_filter* f, const int32_t* prns, int32_t num) {
+  if (!f || (!prns && num > 0)) return ON_ERR_NULL;
+  if (!f->initialized) return ON_ERR_NOT_INIT;
+  const int32_t slots = f->n - f->nb;
+  if (slots == 0) return ON_OK;
+  if (num < 0 || num > slots) return ON_ERR_RANGE;
+  for (int32_t i = 0; i < num; ++i)
+    if (prns[i] < 1 || prns[i] > ON_MAX_SV || in_list(prns, i, prns[i])) return ON_ERR_RANGE;
+  for (int32_t k = 0; k < slots; ++k) { /* leaving: its state is removed (reset, released) */
+    if (f->bias_prn[k] == 0 || in_list(prns, num, f->bias_prn[k])) continue;
+    const on_status st = reset_slot(f, k);
+    if (st != ON_OK) return st;
+    f->bias_prn[k] = 0;
+  }
+  for (int32_t i = 0; i < num; ++i) { /* entering: a free slot, with the prior */
+    if (on_range_bias_state(f, prns[i]) >= 0) continue;
+    int32_t k = 0;
+    while (k < slots && f->bias_prn[k] != 0) ++k;
+    if (k == slots) return ON_ERR_RANGE; /* not reachable: num <= slots */
+    const on_status st = reset_slot(f, k);
+    if (st != ON_OK) return st;
+    f->bias_prn[k] = prns[i];
+  }
+  return ON_OK;
+}
+
 /* on_update_scalar, also reporting the diagnostics row it wrote (-1 = none). */
 static on_status update_scalar_row(on_filter* f, int32_t prn, int32_t type, const double u_ned[3],
                                    double z, int32_t* row) {
@@ -529,7 +582,10 @@ static on_status update_scalar_row(on_filter* f, int32_t prn, int32_t type, cons
   if (type != ON_MEAS_PR && type != ON_MEAS_PRR) return reject(f, ON_REJ_CONFIG, ON_ERR_CONFIG);
   if (!isfinite(z) || !finite_n(u_ned, 3)) return reject(f, ON_REJ_NONFINITE, ON_ERR_NONFINITE);
   if (type == ON_MEAS_PR) {
-    on_model_h_pr(&f->cfg, f->n, u_ned, &f->scratch_h);
+    const int32_t bias_col = on_range_bias_state(f, prn);
+    if (f->n > f->nb && bias_col < 0) /* every pseudo-range needs its satellite's slot */
+      return reject(f, ON_REJ_CONFIG, ON_ERR_CONFIG);
+    on_model_h_pr(&f->cfg, f->n, u_ned, bias_col, &f->scratch_h);
   } else {
     on_model_h_prr(&f->cfg, f->n, u_ned, &f->scratch_h);
   }
@@ -585,7 +641,9 @@ static double median_of(const double* v, int32_t n) {
   return (n % 2) ? w[n / 2] : 0.5 * (w[n / 2 - 1] + w[n / 2]);
 }
 
-static int is_nav_state(int32_t i) { return i <= ON_S_VD || i >= ON_S_B; }
+static int is_nav_state(int32_t i) {
+  return i <= ON_S_VD || (i >= ON_S_B && i < ON_MAX_BASE_STATES);
+}
 
 /* Re-anchor (docs/firmware.md "Faults and recovery"): position, velocity and the clock states
  * restart from the data with their initial sigma times 4^level; the clock phase from the
@@ -606,6 +664,11 @@ static void reanchor(on_filter* f, const int32_t* sel, int32_t num_sel) {
   for (int32_t l = 0; l < f->reanchor_level && l < ON_REANCHOR_MAX_LEVEL; ++l) scale *= 4.0;
   on_real sigma[ON_MAX_STATES];
   for (int32_t i = 0; i < f->n; ++i) {
+    if (i >= f->nb) { /* range biases: back to their prior (slots keep their satellites) */
+      sigma[i] = f->cfg.range_bias_sigma;
+      f->x[i] = ON_R(0.0);
+      continue;
+    }
     const double p0 = (double)f->cfg.p0_sigma[i];
     if (is_nav_state(i)) {
       sigma[i] = (on_real)(p0 * scale);
@@ -634,7 +697,7 @@ static int32_t integrity_prefit(on_filter* f, const int32_t* sel, int32_t num_se
   for (int32_t k = 0; k < num_sel; ++k) {
     const on_geometry* g = &f->geo[sel[k]];
     if (!(g->flags & ON_CH_PR_VALID)) continue;
-    on_model_h_pr(&f->cfg, f->n, g->u_ned, &f->scratch_h);
+    on_model_h_pr(&f->cfg, f->n, g->u_ned, on_range_bias_state(f, g->prn), &f->scratch_h);
     const on_real nu = (on_real)g->z_pr - on_sparse_dot(&f->scratch_h, f->x);
     const on_real sv = on_ud_innovation_variance(
         &f->ud, f->n, &f->scratch_h, pr_variance(&f->cfg, g->u_ned), f->scratch_f, f->scratch_v);
@@ -788,6 +851,12 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
   d->num_used_prn = num_sel;
   d->gdop = (on_real)gdop;
   if (f->pending_reanchor) reanchor(f, sel, num_sel);
+  if (f->n > f->nb) { /* range-bias slots follow the selected set */
+    int32_t prns[ON_MAX_CHANNELS];
+    for (int32_t k = 0; k < num_sel; ++k) prns[k] = geo[sel[k]].prn;
+    st = on_range_bias_follow(f, prns, num_sel);
+    if (st != ON_OK) return reject(f, failure_reason(st), st);
+  }
   ON_PROFILE_MARK(ON_PROF_INTEGRITY);
   const int32_t tested = integrity_prefit(f, sel, num_sel);
   ON_PROFILE_MARK(ON_PROF_UPDATES);

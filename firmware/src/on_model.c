@@ -10,8 +10,10 @@ _Static_assert(ON_NOISE_LEN >= ON_CLOCK_STATES, "a clock noise column must fit a
 #define NV (2 * ON_CLOCK_STATES)
 /* Process-noise columns on_model_discretize emits: 3 velocity, 3 gyro random walk, 1 baro,
  * up to ON_CLOCK_STATES from the clock block's UD factor. */
-_Static_assert(3 + 3 + 1 + ON_CLOCK_STATES <= ON_MAX_QCOLS, "process-noise columns exceed G");
-_Static_assert(ON_S_B + ON_CLOCK_STATES == ON_MAX_STATES, "the clock block ends the state vector");
+_Static_assert(3 + 3 + 1 + ON_CLOCK_STATES + ON_MAX_RANGE_BIAS <= ON_MAX_QCOLS,
+               "process-noise columns exceed G");
+_Static_assert(ON_S_B + ON_CLOCK_STATES == ON_MAX_BASE_STATES,
+               "the clock block ends the paper's state vector");
 
 /* expm of the 10 x 10 Van Loan matrix: Taylor series to order 16 after scaling by 2^-s so
  * that the norm is <= 0.5 (truncation < 1e-18), then s squarings. */
@@ -90,8 +92,8 @@ static void factor_clock_q(on_clock_scratch* c, on_clock_cache* out) {
 }
 
 /* Continuous clock model A of (b, d, x1f, x2f, w) (DESIGN 4.2): b' = d + x1f (+ w),
- * the two-state flicker filter, and (modified filter, n > ON_S_WARMUP) w' = -w / tau_w. */
-static void clock_continuous(const on_config* cfg, int32_t n, double a[NC][NC]) {
+ * the two-state flicker filter, and (modified filter) w' = -w / tau_w. */
+static void clock_continuous(const on_config* cfg, double a[NC][NC]) {
   for (int i = 0; i < NC; ++i)
     for (int j = 0; j < NC; ++j) a[i][j] = 0.0;
   a[0][1] = 1.0;
@@ -99,16 +101,15 @@ static void clock_continuous(const on_config* cfg, int32_t n, double a[NC][NC]) 
   a[2][2] = -(double)cfg->flicker_b1;
   a[2][3] = (double)cfg->flicker_b1;
   a[3][3] = -(double)cfg->flicker_b2;
-  if (n > ON_S_WARMUP) {
+  if (cfg->kind == ON_FILTER_MODIFIED) {
     a[0][4] = 1.0;
     a[4][4] = -1.0 / (double)cfg->warmup_tau;
   }
 }
 
-static void clock_block(const on_config* cfg, int32_t n, double dt, on_clock_cache* out,
-                        on_clock_scratch* c) {
+static void clock_block(const on_config* cfg, double dt, on_clock_cache* out, on_clock_scratch* c) {
   double(*a)[NC] = c->a;
-  clock_continuous(cfg, n, a);
+  clock_continuous(cfg, a);
   const double qc[NC] = {(double)cfg->q_b, (double)cfg->q_d, (double)cfg->q_x1f, (double)cfg->q_x2f,
                          0.0};
   /* Van Loan: M = [[-A, Qc], [0, A']] dt; Phi = E22', Qd = Phi E12. */
@@ -134,6 +135,14 @@ static void clock_block(const on_config* cfg, int32_t n, double dt, on_clock_cac
   /* baro Markov error over dt: sigma^2 (1 - exp(-2 dt / tau)) */
   const double sb = (double)cfg->baro_sigma;
   out->baro_dq = (on_real)(sb * sb * (1.0 - exp(-2.0 * dt / (double)cfg->baro_tau)));
+  /* range biases: the same exact first-order Markov step (Brown & Hwang 4.2) */
+  out->bias_phi = ON_R(1.0);
+  out->bias_dq = ON_R(0.0);
+  if (cfg->range_bias_slots > 0) {
+    const double sr = (double)cfg->range_bias_sigma, e = exp(-dt / (double)cfg->range_bias_tau);
+    out->bias_phi = (on_real)e;
+    out->bias_dq = (on_real)(sr * sr * (1.0 - e * e));
+  }
   out->dt = dt;
 }
 
@@ -269,7 +278,7 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
   if (!(dt > 0.0) || !isfinite(dt)) return ON_ERR_RANGE;
   /* The clock block first: its Van Loan scratch shares memory with the sparse F below. */
   ON_PROFILE_MARK(ON_PROF_MODEL_CLOCK);
-  if (cache->dt != dt) clock_block(cfg, n, dt, cache, &scratch->clock);
+  if (cache->dt != dt) clock_block(cfg, dt, cache, &scratch->clock);
   ON_PROFILE_MARK(ON_PROF_MODEL_F);
   on_f_rows* fr = &scratch->f;
   ins_block_f(cfg, ctx, fr);
@@ -280,7 +289,9 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
   if (ins_dynamic_phi_rows(fr, h, h2, out->phi) != ON_OK) return ON_ERR_NUMERIC;
   if (ins_bias_phi_rows(fr, h, h2, out->phi) != ON_OK) return ON_ERR_NUMERIC;
   ON_PROFILE_MARK(ON_PROF_MODEL_NOISE);
-  const int nc = n - ON_S_B; /* 4 or 5 clock states; their block is upper triangular */
+  const int32_t nb = on_config_num_base_states(cfg);
+  if (n < nb || n > nb + cfg->range_bias_slots) return ON_ERR_CONFIG;
+  const int nc = nb - ON_S_B; /* 4 or 5 clock states; their block is upper triangular */
   for (int i = 0; i < nc; ++i) {
     on_sparse_row* row = &out->phi[ON_S_B + i];
     row->nnz = 0;
@@ -311,6 +322,13 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
     col->len = last + 1;
     col->dq = cache->dq[j];
   }
+  for (int32_t i = nb; i < n; ++i) { /* range biases: diagonal Phi, one unit noise column each */
+    on_sparse_row* row = &out->phi[i];
+    row->nnz = 1;
+    row->col[0] = (uint8_t)i;
+    row->val[0] = cache->bias_phi;
+    set_unit_noise(&out->noise[q++], i, (double)cache->bias_dq);
+  }
   out->nq = q;
   return ON_OK;
 }
@@ -329,13 +347,16 @@ void on_model_f_apply(const on_config* cfg, int32_t n, const on_f_rows* f, const
     xd[i] = acc;
   }
   double a[NC][NC]; /* clock block: the A the Van Loan discretisation uses */
-  clock_continuous(cfg, n, a);
-  const int nc = n - ON_S_B;
+  clock_continuous(cfg, a);
+  const int32_t nb = on_config_num_base_states(cfg);
+  const int nc = nb - ON_S_B;
   for (int i = 0; i < nc; ++i) {
     double acc = 0.0;
     for (int j = 0; j < nc; ++j) acc += a[i][j] * (double)x[ON_S_B + j];
     xd[ON_S_B + i] = (on_real)acc;
   }
+  for (int32_t i = nb; i < n; ++i) /* range biases */
+    xd[i] = (on_real)(-(double)x[i] / (double)cfg->range_bias_tau);
 }
 
 void on_model_phi_dense(const on_model_discrete* m, int32_t n, on_real phi[][ON_MAX_STATES]) {
@@ -345,9 +366,9 @@ void on_model_phi_dense(const on_model_discrete* m, int32_t n, on_real phi[][ON_
   }
 }
 
-void on_model_h_pr(const on_config* cfg, int32_t n, const double u[3], on_sparse_row* h) {
+void on_model_h_pr(const on_config* cfg, int32_t n, const double u[3], int32_t bias_col,
+                   on_sparse_row* h) {
   (void)cfg;
-  (void)n;
   h->nnz = 4;
   h->col[0] = ON_S_RN;
   h->col[1] = ON_S_RE;
@@ -357,15 +378,20 @@ void on_model_h_pr(const on_config* cfg, int32_t n, const double u[3], on_sparse
   h->val[1] = (on_real)u[1];
   h->val[2] = (on_real)(-u[2]);
   h->val[3] = ON_R(1.0);
+  if (bias_col > ON_S_B && bias_col < n) { /* after the clock phase: the row stays ascending */
+    h->col[4] = (uint8_t)bias_col;
+    h->val[4] = ON_R(1.0);
+    h->nnz = 5;
+  }
 }
 
 void on_model_h_prr(const on_config* cfg, int32_t n, const double u[3], on_sparse_row* h) {
-  (void)cfg;
   h->nnz = 0;
   const uint8_t cols[6] = {ON_S_VN, ON_S_VE, ON_S_VD, ON_S_D, ON_S_X1F, ON_S_WARMUP};
   const on_real vals[6] = {(on_real)u[0], (on_real)u[1], (on_real)u[2],
                            ON_R(1.0),     ON_R(1.0),     ON_R(1.0)};
-  const int32_t m = n > ON_S_WARMUP ? 6 : 5;
+  (void)n;
+  const int32_t m = cfg->kind == ON_FILTER_MODIFIED ? 6 : 5;
   for (int32_t q = 0; q < m; ++q) {
     h->col[q] = cols[q];
     h->val[q] = vals[q];

@@ -325,6 +325,24 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd1, int32_t nd, const
   return ON_OK;
 }
 
+on_status on_ud_reset_state(on_ud* ud, int32_t n, int32_t s, on_real variance,
+                            on_ud_workspace* ws) {
+  if (!ud || !ws) return ON_ERR_NULL;
+  if (n < 1 || n > ON_MAX_STATES || s < 0 || s >= n) return ON_ERR_CONFIG;
+  if (!(variance > ON_R(0.0)) || !isfinite((double)variance)) return ON_ERR_NUMERIC;
+  on_real c[ON_UD_NOISE_GROUP] = {ud->d[s], ON_R(0.0), ON_R(0.0), ON_R(0.0)};
+  for (int32_t t = 0; t < ON_UD_NOISE_GROUP; ++t)
+    for (int32_t i = 0; i < s; ++i) ws->rows.noise.s[t][i] = ON_R(0.0);
+  for (int32_t i = 0; i < s; ++i) { /* a = column s above the diagonal, then cleared */
+    ws->rows.noise.s[0][i] = ud->u[i][s];
+    ud->u[i][s] = ON_R(0.0);
+  }
+  for (int32_t j = s + 1; j < n; ++j) ud->u[s][j] = ON_R(0.0);
+  ud->d[s] = variance;
+  if (s > 0 && c[0] > ON_R(0.0)) rank_one_group(ud, s - 1, c, ws->rows.noise.s, ws->rows.noise.b);
+  return ON_OK;
+}
+
 on_real on_ud_innovation_variance(const on_ud* ud, int32_t n, const on_sparse_row* h, on_real r,
                                   on_real* f, on_real* v) {
   if (ut_times(ud, n, h, 0, f) != ON_OK) return (on_real)NAN; /* a malformed h */

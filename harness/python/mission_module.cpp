@@ -40,6 +40,7 @@ py::dict run(const std::string& scenario, const std::string& receiver, std::opti
   const size_t n = static_cast<size_t>(r.num_states);
   py::dict d;
   d["num_states"] = r.num_states;
+  d["nees_states"] = r.nees_states;
   d["seed"] = sc.seed;
   d["t"] = array(std::move(r.t));
   d["phase"] = array(std::move(r.phase));

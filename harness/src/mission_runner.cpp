@@ -35,6 +35,7 @@ class FirmwareSink : public sim::MessageSink {
     if (on_init(&filter_, &cfg, &eph_) != ON_OK)
       throw std::invalid_argument("on_init rejected the receiver configuration");
     out_.num_states = filter_.n;
+    out_.nees_states = filter_.nb;
   }
   void on_ins(const oscnav::ins_t& m) override {
     const on_ins_sample s = sil::to_ins(m);
@@ -88,7 +89,8 @@ class FirmwareSink : public sim::MessageSink {
     push3(r.truth_v, t.v_ned);
     r.truth_clock_phase.push_back(t.clock_phase);
     double ts[ON_MAX_STATES];
-    truth_state(t, n, ts);
+    for (double& v : ts) v = std::numeric_limits<double>::quiet_NaN();  // range biases: no truth
+    truth_state(t, filter_.nb, ts);
     r.truth_state.insert(r.truth_state.end(), ts, ts + n);
     r.lat.push_back(sol_.lat);
     r.lon.push_back(sol_.lon);
@@ -111,9 +113,11 @@ class FirmwareSink : public sim::MessageSink {
   void on_status(const oscnav::sim_status_t&) override {}
 
  private:
-  // NEES of the updated estimate at the epoch: (x - x_true)' P^-1 (x - x_true), n dof.
+  // NEES of the updated estimate at the epoch: (x - x_true)' P^-1 (x - x_true) over the nb
+  // navigation, sensor and clock states (P's marginal block: the range biases have no truth),
+  // nb dof.
   double nees(const oscnav::truth_t& t) {
-    const int n = filter_.n;
+    const int n = filter_.nb;
     on_real(*p)[ON_MAX_STATES] = cov_;
     if (on_get_covariance(&filter_, p) != ON_OK) return std::numeric_limits<double>::quiet_NaN();
     double ts[ON_MAX_STATES];
@@ -222,10 +226,10 @@ MissionResult run_matched_model(const sim::Scenario& sc, const on_config& cfg, u
   const int n = f->n;
   MissionResult out;
   out.num_states = n;
+  out.nees_states = n;
   Normal rng(seed);
   Eigen::VectorXd x(n);
-  for (int i = 0; i < n; ++i) x(i) = static_cast<double>(cfg.p0_sigma[i]) * rng();
-  static_assert(ON_MAX_STATES == 21);
+  for (int i = 0; i < n; ++i) x(i) = static_cast<double>(on_config_initial_sigma(&cfg, i)) * rng();
   std::vector<on_real> phi_rows(ON_MAX_STATES * ON_MAX_STATES);
   auto* phi = reinterpret_cast<on_real(*)[ON_MAX_STATES]>(phi_rows.data());
   std::vector<on_real> cov(ON_MAX_STATES * ON_MAX_STATES);
@@ -256,6 +260,9 @@ MissionResult run_matched_model(const sim::Scenario& sc, const on_config& cfg, u
     // Four satellites on a slowly turning sky, PR and PRR each, from the filter's own H and R.
     const double t = static_cast<double>(it.utime) * 1e-6;
     const double el[4] = {1.2, 0.5, 0.35, 0.8}, az0[4] = {0.0, 1.6, 3.5, 5.2};
+    const int32_t prns[4] = {1, 2, 3, 4};  // the same four all along: their slots stay theirs
+    if (on_range_bias_follow(f.get(), prns, 4) != ON_OK)
+      throw std::runtime_error("matched model: range-bias slots");
     for (int s = 0; s < 4; ++s) {
       const double az = az0[s] + 2.0 * kPi * t / 43082.0;
       const double u[3] = {std::cos(el[s]) * std::cos(az), std::cos(el[s]) * std::sin(az),
@@ -263,7 +270,7 @@ MissionResult run_matched_model(const sim::Scenario& sc, const on_config& cfg, u
       for (int type = ON_MEAS_PR; type <= ON_MEAS_PRR; ++type) {
         on_sparse_row h{};
         if (type == ON_MEAS_PR)
-          on_model_h_pr(&cfg, n, u, &h);
+          on_model_h_pr(&cfg, n, u, on_range_bias_state(f.get(), prns[s]), &h);
         else
           on_model_h_prr(&cfg, n, u, &h);
         double hx = 0.0;

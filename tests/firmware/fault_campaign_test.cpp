@@ -95,8 +95,8 @@ Mission run(const sim::Scenario& sc, const char* receiver) {
     on_solution s;
     on_get_solution(&f, &s);
     double tr[ON_MAX_STATES];
-    fwtest::truth_state(*it->second, f.n, tr);
-    for (int i = 0; i < f.n; ++i) {
+    fwtest::truth_state(*it->second, f.nb, tr);
+    for (int i = 0; i < f.nb; ++i) {
       e.err[i] = static_cast<double>(s.state[i]) - tr[i];
       e.sigma[i] = static_cast<double>(s.sigma[i]);
       e.finite = e.finite && std::isfinite(e.err[i]) && std::isfinite(e.sigma[i]);

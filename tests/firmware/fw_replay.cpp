@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <map>
 
 #include "fw_io.hpp"
@@ -101,7 +102,8 @@ int main(int argc, char** argv) {
         const auto it = truth.find(o.utime);
         if (it != truth.end()) {
           double tr[ON_MAX_STATES];
-          fwtest::truth_state(*it->second, f.n, tr);
+          for (double& v : tr) v = std::numeric_limits<double>::quiet_NaN();  // range biases
+          fwtest::truth_state(*it->second, f.nb, tr);
           double row[3 + 3 * ON_MAX_STATES] = {static_cast<double>(o.utime),
                                                static_cast<double>(st), static_cast<double>(f.n)};
           for (int i = 0; i < f.n; ++i) {

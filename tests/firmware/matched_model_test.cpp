@@ -1,10 +1,16 @@
 // Matched-model Monte Carlo: truth generated from exactly the filter's own discrete model
 // (its Phi, G diag(dq) G', H and R), 50 runs; the average NEES and NIS must fall inside their
 // 95 % chi-square bounds. Built twice: double and float (OSCNAV_USE_FLOAT).
+// With range-bias states (consistent ranging) the used set rotates through six satellites, one
+// leaving and one entering every third epoch, so the slots are reassigned 15 times a run; the
+// truth of a slot is redrawn from its prior when it changes hands (exactly the filter's model:
+// a satellite entering the set carries a bias independent of everything the filter knows).
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
+#include <string>
 
 #include "oscnav_sim/rng.hpp"
 #include "reference_filter.hpp"
@@ -22,6 +28,7 @@ constexpr double kZ975 = 1.959963985;
 
 struct McResult {
   double nees_mean, nees_lo, nees_hi, nis_mean, nis_lo, nis_hi, epoch_in_bounds;
+  long reassignments;
 };
 
 McResult run_monte_carlo(const char* kind, int runs) {
@@ -35,12 +42,14 @@ McResult run_monte_carlo(const char* kind, int runs) {
   long nees_count = 0, nis_count = 0;
   std::vector<double> epoch_nees;
   int n = 0;
+  long reassignments = 0;
   for (int run = 0; run < runs; ++run) {
     EXPECT_EQ(on_init(&f, &cfg, &eph), ON_OK);
     n = f.n;
     sim::Rng rng(1000 + static_cast<uint64_t>(run));
     Eigen::VectorXd x(n);
-    for (int i = 0; i < n; ++i) x(i) = static_cast<double>(cfg.p0_sigma[i]) * rng.normal();
+    for (int i = 0; i < n; ++i)
+      x(i) = static_cast<double>(on_config_initial_sigma(&cfg, i)) * rng.normal();
     int epoch = 0;
     for (const pil_record& r : w.tape) {
       if (r.kind == PIL_INS) EXPECT_EQ(on_ins_sample_in(&f, &r.u.ins), ON_OK);
@@ -57,20 +66,33 @@ McResult run_monte_carlo(const char* kind, int runs) {
       }
       on_begin_epoch(&f);
       const double t = static_cast<double>(r.u.epoch.utime) * 1e-6;
-      const double el[4] = {1.2, 0.5, 0.35, 0.8}, az0[4] = {0.0, 1.6, 3.5, 5.2};
+      const double el[6] = {1.2, 0.5, 0.35, 0.8, 0.6, 0.25};
+      const double az0[6] = {0.0, 1.6, 3.5, 5.2, 2.5, 4.4};
+      const bool rotate = f.n > f.nb;
+      int32_t prns[4];
+      for (int s = 0; s < 4; ++s) prns[s] = 1 + (rotate ? (s + epoch / 3) % 6 : s);
+      int32_t before[ON_MAX_RANGE_BIAS];
+      std::copy(f.bias_prn, f.bias_prn + ON_MAX_RANGE_BIAS, before);
+      EXPECT_EQ(on_range_bias_follow(&f, prns, 4), ON_OK);
+      for (int k = 0; k < f.n - f.nb; ++k)
+        if (f.bias_prn[k] != before[k]) {
+          x(f.nb + k) = static_cast<double>(cfg.range_bias_sigma) * rng.normal();
+          ++reassignments;
+        }
       for (int s = 0; s < 4; ++s) {
-        const double az = az0[s] + 2.0 * kPi * t / 43082.0;  // slowly turning sky
-        const double u[3] = {std::cos(el[s]) * std::cos(az), std::cos(el[s]) * std::sin(az),
-                             -std::sin(el[s])};
+        const int sv = prns[s] - 1;
+        const double az = az0[sv] + 2.0 * kPi * t / 43082.0;  // slowly turning sky
+        const double u[3] = {std::cos(el[sv]) * std::cos(az), std::cos(el[sv]) * std::sin(az),
+                             -std::sin(el[sv])};
         for (int type = 0; type < 2; ++type) {
           on_sparse_row h{};
           if (type == 0)
-            on_model_h_pr(&cfg, n, u, &h);
+            on_model_h_pr(&cfg, n, u, on_range_bias_state(&f, prns[s]), &h);
           else
             on_model_h_prr(&cfg, n, u, &h);
           const double z =
               (type == 0 ? cfg.r_pr : cfg.r_prr) * rng.normal() + fwtest::dense_row(h, n).dot(x);
-          EXPECT_EQ(on_update_scalar(&f, s + 1, type, u, z), ON_OK);
+          EXPECT_EQ(on_update_scalar(&f, prns[s], type, u, z), ON_OK);
         }
       }
       for (int k = 0; k < f.diag.num_meas; ++k) {
@@ -114,9 +136,10 @@ McResult run_monte_carlo(const char* kind, int runs) {
   std::printf(
       "%s (%s, n=%d, %d runs): NEES %.3f in [%.3f, %.3f] (per state %.3f), NIS %.3f in [%.3f, "
       "%.3f], "
-      "epochs with run-mean NEES in 95%% bounds: %.0f %%\n",
+      "epochs with run-mean NEES in 95%% bounds: %.0f %%, range-bias slot reassignments %ld\n",
       kind, sizeof(on_real) == 4 ? "float" : "double", n, runs, m.nees_mean, m.nees_lo, m.nees_hi,
-      m.nees_mean / n, m.nis_mean, m.nis_lo, m.nis_hi, 100.0 * m.epoch_in_bounds);
+      m.nees_mean / n, m.nis_mean, m.nis_lo, m.nis_hi, 100.0 * m.epoch_in_bounds, reassignments);
+  m.reassignments = reassignments;
   return m;
 }
 }  // namespace
@@ -129,7 +152,10 @@ TEST_P(MatchedModel, AverageNeesAndNisInside95PercentBounds) {
   EXPECT_LE(m.nees_mean, m.nees_hi);
   EXPECT_GE(m.nis_mean, m.nis_lo);
   EXPECT_LE(m.nis_mean, m.nis_hi);
-  EXPECT_GE(m.epoch_in_bounds, 0.85);  // 95 % expected; 49 epochs
+  EXPECT_GE(m.epoch_in_bounds, 0.85);                       // 95 % expected; 49 epochs
+  if (std::string(GetParam()).rfind("consistent", 0) == 0)  // the slots did change hands
+    EXPECT_GE(m.reassignments, 50L * 15L);
 }
 
-INSTANTIATE_TEST_SUITE_P(Configurations, MatchedModel, ::testing::Values("paper", "modified"));
+INSTANTIATE_TEST_SUITE_P(Configurations, MatchedModel,
+                         ::testing::Values("paper", "modified", "consistent"));

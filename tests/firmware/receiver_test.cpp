@@ -62,6 +62,10 @@ TEST(Receiver, ShippedFilesLoadWithThePapersNumbers) {
   EXPECT_NEAR(static_cast<double>(m.q_d - p.q_d), 1.83e-3, 1e-6);
   EXPECT_DOUBLE_EQ(static_cast<double>(m.p0_sigma[ON_S_WARMUP]), static_cast<double>(ON_R(3.05)));
   EXPECT_EQ(sil::load_receiver(kReceivers + "all_in_view.toml").config.num_select, 12);
+  EXPECT_EQ(p.range_bias_slots, 0);  // the paper's ranging errors are white
+  const on_config c = sil::load_receiver(kReceivers + "consistent_all_in_view.toml").config;
+  EXPECT_EQ(c.range_bias_slots, 12);
+  EXPECT_EQ(on_config_num_states(&c), 32);
   // The paper receiver equals what the suite flew before receiver files existed, when the SIL
   // port derived its configuration from the baseline truth (the derivation written out).
   const sim::Scenario sc = sim::load_scenario(OSCNAV_SOURCE_DIR "/scenarios/baseline.toml");
@@ -89,6 +93,38 @@ TEST(Receiver, ShippedFilesLoadWithThePapersNumbers) {
   EXPECT_NEAR(static_cast<double>(x.q_b / p.q_b), 10.0, 1e-6);
 }
 
+// The firmware's own validation names what it refuses (a receiver built without files).
+TEST(Receiver, ConfigurationValidationNamesTheReason) {
+  on_config c;
+  ASSERT_EQ(on_config_default(&c, ON_FILTER_PAPER), ON_OK);
+  EXPECT_EQ(on_config_problem(&c), nullptr);
+  c.range_bias_slots = 4;
+  EXPECT_EQ(on_config_validate(&c), ON_OK);
+  EXPECT_EQ(on_config_num_states(&c), 24);
+  c.range_bias_tau = ON_R(0.0);
+  EXPECT_EQ(on_config_validate(&c), ON_ERR_CONFIG);
+  EXPECT_STREQ(on_config_problem(&c), "range_bias_tau: must be finite and > 0");
+  c.range_bias_tau = ON_R(-1.0);
+  EXPECT_STREQ(on_config_problem(&c), "range_bias_tau: must be finite and > 0");
+  c.range_bias_tau = ON_R(1800.0);
+  c.range_bias_slots = ON_MAX_RANGE_BIAS + 1;
+  EXPECT_STREQ(on_config_problem(&c), "range_bias_slots: must be 0 .. ON_MAX_RANGE_BIAS (12)");
+  c.range_bias_slots = 4;
+  c.num_select = 6;
+  EXPECT_STREQ(on_config_problem(&c),
+               "range_bias_slots: must be 0 or >= num_select (a slot per selected satellite)");
+  c.num_select = ON_MAX_CHANNELS + 1;
+  EXPECT_STREQ(on_config_problem(&c), "num_select: must be 4 .. ON_MAX_CHANNELS (12)");
+  c.num_select = 4;
+  c.range_bias_sigma = ON_R(0.0);
+  EXPECT_STREQ(on_config_problem(&c), "range_bias_sigma: must be finite and > 0");
+  on_filter* f = new on_filter;
+  on_ephemeris_store* e = new on_ephemeris_store{};
+  EXPECT_EQ(on_init(f, &c, e), ON_ERR_CONFIG);  // the filter refuses it too
+  delete f;
+  delete e;
+}
+
 TEST(Receiver, BadFilesNameFileLineAndKey) {
   const std::string unknown = load_error("[clock]\nh00 = 1.0\n");
   EXPECT_NE(unknown.find("unknown key 'clock.h00'"), std::string::npos) << unknown;
@@ -102,6 +138,18 @@ TEST(Receiver, BadFilesNameFileLineAndKey) {
   EXPECT_NE(kind.find("filter.kind"), std::string::npos) << kind;
   const std::string limits = load_error("[limits]\nmax_coast_s = 0.1\n");
   EXPECT_NE(limits.find("inconsistent"), std::string::npos) << limits;
+  EXPECT_NE(limits.find("max_coast_s: must be >= max_ins_gap"), std::string::npos) << limits;
+  // Consistent-ranging options: a bias time constant <= 0, more slots than the firmware has,
+  // fewer slots than selected satellites; each refused with the key and the reason.
+  const std::string tau = load_error("[range_bias]\ntau_s = 0.0\n");
+  EXPECT_NE(tau.find("range_bias.tau_s': value 0 out of range"), std::string::npos) << tau;
+  const std::string neg = load_error("[range_bias]\ntau_s = -5.0\n");
+  EXPECT_NE(neg.find("range_bias.tau_s'"), std::string::npos) << neg;
+  const std::string many = load_error("[range_bias]\nslots = 13\n");
+  EXPECT_NE(many.find("range_bias.slots': value 13 out of range"), std::string::npos) << many;
+  const std::string few = load_error("[filter]\nnum_select = 6\n[range_bias]\nslots = 4\n");
+  EXPECT_NE(few.find("range_bias.slots': must be 0 or >= [filter] num_select"), std::string::npos)
+      << few;
   std::string missing;
   try {
     sil::load_receiver(kReceivers + "no_such_receiver.toml");

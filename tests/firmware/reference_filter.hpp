@@ -3,6 +3,8 @@
 // numerics, so agreement tests the firmware's UD factorisation and update bookkeeping.
 #pragma once
 #include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
 
 extern "C" {
 #include "oscnav/on_filter.h"
@@ -37,7 +39,10 @@ class ReferenceFilter {
   ReferenceFilter(const on_config& cfg, int n) : cfg_(cfg), n_(n) {
     x_ = Eigen::VectorXd::Zero(n);
     p_ = Eigen::MatrixXd::Zero(n, n);
-    for (int i = 0; i < n; ++i) p_(i, i) = static_cast<double>(cfg.p0_sigma[i]) * cfg.p0_sigma[i];
+    for (int i = 0; i < n; ++i) {
+      const double s0 = static_cast<double>(on_config_initial_sigma(&cfg, i));
+      p_(i, i) = s0 * s0;
+    }
   }
   // x <- Phi x, P <- Phi P Phi' + G diag(dq) G'
   void propagate(const on_model_discrete& m) {
@@ -48,15 +53,23 @@ class ReferenceFilter {
     x_ = phi * x_;
     p_ = phi * p_ * phi.transpose() + g * dq.asDiagonal() * g.transpose();
   }
-  // Gated scalar update (same gate rule as the firmware); returns true if applied.
-  bool update(int type, const double u[3], double z) {
+  // State i back to its prior: x_i = 0, P_ii = variance, row and column i otherwise zero.
+  void reset_state(int i, double variance) {
+    x_(i) = 0.0;
+    p_.row(i).setZero();
+    p_.col(i).setZero();
+    p_(i, i) = variance;
+  }
+  // Gated scalar update (same gate rule as the firmware); returns true if applied. bias_col:
+  // the satellite's range-bias state for a pseudo-range (-1: none).
+  bool update(int type, const double u[3], double z, int bias_col = -1) {
     on_sparse_row hr{};
     if (type == 0)
-      on_model_h_pr(&cfg_, n_, u, &hr);
+      on_model_h_pr(&cfg_, n_, u, bias_col, &hr);
     else
       on_model_h_prr(&cfg_, n_, u, &hr);
     const Eigen::RowVectorXd h = dense_row(hr, n_);
-    const double r = type == 0 ? cfg_.r_pr : cfg_.r_prr;
+    const double r = type == 0 ? pr_sigma(u) : cfg_.r_prr;
     const double nu = z - h.dot(x_);
     const double s = (h * p_ * h.transpose())(0, 0) + r * r;
     last_nu_ = nu;
@@ -67,6 +80,13 @@ class ReferenceFilter {
     const Eigen::MatrixXd a = Eigen::MatrixXd::Identity(n_, n_) - k * h;
     p_ = a * p_ * a.transpose() + k * (r * r) * k.transpose();  // Joseph form
     return true;
+  }
+  // The firmware's pseudo-range sigma (elevation weighting: sigma^2 = r^2 (1 + 1/sin^2 el) / 2).
+  double pr_sigma(const double u[3]) const {
+    const double r = static_cast<double>(cfg_.r_pr);
+    if (!cfg_.pr_elevation_weight) return r;
+    const double se = std::max(-u[2], 0.0349);
+    return std::sqrt(0.5 * r * r * (1.0 + 1.0 / (se * se)));
   }
   const Eigen::VectorXd& x() const { return x_; }
   const Eigen::MatrixXd& p() const { return p_; }

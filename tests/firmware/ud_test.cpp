@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <functional>
 #include <limits>
@@ -281,6 +283,57 @@ TEST(UdScalarUpdate, MatchesTheDenseKalmanUpdate) {
   EXPECT_FALSE(
       std::isnan(static_cast<double>(on_ud_innovation_variance(&s.ud, 21, &bad, 1.0, f, v))));
   EXPECT_EQ(std::memcmp(&before, &s.ud, sizeof before), 0);
+}
+
+// Resetting a state (a range-bias slot changing hands) against its dense definition: row and
+// column zeroed, the prior on the diagonal, every other entry of P exactly as before; for the
+// first, a middle and the last state of random factors up to the filter's 33 states.
+TEST(UdResetState, MatchesTheDenseDefinition) {
+  std::mt19937_64 rng(7);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  double worst = 0.0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int n = 5 + trial % (ON_MAX_STATES - 4);
+    on_ud ud{};
+    for (int i = 0; i < n; ++i) {
+      ud.d[i] = static_cast<on_real>(std::pow(10.0, 3.0 * uni(rng)));
+      for (int j = 0; j < n; ++j)
+        ud.u[i][j] = static_cast<on_real>((j > i) ? uni(rng) : (i == j ? 1.0 : 0.0));
+    }
+    for (const int s : {0, n / 2, n - 1}) {
+      on_ud work = ud;
+      static on_ud_workspace ws;
+      const Mat before = covariance(work, n);
+      ASSERT_EQ(on_ud_reset_state(&work, n, s, ON_R(2.5), &ws), ON_OK);
+      Mat expect = before;
+      expect.row(s).setZero();
+      expect.col(s).setZero();
+      expect(s, s) = 2.5;
+      const Mat after = covariance(work, n);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const double scale = std::sqrt(expect(i, i) * expect(j, j));
+          worst = std::max(worst, std::fabs(after(i, j) - expect(i, j)) / scale);
+        }
+      for (int i = 0; i < n; ++i) EXPECT_GT(work.d[i], 0.0);
+    }
+  }
+  std::printf("reset state: worst |P - P_dense| / (sigma_i sigma_j) = %.2e\n", worst);
+  EXPECT_LT(worst, kTol);
+}
+
+TEST(UdResetState, RefusesBadInputAndLeavesTheFactorUntouched) {
+  on_ud ud{};
+  const on_real sig[3] = {1, 2, 3};
+  on_ud_init_diag(&ud, 3, sig);
+  static on_ud_workspace ws;
+  const on_ud copy = ud;
+  EXPECT_EQ(on_ud_reset_state(&ud, 3, 3, ON_R(1.0), &ws), ON_ERR_CONFIG);
+  EXPECT_EQ(on_ud_reset_state(&ud, 3, -1, ON_R(1.0), &ws), ON_ERR_CONFIG);
+  EXPECT_EQ(on_ud_reset_state(&ud, 3, 1, ON_R(0.0), &ws), ON_ERR_NUMERIC);
+  EXPECT_EQ(on_ud_reset_state(&ud, 3, 1, (on_real)NAN, &ws), ON_ERR_NUMERIC);
+  EXPECT_EQ(on_ud_reset_state(nullptr, 3, 1, ON_R(1.0), &ws), ON_ERR_NULL);
+  EXPECT_EQ(std::memcmp(&ud, &copy, sizeof ud), 0);
 }
 
 TEST(Model, TransitionHasTheBlockStructureTheTimeUpdateNeeds) {

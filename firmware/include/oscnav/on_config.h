@@ -1,5 +1,7 @@
 /* Filter configuration: one struct selects the paper filter (20 states) or the modified
- * filter (21 states: warm-up state + extra frequency process noise) and holds all tuning.
+ * filter (21 states: warm-up state + extra frequency process noise), optionally with one
+ * range-bias state per selected satellite after them (consistent ranging), and holds all
+ * tuning.
  * Units are SI; clock states are in range units (b = c dphi [m], d = c df [m/s]). */
 #ifndef OSCNAV_ON_CONFIG_H
 #define OSCNAV_ON_CONFIG_H
@@ -36,6 +38,9 @@ enum {
   ON_S_X2F,   /* flicker output / intermediate [m/s] */
   ON_S_WARMUP /* warm-up frequency [m/s] (modified filter only) */
 };
+/* Range-bias states (range_bias_slots > 0) follow the 20 or 21 above: slot k is state
+ * on_config_num_base_states(cfg) + k [m], the slowly correlated ranging error (satellite clock
+ * and orbit, ionosphere, troposphere residuals) of the satellite the slot holds. */
 
 typedef struct {
   on_filter_kind kind; /* paper (20 states) or modified (21) */
@@ -65,6 +70,14 @@ typedef struct {
   int32_t pr_elevation_weight; /* [-] 0: every pseudo-range has sigma r_pr (paper); 1: sigma^2 =
                                   r_pr^2 (1 + 1 / sin^2 el) / 2 (RTKLIB's a = b elevation model:
                                   r_pr at the zenith, 2.8 r_pr at 15 deg, 4.1 r_pr at 10 deg) */
+  /* Consistent ranging: per-channel first-order Gauss-Markov range biases
+   * beta' = -beta / tau + w (Brown & Hwang 4.2), one slot per selected satellite; a slot is
+   * given its prior (0, sigma^2, uncorrelated) when a satellite enters the set and released
+   * when it leaves (docs/firmware.md "Consistent ranging"). */
+  int32_t range_bias_slots; /* [-] 0: ranging errors white (paper); else num_select ..
+                               ON_MAX_RANGE_BIAS states */
+  on_real range_bias_sigma; /* [m] stationary 1-sigma of each range bias (its prior) */
+  on_real range_bias_tau;   /* [s] its correlation time */
   /* Input validation limits. */
   on_real max_ins_gap;      /* [s] longer INS gaps are bridged and reported (ON_EVT_INS_GAP) */
   on_real max_epoch_lag;    /* [s] largest |INS time - GNSS epoch time| accepted */
@@ -106,8 +119,18 @@ on_status on_config_flicker_fit(double h_1, double tau_min_s, double* b1, double
 
 on_status on_config_validate(const on_config* cfg);
 
-/* Number of states for a configuration (20 or 21). */
+/* Why a configuration is refused: NULL when on_config_validate accepts it, else a constant
+ * string naming the first offending field and its rule (e.g. "range_bias_tau: must be > 0"). */
+const char* on_config_problem(const on_config* cfg);
+
+/* Number of states for a configuration: 20 or 21, plus range_bias_slots. */
 int32_t on_config_num_states(const on_config* cfg);
+
+/* Initial 1-sigma of state i (filter order): p0_sigma[i], range_bias_sigma for a range bias. */
+on_real on_config_initial_sigma(const on_config* cfg, int32_t i);
+
+/* The paper's states alone (20, or 21 for the modified filter): the first range-bias state. */
+int32_t on_config_num_base_states(const on_config* cfg);
 
 #ifdef __cplusplus
 }

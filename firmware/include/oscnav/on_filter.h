@@ -70,7 +70,7 @@ typedef struct {
   double sigma_clock_drift;     /* [m/s] 1-sigma of clock_drift, sqrt(h P h'), correlations in */
   double sigma_pos[3];          /* [m] 1-sigma N, E, altitude */
   double sigma_vel[3];          /* [m/s] 1-sigma N, E, D */
-  int32_t num_states;           /* [-] 20 or 21 */
+  int32_t num_states;           /* [-] 20 or 21, plus the range-bias slots */
   on_real state[ON_MAX_STATES]; /* filter order, state units */
   on_real sigma[ON_MAX_STATES]; /* 1-sigma, state units */
   int32_t health;  /* [-] ON_HEALTH_GOOD, _DEGRADED (see flags), _INVALID (no fix yet) */
@@ -122,7 +122,9 @@ typedef struct {
 
 typedef struct {
   on_config cfg;
-  int32_t n; /* [-] number of states */
+  int32_t n;  /* [-] number of states */
+  int32_t nb; /* [-] states before the range biases (20 or 21); n - nb range-bias slots */
+  int32_t bias_prn[ON_MAX_RANGE_BIAS]; /* [-] PRN each range-bias slot holds, 0 = free */
   int32_t initialized;
   int32_t have_ins;
   int32_t have_epoch;
@@ -181,6 +183,14 @@ on_status on_get_covariance(const on_filter* f, on_real p[][ON_MAX_STATES]);
  * ON_MEAS_PRR.
  * on_begin_epoch clears the per-epoch diagnostics. */
 on_status on_propagate(on_filter* f);
+/* Range-bias slots (range_bias_slots > 0) follow a selected set of num distinct PRNs
+ * (on_gnss_epoch_in calls it with the epoch's selection): a slot whose satellite left is reset
+ * to the prior and released, each satellite without one gets a free slot, reset to the prior
+ * (estimate 0, sigma range_bias_sigma, uncorrelated: on_ud_reset_state). A no-op without range
+ * biases; ON_ERR_RANGE for more PRNs than slots, a PRN outside 1..32 or one twice. */
+on_status on_range_bias_follow(on_filter* f, const int32_t* prns, int32_t num);
+/* State index of the range bias of satellite prn, -1 if it holds no slot. */
+int32_t on_range_bias_state(const on_filter* f, int32_t prn);
 void on_begin_epoch(on_filter* f);
 on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double u_ned[3],
                            double z);

@@ -1,7 +1,8 @@
 /* Error-state model of the receiver filter (DESIGN 4.2): psi-angle INS error dynamics with
  * the baro-damped vertical channel (Benson 1975; Titterton & Weston 12.2), baro Markov error,
  * gyro drift random walk, accelerometer bias, and the clock: b' = d + x1f (+ w) + w_b,
- * d' = w_d, the two-state flicker filter, and (modified filter) the warm-up state w' = -w/tau.
+ * d' = w_d, the two-state flicker filter, (modified filter) the warm-up state w' = -w/tau,
+ * and (consistent ranging) the range biases beta_k' = -beta_k / tau_r + w_k.
  * Discretisation over an interval dt: INS block Phi = I + F dt + F^2 dt^2 / 2 with the mean
  * specific force of the interval; clock block exact (Van Loan, series with scaling and
  * squaring), cached per dt. */
@@ -40,7 +41,9 @@ typedef struct {
   on_real g[ON_CLOCK_STATES][ON_CLOCK_STATES];   /* Qd = G diag(dq) G' (UD factor of Qd) */
   on_real dq[ON_CLOCK_STATES];
   int32_t nq;
-  on_real baro_dq; /* [m^2] baro Markov process noise over dt */
+  on_real baro_dq;  /* [m^2] baro Markov process noise over dt */
+  on_real bias_phi; /* [-] range-bias transition exp(-dt / tau_r) */
+  on_real bias_dq;  /* [m^2] range-bias process noise sigma_r^2 (1 - exp(-2 dt / tau_r)) */
 } on_clock_cache;
 
 /* Scratch of on_model_discretize, not kept between calls. The Van Loan exponential of the
@@ -91,8 +94,10 @@ void on_model_f_apply(const on_config* cfg, int32_t n, const on_f_rows* f, const
  * filter itself). */
 void on_model_phi_dense(const on_model_discrete* m, int32_t n, on_real phi[][ON_MAX_STATES]);
 
-/* Measurement rows in filter order for a unit line of sight u_ned (user to satellite). */
-void on_model_h_pr(const on_config* cfg, int32_t n, const double u_ned[3], on_sparse_row* h);
+/* Measurement rows in filter order for a unit line of sight u_ned (user to satellite); the
+ * pseudo-range row also has a 1 at bias_col, the satellite's range-bias state (-1: none). */
+void on_model_h_pr(const on_config* cfg, int32_t n, const double u_ned[3], int32_t bias_col,
+                   on_sparse_row* h);
 void on_model_h_prr(const on_config* cfg, int32_t n, const double u_ned[3], on_sparse_row* h);
 
 #ifdef __cplusplus

@@ -104,6 +104,15 @@ on_real on_sparse_dot(const on_sparse_row* row, const on_real* x);
 on_status on_ud_scalar_update(on_ud* ud, int32_t n, on_real* x, on_real nu, on_real r,
                               const on_real* f, const on_real* v, on_real* gain);
 
+/* Re-initialises state s: P_ss <- variance, P_sj = P_js <- 0 for j != s, every other entry of
+ * P unchanged (a range-bias slot handed to a new satellite). Exact in O(s^2): with
+ * P = sum_j d_j u_j u_j', zeroing row s of U and column s above the diagonal removes state s's
+ * row and column except the term d_s a a', a = (U_0s .. U_(s-1)s), which only rows < s carry;
+ * that term goes back as one Agee-Turner rank-one update of the leading s x s factor (Bierman
+ * 1977, V.3.3; stable as d_s >= 0). ON_ERR_CONFIG for s outside 0..n-1, ON_ERR_NUMERIC for a
+ * variance that is not finite and > 0 (ud unchanged in both cases). */
+on_status on_ud_reset_state(on_ud* ud, int32_t n, int32_t s, on_real variance, on_ud_workspace* ws);
+
 /* P_ii = sum_j U_ij^2 D_j. */
 on_real on_ud_variance(const on_ud* ud, int32_t n, int32_t i);
 

@@ -158,7 +158,8 @@ static void bench_filter_only(void) {
   on_sparse_row* h = &bench_copy.scratch_h;
   const double u0[3] = {(double)prev.meas_los[0][0], (double)prev.meas_los[0][1],
                         (double)prev.meas_los[0][2]};
-  on_model_h_pr(&bench_copy.cfg, bench_copy.n, u0, h);
+  on_model_h_pr(&bench_copy.cfg, bench_copy.n, u0,
+                on_range_bias_state(&bench_copy, prev.meas_prn[0]), h);
   const uint32_t t6 = ticks();
   const on_real r2 = bench_copy.cfg.r_pr * bench_copy.cfg.r_pr;
   (void)on_ud_innovation_variance(&bench_copy.ud, bench_copy.n, h, r2, bench_copy.scratch_f,

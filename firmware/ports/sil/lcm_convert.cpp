@@ -19,7 +19,8 @@ static_assert(+ON_S_EPSN == +Nav::S_EPSN && +ON_S_EPSE == +Nav::S_EPSE &&
 static_assert(+ON_S_MUN == +Nav::S_MUN && +ON_S_MUE == +Nav::S_MUE && +ON_S_MUD == +Nav::S_MUD);
 static_assert(+ON_S_B == +Nav::S_B && +ON_S_D == +Nav::S_D && +ON_S_X1F == +Nav::S_X1F);
 static_assert(+ON_S_X2F == +Nav::S_X2F && +ON_S_WARMUP == +Nav::S_WARMUP);
-static_assert(+ON_S_B == +Nav::NUM_INS_STATES && +ON_MAX_STATES == +Nav::NUM_STATES_MODIFIED);
+static_assert(+ON_S_B == +Nav::NUM_INS_STATES && +ON_MAX_BASE_STATES == +Nav::NUM_STATES_MODIFIED);
+static_assert(+ON_MAX_STATES == +Nav::MAX_STATES && +ON_MAX_RANGE_BIAS == +Nav::MAX_RANGE_BIAS);
 static_assert(+ON_MAX_STATES <= +Nav::MAX_STATES);
 static_assert(+ON_HEALTH_GOOD == +Nav::HEALTH_GOOD &&
               +ON_HEALTH_DEGRADED == +Nav::HEALTH_DEGRADED &&
@@ -130,7 +131,7 @@ oscnav::nav_solution_t to_nav_solution(const on_solution& s, int64_t seq) {
   m.clock_drift = s.clock_drift;
   m.sigma_clock_drift = s.sigma_clock_drift;
   m.num_states = s.num_states;
-  for (int i = 0; i < s.num_states && i < 24; ++i) {
+  for (int i = 0; i < s.num_states && i < Nav::MAX_STATES; ++i) {
     m.state[i] = static_cast<double>(s.state[i]);
     m.sigma[i] = static_cast<double>(s.sigma[i]);
   }

@@ -198,6 +198,16 @@ void read_ins(const Reader& root, on_config& c) {
   c.pr_elevation_weight = m.boolean("elevation_weighting") ? 1 : 0;
 }
 
+// Consistent ranging (on_config.h): 0 slots = the paper's white ranging errors.
+void read_range_bias(const Reader& root, on_config& c) {
+  const Reader b = root.table("range_bias");
+  c.range_bias_slots = static_cast<int32_t>(b.integer("slots", 0, ON_MAX_RANGE_BIAS));
+  c.range_bias_sigma = static_cast<on_real>(b.number("sigma_m", 0.01, 100.0));
+  c.range_bias_tau = static_cast<on_real>(b.number("tau_s", 1.0, 1e6));
+  if (c.range_bias_slots > 0 && c.range_bias_slots < c.num_select)
+    b.fail_key("slots", "must be 0 or >= [filter] num_select (one slot per selected satellite)");
+}
+
 void read_initial_sigma(const Reader& root, on_config& c) {
   const Reader s = root.table("initial_sigma");
   auto set = [&](int i, const char* key, double lo, double hi) {
@@ -258,6 +268,7 @@ Receiver load_receiver(const std::string& path) {
   read_clock(root, c);
   c.warmup_tau = static_cast<on_real>(warmup_tau);
   read_ins(root, c);
+  read_range_bias(root, c);
   const double p_x1f = static_cast<double>(c.p0_sigma[ON_S_X1F]);
   const double p_x2f = static_cast<double>(c.p0_sigma[ON_S_X2F]);
   read_initial_sigma(root, c);
@@ -269,11 +280,9 @@ Receiver load_receiver(const std::string& path) {
   for (const auto& [k, n] : keys)
     if (!used.count(k))
       throw ReceiverFileError(where(origins, k, path) + ": unknown key '" + k + "'");
-  if (on_config_validate(&c) != ON_OK)
+  if (const char* why = on_config_problem(&c))
     throw ReceiverFileError(path +
-                            ": the configuration is inconsistent (on_config_validate): "
-                            "check [limits] (max_coast_s >= max_ins_gap_s) and [integrity] "
-                            "(readmit < threshold)");
+                            ": the configuration is inconsistent (on_config_validate): " + why);
   return r;
 }
 

@@ -22,6 +22,7 @@ namespace oscnav::harness {
 // epochs (FILTER_DIAG). Vectors of 3 or n per sample are stored row-major.
 struct MissionResult {
   int32_t num_states = 0;
+  int32_t nees_states = 0;  // [-] states the NEES covers (the range biases have no world truth)
   // per sample
   std::vector<double> t;                              // [s] mission time
   std::vector<int32_t> phase;                         // [-] flight phase (truth_t.phase)

@@ -84,7 +84,7 @@ def mission_tables(d: dict) -> tuple[dict, dict]:
         "t": d["epoch_t"],
         "status": d["epoch_status"].astype(np.int32),
         "nees": d["nees"],
-        "nees_dof": np.full(len(d["epoch_t"]), d["num_states"], dtype=np.int32),
+        "nees_dof": np.full(len(d["epoch_t"]), d["nees_states"], dtype=np.int32),
         "nis": d["nis"],
         "nis_dof": d["num_accepted"].astype(np.int32),
         "rejected_gate": d["rejected_gate"].astype(np.int32),

@@ -15,13 +15,13 @@ from . import paths  # noqa: F401  (puts the generated LCM types on sys.path)
 # isort: split
 from oscnav import nav_solution_t  # noqa: E402  (generated LCM types)
 
-MAX_STATES = nav_solution_t.NUM_STATES_MODIFIED  # ON_MAX_STATES of the firmware build
+MAX_STATES = nav_solution_t.MAX_STATES  # ON_MAX_STATES of the firmware build
 
 OUTPUT_DTYPE = np.dtype(
     [
         ("utime", "<i8"),  # [us] epoch time
         ("status", "<i4"),  # on_status of on_gnss_epoch_in
-        ("n", "<i4"),  # number of filter states, 20 or 21
+        ("n", "<i4"),  # number of filter states, 20 or 21 (+ range-bias slots)
         ("state", "<f8", MAX_STATES),  # estimate, index nav_solution_t.S_*
         ("sigma", "<f8", MAX_STATES),  # 1-sigma
         ("lat", "<f8"),  # [rad] corrected position
