@@ -9,14 +9,36 @@ int32_t on_config_num_base_states(const on_config* cfg) {
   return cfg->kind == ON_FILTER_MODIFIED ? ON_S_WARMUP + 1 : ON_S_WARMUP;
 }
 
+static int32_t slots_of(const on_config* cfg) {
+  const int32_t slots = cfg->range_bias_slots;
+  return slots > 0 && slots <= ON_MAX_RANGE_BIAS ? slots : 0;
+}
+
+int32_t on_config_iono_state(const on_config* cfg) {
+  return slots_of(cfg) > 0 && cfg->iono_sigma > ON_R(0.0) ? on_config_num_base_states(cfg) : -1;
+}
+
+int32_t on_config_first_slot(const on_config* cfg) {
+  return on_config_num_base_states(cfg) + (on_config_iono_state(cfg) >= 0 ? 1 : 0);
+}
+
 on_real on_config_initial_sigma(const on_config* cfg, int32_t i) {
   if (i < 0 || i >= ON_MAX_STATES) return ON_R(0.0);
-  return i < on_config_num_base_states(cfg) ? cfg->p0_sigma[i] : cfg->range_bias_sigma;
+  if (i < on_config_num_base_states(cfg)) return cfg->p0_sigma[i];
+  return i == on_config_iono_state(cfg) ? cfg->iono_sigma : cfg->range_bias_sigma;
 }
 
 int32_t on_config_num_states(const on_config* cfg) {
-  const int32_t slots = cfg->range_bias_slots;
-  return on_config_num_base_states(cfg) + (slots > 0 && slots <= ON_MAX_RANGE_BIAS ? slots : 0);
+  return on_config_first_slot(cfg) + slots_of(cfg);
+}
+
+double on_config_obliquity(const double u_ned[3]) {
+  double se = -u_ned[2];
+  if (se < 0.0) se = 0.0;
+  if (se > 1.0) se = 1.0;
+  const double e = asin(se) / 3.14159265358979323846; /* semicircles */
+  const double a = 0.53 - e;
+  return 1.0 + 16.0 * a * a * a;
 }
 
 /* The flicker-FM shaping filter the receiver assumes (paper Table 1 states x1f, x2f):
@@ -94,8 +116,10 @@ on_status on_config_default(on_config* cfg, on_filter_kind kind) {
   cfg->gate_chi2 = (on_real)25.0;        /* 5-sigma scalar gate */
   cfg->pr_elevation_weight = 0;          /* [paper] one sigma for every satellite */
   cfg->range_bias_slots = 0;             /* [paper] ranging errors treated as white */
-  cfg->range_bias_sigma = (on_real)4.5;  /* [assumed] satellite clock, orbit, iono, tropo */
-  cfg->range_bias_tau = (on_real)1800.0; /* [assumed] the ionosphere's, the fastest of them */
+  cfg->range_bias_sigma = (on_real)2.0;  /* [assumed] satellite clock, orbit, troposphere */
+  cfg->range_bias_tau = (on_real)3600.0; /* [assumed] satellite clock and orbit */
+  cfg->iono_sigma = (on_real)2.0;        /* [assumed] vertical ionosphere residual */
+  cfg->iono_tau = (on_real)1800.0;       /* [assumed] */
   cfg->max_ins_gap = (on_real)0.5;
   cfg->max_epoch_lag = (on_real)0.05;
   cfg->max_ins_backstep = (on_real)1.0;
@@ -138,6 +162,9 @@ static const char* filter_problem(const on_config* cfg) {
   if (cfg->range_bias_slots > 0) {
     ON_REQUIRE(positive(cfg->range_bias_sigma), "range_bias_sigma: must be finite and > 0");
     ON_REQUIRE(positive(cfg->range_bias_tau), "range_bias_tau: must be finite and > 0");
+    ON_REQUIRE(nonneg(cfg->iono_sigma), "iono_sigma: must be finite and >= 0");
+    ON_REQUIRE(cfg->iono_sigma == ON_R(0.0) || positive(cfg->iono_tau),
+               "iono_tau: must be finite and > 0");
   }
   const int32_t n = on_config_num_base_states(cfg);
   for (int32_t i = 0; i < n; ++i)

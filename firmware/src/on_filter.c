@@ -159,6 +159,7 @@ on_status on_init(on_filter* f, const on_config* cfg, on_ephemeris_store* eph) {
   f->eph = eph;
   f->n = on_config_num_states(cfg);
   f->nb = on_config_num_base_states(cfg);
+  f->rb0 = on_config_first_slot(cfg);
   on_real sigma[ON_MAX_STATES];
   for (int32_t i = 0; i < f->n; ++i)
     sigma[i] = on_config_initial_sigma(cfg, i); /* range-bias slots start free, at the prior */
@@ -525,8 +526,8 @@ static on_real pr_variance(const on_config* cfg, const double u_ned[3]) {
 
 int32_t on_range_bias_state(const on_filter* f, int32_t prn) {
   if (!f || prn < 1 || prn > ON_MAX_SV) return -1;
-  for (int32_t k = 0; k < f->n - f->nb; ++k)
-    if (f->bias_prn[k] == prn) return f->nb + k;
+  for (int32_t k = 0; k < f->n - f->rb0; ++k)
+    if (f->bias_prn[k] == prn) return f->rb0 + k;
   return -1;
 }
 
@@ -539,17 +540,17 @@ static int32_t in_list(const int32_t* v, int32_t n, int32_t x) {
 /* Slot k back to the prior: estimate 0, variance sigma_r^2, no correlation. */
 static on_status reset_slot(on_filter* f, int32_t k) {
   const on_real var = f->cfg.range_bias_sigma * f->cfg.range_bias_sigma;
-  const on_status st = on_ud_reset_state(&f->ud, f->n, f->nb + k, var, &f->work.ud);
+  const on_status st = on_ud_reset_state(&f->ud, f->n, f->rb0 + k, var, &f->work.ud);
   if (st != ON_OK) return st;
-  f->x[f->nb + k] = ON_R(0.0);
-  f->x_out[f->nb + k] = ON_R(0.0);
+  f->x[f->rb0 + k] = ON_R(0.0);
+  f->x_out[f->rb0 + k] = ON_R(0.0);
   return ON_OK;
 }
 
 on_status on_range_bias_follow(on_filter* f, const int32_t* prns, int32_t num) {
   if (!f || (!prns && num > 0)) return ON_ERR_NULL;
   if (!f->initialized) return ON_ERR_NOT_INIT;
-  const int32_t slots = f->n - f->nb;
+  const int32_t slots = f->n - f->rb0;
   if (slots == 0) return ON_OK;
   if (num < 0 || num > slots) return ON_ERR_RANGE;
   for (int32_t i = 0; i < num; ++i)
@@ -664,8 +665,8 @@ static void reanchor(on_filter* f, const int32_t* sel, int32_t num_sel) {
   for (int32_t l = 0; l < f->reanchor_level && l < ON_REANCHOR_MAX_LEVEL; ++l) scale *= 4.0;
   on_real sigma[ON_MAX_STATES];
   for (int32_t i = 0; i < f->n; ++i) {
-    if (i >= f->nb) { /* range biases: back to their prior (slots keep their satellites) */
-      sigma[i] = f->cfg.range_bias_sigma;
+    if (i >= f->nb) { /* ionosphere, range biases: their prior (slots keep their satellites) */
+      sigma[i] = on_config_initial_sigma(&f->cfg, i);
       f->x[i] = ON_R(0.0);
       continue;
     }

@@ -10,7 +10,7 @@ _Static_assert(ON_NOISE_LEN >= ON_CLOCK_STATES, "a clock noise column must fit a
 #define NV (2 * ON_CLOCK_STATES)
 /* Process-noise columns on_model_discretize emits: 3 velocity, 3 gyro random walk, 1 baro,
  * up to ON_CLOCK_STATES from the clock block's UD factor. */
-_Static_assert(3 + 3 + 1 + ON_CLOCK_STATES + ON_MAX_RANGE_BIAS <= ON_MAX_QCOLS,
+_Static_assert(3 + 3 + 1 + ON_CLOCK_STATES + 1 + ON_MAX_RANGE_BIAS <= ON_MAX_QCOLS,
                "process-noise columns exceed G");
 _Static_assert(ON_S_B + ON_CLOCK_STATES == ON_MAX_BASE_STATES,
                "the clock block ends the paper's state vector");
@@ -142,6 +142,13 @@ static void clock_block(const on_config* cfg, double dt, on_clock_cache* out, on
     const double sr = (double)cfg->range_bias_sigma, e = exp(-dt / (double)cfg->range_bias_tau);
     out->bias_phi = (on_real)e;
     out->bias_dq = (on_real)(sr * sr * (1.0 - e * e));
+  }
+  out->iono_phi = ON_R(1.0);
+  out->iono_dq = ON_R(0.0);
+  if (on_config_iono_state(cfg) >= 0) {
+    const double si = (double)cfg->iono_sigma, e = exp(-dt / (double)cfg->iono_tau);
+    out->iono_phi = (on_real)e;
+    out->iono_dq = (on_real)(si * si * (1.0 - e * e));
   }
   out->dt = dt;
 }
@@ -290,7 +297,8 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
   if (ins_bias_phi_rows(fr, h, h2, out->phi) != ON_OK) return ON_ERR_NUMERIC;
   ON_PROFILE_MARK(ON_PROF_MODEL_NOISE);
   const int32_t nb = on_config_num_base_states(cfg);
-  if (n < nb || n > nb + cfg->range_bias_slots) return ON_ERR_CONFIG;
+  if (n != nb && n != on_config_num_states(cfg)) return ON_ERR_CONFIG;
+  const int32_t iono = n > nb ? on_config_iono_state(cfg) : -1;
   const int nc = nb - ON_S_B; /* 4 or 5 clock states; their block is upper triangular */
   for (int i = 0; i < nc; ++i) {
     on_sparse_row* row = &out->phi[ON_S_B + i];
@@ -322,12 +330,12 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
     col->len = last + 1;
     col->dq = cache->dq[j];
   }
-  for (int32_t i = nb; i < n; ++i) { /* range biases: diagonal Phi, one unit noise column each */
+  for (int32_t i = nb; i < n; ++i) { /* ionosphere and range biases: diagonal Phi, unit noise */
     on_sparse_row* row = &out->phi[i];
     row->nnz = 1;
     row->col[0] = (uint8_t)i;
-    row->val[0] = cache->bias_phi;
-    set_unit_noise(&out->noise[q++], i, (double)cache->bias_dq);
+    row->val[0] = i == iono ? cache->iono_phi : cache->bias_phi;
+    set_unit_noise(&out->noise[q++], i, (double)(i == iono ? cache->iono_dq : cache->bias_dq));
   }
   out->nq = q;
   return ON_OK;
@@ -355,8 +363,9 @@ void on_model_f_apply(const on_config* cfg, int32_t n, const on_f_rows* f, const
     for (int j = 0; j < nc; ++j) acc += a[i][j] * (double)x[ON_S_B + j];
     xd[ON_S_B + i] = (on_real)acc;
   }
-  for (int32_t i = nb; i < n; ++i) /* range biases */
-    xd[i] = (on_real)(-(double)x[i] / (double)cfg->range_bias_tau);
+  const int32_t iono = on_config_iono_state(cfg);
+  for (int32_t i = nb; i < n; ++i) /* ionosphere and range biases */
+    xd[i] = (on_real)(-(double)x[i] / (double)(i == iono ? cfg->iono_tau : cfg->range_bias_tau));
 }
 
 void on_model_phi_dense(const on_model_discrete* m, int32_t n, on_real phi[][ON_MAX_STATES]) {
@@ -368,7 +377,6 @@ void on_model_phi_dense(const on_model_discrete* m, int32_t n, on_real phi[][ON_
 
 void on_model_h_pr(const on_config* cfg, int32_t n, const double u[3], int32_t bias_col,
                    on_sparse_row* h) {
-  (void)cfg;
   h->nnz = 4;
   h->col[0] = ON_S_RN;
   h->col[1] = ON_S_RE;
@@ -378,10 +386,15 @@ void on_model_h_pr(const on_config* cfg, int32_t n, const double u[3], int32_t b
   h->val[1] = (on_real)u[1];
   h->val[2] = (on_real)(-u[2]);
   h->val[3] = ON_R(1.0);
-  if (bias_col > ON_S_B && bias_col < n) { /* after the clock phase: the row stays ascending */
-    h->col[4] = (uint8_t)bias_col;
-    h->val[4] = ON_R(1.0);
-    h->nnz = 5;
+  /* after the clock phase, ionosphere before the slots: the row stays ascending */
+  const int32_t iono = on_config_iono_state(cfg);
+  if (iono > ON_S_B && iono < n) {
+    h->col[h->nnz] = (uint8_t)iono;
+    h->val[h->nnz++] = (on_real)on_config_obliquity(u);
+  }
+  if (bias_col > ON_S_B && bias_col > iono && bias_col < n) {
+    h->col[h->nnz] = (uint8_t)bias_col;
+    h->val[h->nnz++] = ON_R(1.0);
   }
 }
 

@@ -74,9 +74,9 @@ McResult run_monte_carlo(const char* kind, int runs) {
       int32_t before[ON_MAX_RANGE_BIAS];
       std::copy(f.bias_prn, f.bias_prn + ON_MAX_RANGE_BIAS, before);
       EXPECT_EQ(on_range_bias_follow(&f, prns, 4), ON_OK);
-      for (int k = 0; k < f.n - f.nb; ++k)
+      for (int k = 0; k < f.n - f.rb0; ++k)
         if (f.bias_prn[k] != before[k]) {
-          x(f.nb + k) = static_cast<double>(cfg.range_bias_sigma) * rng.normal();
+          x(f.rb0 + k) = static_cast<double>(cfg.range_bias_sigma) * rng.normal();
           ++reassignments;
         }
       for (int s = 0; s < 4; ++s) {

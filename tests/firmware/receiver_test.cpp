@@ -65,7 +65,7 @@ TEST(Receiver, ShippedFilesLoadWithThePapersNumbers) {
   EXPECT_EQ(p.range_bias_slots, 0);  // the paper's ranging errors are white
   const on_config c = sil::load_receiver(kReceivers + "consistent_all_in_view.toml").config;
   EXPECT_EQ(c.range_bias_slots, 12);
-  EXPECT_EQ(on_config_num_states(&c), 32);
+  EXPECT_EQ(on_config_num_states(&c), 33);  // 20 + ionosphere + 12 slots
   // The paper receiver equals what the suite flew before receiver files existed, when the SIL
   // port derived its configuration from the baseline truth (the derivation written out).
   const sim::Scenario sc = sim::load_scenario(OSCNAV_SOURCE_DIR "/scenarios/baseline.toml");
@@ -100,7 +100,7 @@ TEST(Receiver, ConfigurationValidationNamesTheReason) {
   EXPECT_EQ(on_config_problem(&c), nullptr);
   c.range_bias_slots = 4;
   EXPECT_EQ(on_config_validate(&c), ON_OK);
-  EXPECT_EQ(on_config_num_states(&c), 24);
+  EXPECT_EQ(on_config_num_states(&c), 25);  // 20 + ionosphere + 4 slots
   c.range_bias_tau = ON_R(0.0);
   EXPECT_EQ(on_config_validate(&c), ON_ERR_CONFIG);
   EXPECT_STREQ(on_config_problem(&c), "range_bias_tau: must be finite and > 0");

@@ -47,9 +47,9 @@ TEST(Reference, FirmwareAgreesWithJosephFormEigenFilterEpochByEpoch) {
       std::copy(f.bias_prn, f.bias_prn + ON_MAX_RANGE_BIAS, slot_before);
       ASSERT_EQ(on_gnss_epoch_in(&f, &r.u.epoch), ON_OK);
       if (f.epoch_utime != t_cov) ref.propagate(f.model);
-      for (int k = 0; k < f.n - f.nb; ++k)
+      for (int k = 0; k < f.n - f.rb0; ++k)
         if (f.bias_prn[k] != slot_before[k]) {  // released or handed to another satellite
-          ref.reset_state(f.nb + k, bias_var);
+          ref.reset_state(f.rb0 + k, bias_var);
           ++reassigned;
         }
       for (int k = 0; k < f.diag.num_meas; ++k) {

@@ -38,9 +38,10 @@ enum {
   ON_S_X2F,   /* flicker output / intermediate [m/s] */
   ON_S_WARMUP /* warm-up frequency [m/s] (modified filter only) */
 };
-/* Range-bias states (range_bias_slots > 0) follow the 20 or 21 above: slot k is state
- * on_config_num_base_states(cfg) + k [m], the slowly correlated ranging error (satellite clock
- * and orbit, ionosphere, troposphere residuals) of the satellite the slot holds. */
+/* Consistent ranging (range_bias_slots > 0) appends, after the 20 or 21 above, a common
+ * vertical ionosphere state I [m] when iono_sigma > 0 (each pseudo-range sees F(el) I, F the
+ * IS-GPS-200 20.3.3.5.2.6 obliquity factor), then one range-bias slot per selected satellite
+ * [m]: its own slowly correlated ranging error (satellite clock and orbit, troposphere). */
 
 typedef struct {
   on_filter_kind kind; /* paper (20 states) or modified (21) */
@@ -78,6 +79,9 @@ typedef struct {
                                ON_MAX_RANGE_BIAS states */
   on_real range_bias_sigma; /* [m] stationary 1-sigma of each range bias (its prior) */
   on_real range_bias_tau;   /* [s] its correlation time */
+  on_real iono_sigma;       /* [m] common vertical ionosphere Markov sigma, 0 = no such state
+                               (only with range_bias_slots > 0) */
+  on_real iono_tau;         /* [s] its correlation time */
   /* Input validation limits. */
   on_real max_ins_gap;      /* [s] longer INS gaps are bridged and reported (ON_EVT_INS_GAP) */
   on_real max_epoch_lag;    /* [s] largest |INS time - GNSS epoch time| accepted */
@@ -129,8 +133,18 @@ int32_t on_config_num_states(const on_config* cfg);
 /* Initial 1-sigma of state i (filter order): p0_sigma[i], range_bias_sigma for a range bias. */
 on_real on_config_initial_sigma(const on_config* cfg, int32_t i);
 
-/* The paper's states alone (20, or 21 for the modified filter): the first range-bias state. */
+/* The paper's states alone (20, or 21 for the modified filter). */
 int32_t on_config_num_base_states(const on_config* cfg);
+
+/* Index of the common ionosphere state, -1 without one. */
+int32_t on_config_iono_state(const on_config* cfg);
+
+/* Index of the first range-bias slot (= the number of states without the slots). */
+int32_t on_config_first_slot(const on_config* cfg);
+
+/* IS-GPS-200 20.3.3.5.2.6 obliquity factor F = 1 + 16 (0.53 - E)^3, E the elevation in
+ * semicircles, from the unit line of sight u_ned (sin el = -u_down, floored at 0). */
+double on_config_obliquity(const double u_ned[3]);
 
 #ifdef __cplusplus
 }

@@ -122,8 +122,10 @@ typedef struct {
 
 typedef struct {
   on_config cfg;
-  int32_t n;  /* [-] number of states */
-  int32_t nb; /* [-] states before the range biases (20 or 21); n - nb range-bias slots */
+  int32_t n;   /* [-] number of states */
+  int32_t nb;  /* [-] the paper's states (20 or 21), before the consistent-ranging ones */
+  int32_t rb0; /* [-] first range-bias slot (nb, or nb + 1 after the common ionosphere);
+                  n - rb0 slots */
   int32_t bias_prn[ON_MAX_RANGE_BIAS]; /* [-] PRN each range-bias slot holds, 0 = free */
   int32_t initialized;
   int32_t have_ins;

@@ -44,6 +44,8 @@ typedef struct {
   on_real baro_dq;  /* [m^2] baro Markov process noise over dt */
   on_real bias_phi; /* [-] range-bias transition exp(-dt / tau_r) */
   on_real bias_dq;  /* [m^2] range-bias process noise sigma_r^2 (1 - exp(-2 dt / tau_r)) */
+  on_real iono_phi; /* [-] common ionosphere transition exp(-dt / tau_i) */
+  on_real iono_dq;  /* [m^2] its process noise sigma_i^2 (1 - exp(-2 dt / tau_i)) */
 } on_clock_cache;
 
 /* Scratch of on_model_discretize, not kept between calls. The Van Loan exponential of the
@@ -95,7 +97,8 @@ void on_model_f_apply(const on_config* cfg, int32_t n, const on_f_rows* f, const
 void on_model_phi_dense(const on_model_discrete* m, int32_t n, on_real phi[][ON_MAX_STATES]);
 
 /* Measurement rows in filter order for a unit line of sight u_ned (user to satellite); the
- * pseudo-range row also has a 1 at bias_col, the satellite's range-bias state (-1: none). */
+ * pseudo-range row also has the obliquity factor F(el) at the common ionosphere state (when the
+ * configuration has one) and a 1 at bias_col, the satellite's range-bias state (-1: none). */
 void on_model_h_pr(const on_config* cfg, int32_t n, const double u_ned[3], int32_t bias_col,
                    on_sparse_row* h);
 void on_model_h_prr(const on_config* cfg, int32_t n, const double u_ned[3], on_sparse_row* h);
