@@ -474,7 +474,7 @@ static on_status propagate_step(on_filter* f, const on_model_context* ctx, doubl
                          f->model.noise, f->model.nq, &f->work.ud);
   if (st != ON_OK) return st;
   ON_PROFILE_MARK(ON_PROF_STATE_PROP);
-  on_real xn[ON_MAX_STATES];
+  on_real* xn = f->scratch_k; /* the gain scratch is free between updates (keeps the stack) */
   for (int32_t i = 0; i < f->n; ++i) xn[i] = on_sparse_dot(&f->model.phi[i], f->x);
   for (int32_t i = 0; i < f->n; ++i) f->x[i] = xn[i];
   return ON_OK;
@@ -690,6 +690,16 @@ static void reanchor(on_filter* f, const int32_t* sel, int32_t num_sel) {
   f->diag.events[ON_EVT_REANCHOR]++;
 }
 
+/* The range-bias slots follow the epoch's selected set (out of line: its PRN list is not on
+ * the epoch's stack frame). */
+static ON_OUT_OF_LINE on_status follow_selection(on_filter* f, const int32_t* sel,
+                                                 int32_t num_sel) {
+  if (f->n == f->nb) return ON_OK;
+  int32_t prns[ON_MAX_CHANNELS];
+  for (int32_t k = 0; k < num_sel; ++k) prns[k] = f->geo[sel[k]].prn;
+  return on_range_bias_follow(f, prns, num_sel);
+}
+
 /* Pre-fit integrity test of the used set (on_integrity.h): normalised PR innovations and the
  * position rows of each satellite's gain, then detection and exclusion. Returns the number of
  * tested satellites (the entries of f->work.fde). */
@@ -852,12 +862,8 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
   d->num_used_prn = num_sel;
   d->gdop = (on_real)gdop;
   if (f->pending_reanchor) reanchor(f, sel, num_sel);
-  if (f->n > f->nb) { /* range-bias slots follow the selected set */
-    int32_t prns[ON_MAX_CHANNELS];
-    for (int32_t k = 0; k < num_sel; ++k) prns[k] = geo[sel[k]].prn;
-    st = on_range_bias_follow(f, prns, num_sel);
-    if (st != ON_OK) return reject(f, failure_reason(st), st);
-  }
+  st = follow_selection(f, sel, num_sel);
+  if (st != ON_OK) return reject(f, failure_reason(st), st);
   ON_PROFILE_MARK(ON_PROF_INTEGRITY);
   const int32_t tested = integrity_prefit(f, sel, num_sel);
   ON_PROFILE_MARK(ON_PROF_UPDATES);

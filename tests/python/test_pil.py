@@ -30,7 +30,7 @@ def run_qemu(cwd, timeout):
     return subprocess.run(QEMU, cwd=cwd, capture_output=True, text=True, timeout=timeout)
 
 
-def run_pil(tmp_path, scenario=BASELINE, timeout=300):
+def run_pil(tmp_path, scenario=BASELINE, timeout=300, receiver=None):
     if shutil.which("qemu-system-arm") is None:
         pytest.fail("qemu-system-arm missing: `make deps` installs it")
     assert ELF.exists(), "run `make firmware` first (make test does)"
@@ -38,8 +38,9 @@ def run_pil(tmp_path, scenario=BASELINE, timeout=300):
     subprocess.run(
         [str(HOST_SIM), "--scenario", str(scenario), "--log", str(log), "--quiet"], check=True
     )
+    rx = [str(ROOT / "receivers" / f"{receiver}.toml")] if receiver else []
     subprocess.run(
-        [str(FW / "fw_replay"), str(scenario), str(log), str(tmp_path / "run")],
+        [str(FW / "fw_replay"), str(scenario), str(log), str(tmp_path / "run"), *rx],
         check=True,
         capture_output=True,
     )
@@ -50,8 +51,22 @@ def run_pil(tmp_path, scenario=BASELINE, timeout=300):
     return res, host, pil
 
 
-def test_cortex_m7_build_matches_host_build(tmp_path):
-    res, host, pil = run_pil(tmp_path)
+FEW_SATELLITES = ROOT / "scenarios" / "faults" / "few_satellites.toml"
+
+
+@pytest.mark.parametrize(
+    ("scenario", "receiver", "states"),
+    [
+        (BASELINE, None, 20),
+        # consistent ranging on the outage of all but 3 satellites (200-260 s): the range-bias
+        # slots are released and reassigned on the M7 exactly as on the host
+        (FEW_SATELLITES, "consistent", 25),
+        (FEW_SATELLITES, "consistent_all_in_view", 33),
+    ],
+    ids=["paper", "consistent", "consistent_all_in_view"],
+)
+def test_cortex_m7_build_matches_host_build(tmp_path, scenario, receiver, states):
+    res, host, pil = run_pil(tmp_path, scenario, receiver=receiver)
     console = res.stdout + res.stderr
     print(console)
     assert res.returncode == 0, console
@@ -59,6 +74,7 @@ def test_cortex_m7_build_matches_host_build(tmp_path):
     assert "instructions per SysTick tick = 40" in console  # the -icount calibration holds
     assert pil is not None and len(pil) == len(host) == 49
     n = int(host["n"][0])
+    assert n == states
     assert np.array_equal(pil["status"], host["status"])
     assert np.array_equal(pil["accepted"], host["accepted"])
     dx = np.abs(pil["state"][:, :n] - host["state"][:, :n]) / host["sigma"][:, :n]
