@@ -120,6 +120,9 @@ on_status on_config_default(on_config* cfg, on_filter_kind kind) {
   cfg->range_bias_tau = (on_real)3600.0; /* [assumed] satellite clock and orbit */
   cfg->iono_sigma = (on_real)2.0;        /* [assumed] vertical ionosphere residual */
   cfg->iono_tau = (on_real)1800.0;       /* [assumed] */
+  cfg->adapt_freq = 0;                   /* [paper] no adaptation */
+  cfg->adapt_threshold = (on_real)4.0;   /* [assumed] see docs/firmware.md */
+  cfg->adapt_drift = (on_real)0.5;       /* [assumed] tuned for a 1-sigma shift */
   cfg->max_ins_gap = (on_real)0.5;
   cfg->max_epoch_lag = (on_real)0.05;
   cfg->max_ins_backstep = (on_real)1.0;
@@ -189,6 +192,13 @@ static const char* model_problem(const on_config* cfg) {
   ON_REQUIRE(positive(cfg->gate_chi2), "gate_chi2: must be finite and > 0");
   ON_REQUIRE(cfg->pr_elevation_weight == 0 || cfg->pr_elevation_weight == 1,
              "pr_elevation_weight: must be 0 or 1");
+  ON_REQUIRE(cfg->adapt_freq == 0 || cfg->adapt_freq == 1, "adapt_freq: must be 0 or 1");
+  if (cfg->adapt_freq) {
+    ON_REQUIRE(cfg->adapt_threshold >= ON_R(0.5) && cfg->adapt_threshold <= ON_R(50.0),
+               "adapt_threshold: must be 0.5 .. 50");
+    ON_REQUIRE(cfg->adapt_drift >= ON_R(0.0) && cfg->adapt_drift <= ON_R(5.0),
+               "adapt_drift: must be 0 .. 5");
+  }
   return 0;
 }
 

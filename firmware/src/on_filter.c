@@ -166,6 +166,7 @@ on_status on_init(on_filter* f, const on_config* cfg, on_ephemeris_store* eph) {
   on_ud_init_diag(&f->ud, f->n, sigma);
   f->clock.dt = -1.0;
   on_fde_init(&f->fde);
+  on_cusum_init(&f->freq_cusum);
   f->initialized = 1;
   f->sol.health = ON_HEALTH_INVALID;
   f->sol.flags = ON_FLAG_PL_UNAVAILABLE;
@@ -754,6 +755,44 @@ static int32_t integrity_prefit(on_filter* f, const int32_t* sel, int32_t num_se
   return m;
 }
 
+/* Adaptive frequency noise (on_adaptive.h): the epoch's common-mode pre-fit range-rate
+ * statistic through the CUSUM; on an alarm with adaptation on, the frequency state's variance
+ * grows by the squared common-mode innovation (at least its predicted variance) before the
+ * epoch's updates. Out of line: its rows stay off the epoch's stack frame. */
+static ON_OUT_OF_LINE on_status adapt_frequency(on_filter* f, const int32_t* sel, int32_t num_sel) {
+  on_diagnostics* d = &f->diag;
+  d->freq_test = ON_R(0.0);
+  d->freq_alarm = 0;
+  double u_mean[3] = {0.0, 0.0, 0.0}, z_mean = 0.0;
+  int32_t m = 0;
+  for (int32_t k = 0; k < num_sel; ++k) {
+    const on_geometry* g = &f->geo[sel[k]];
+    if (!(g->flags & ON_CH_PRR_VALID) || on_fde_excluded(&f->fde, g->prn)) continue;
+    for (int i = 0; i < 3; ++i) u_mean[i] += g->u_ned[i];
+    z_mean += g->z_prr;
+    ++m;
+  }
+  if (m == 0) return ON_OK;
+  for (int i = 0; i < 3; ++i) u_mean[i] /= (double)m;
+  z_mean /= (double)m;
+  /* the mean row: the velocity part is the mean line of sight, the clock part is shared */
+  on_model_h_prr(&f->cfg, f->n, u_mean, &f->scratch_h);
+  const on_real nu = (on_real)z_mean - on_sparse_dot(&f->scratch_h, f->x);
+  const on_real r2 = f->cfg.r_prr * f->cfg.r_prr / (on_real)m;
+  const on_real sv =
+      on_ud_innovation_variance(&f->ud, f->n, &f->scratch_h, r2, f->scratch_f, f->scratch_v);
+  if (!isfinite((double)nu) || !(sv > ON_R(0.0))) return ON_OK; /* no statistic this epoch */
+  d->freq_test = nu / (on_real)sqrt((double)sv);
+  d->freq_alarm =
+      on_cusum_step(&f->freq_cusum, d->freq_test, f->cfg.adapt_drift, f->cfg.adapt_threshold);
+  d->freq_cusum = on_cusum_value(&f->freq_cusum);
+  if (!d->freq_alarm) return ON_OK;
+  d->events[ON_EVT_FREQ_ALARM]++;
+  if (!f->cfg.adapt_freq) return ON_OK;
+  const on_real dq = nu * nu > sv ? nu * nu : sv; /* [(m/s)^2] the step the innovation shows */
+  return on_ud_add_state_noise(&f->ud, f->n, ON_S_D, dq, f->scratch_f, f->scratch_v);
+}
+
 static on_real test_of(const on_filter* f, int32_t m, int32_t prn) {
   for (int32_t i = 0; i < m; ++i)
     if (f->work.fde[i].prn == prn) return f->work.fde[i].q;
@@ -866,6 +905,8 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
   if (st != ON_OK) return reject(f, failure_reason(st), st);
   ON_PROFILE_MARK(ON_PROF_INTEGRITY);
   const int32_t tested = integrity_prefit(f, sel, num_sel);
+  st = adapt_frequency(f, sel, num_sel);
+  if (st != ON_OK) return reject(f, failure_reason(st), st);
   ON_PROFILE_MARK(ON_PROF_UPDATES);
   int32_t pr_tried = 0, pr_gated = 0, pr_accepted = 0;
   for (int32_t k = 0; k < num_sel; ++k) {

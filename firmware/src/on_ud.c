@@ -278,6 +278,38 @@ static on_status check_bias_rows(int32_t n, int32_t nd, const on_sparse_row* phi
   return ON_OK;
 }
 
+static on_status check_noise(int32_t n, const on_noise_col* noise, int32_t nq) {
+  for (int32_t q = 0; q < nq; ++q) {
+    const on_noise_col* col = &noise[q];
+    if (col->row < 0 || col->len < 1 || col->len > ON_NOISE_LEN || col->row + col->len > n)
+      return ON_ERR_CONFIG;
+    if (!(col->dq >= ON_R(0.0)) || !isfinite((double)col->dq)) return ON_ERR_NUMERIC;
+    if (!values_finite(col->g, col->len)) return ON_ERR_NUMERIC;
+  }
+  return ON_OK;
+}
+
+on_status on_ud_add_state_noise(on_ud* ud, int32_t n, int32_t s, on_real dq, on_real* a,
+                                on_real* b) {
+  if (!ud || !a || !b) return ON_ERR_NULL;
+  if (n < 1 || n > ON_MAX_STATES || s < 0 || s >= n) return ON_ERR_CONFIG;
+  if (!(dq >= ON_R(0.0)) || !isfinite((double)dq)) return ON_ERR_NUMERIC;
+  for (int32_t i = 0; i <= s; ++i) a[i] = i == s ? ON_R(1.0) : ON_R(0.0);
+  on_real c = dq;
+  for (int32_t i = s; i >= 0; --i) { /* rank_one_group's sweep for a single column */
+    on_real* ui = ud->u[i];
+    on_real si = a[i];
+    for (int32_t j = s; j > i; --j) {
+      on_real u = ui[j];
+      si -= a[j] * u;
+      u += b[j] * si;
+      ui[j] = u;
+    }
+    agee_turner_diag(si, &c, &ud->d[i], &a[i], &b[i]);
+  }
+  return ON_OK;
+}
+
 on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd1, int32_t nd, const on_sparse_row* phi,
                             const on_noise_col* noise, int32_t nq, on_ud_workspace* ws) {
   if (nd < 1 || nd > ON_MAX_DYN || nd > n || n > ON_MAX_STATES || nq < 0 || nq > ON_MAX_QCOLS ||
@@ -293,13 +325,8 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd1, int32_t nd, const
     ws->inv_s[j] = ON_R(1.0) / s;
     if (s != ON_R(1.0)) ws->scaled[ws->num_scaled++] = j;
   }
-  for (int32_t q = 0; q < nq; ++q) {
-    const on_noise_col* col = &noise[q];
-    if (col->row < 0 || col->len < 1 || col->len > ON_NOISE_LEN || col->row + col->len > n)
-      return ON_ERR_CONFIG;
-    if (!(col->dq >= ON_R(0.0)) || !isfinite((double)col->dq)) return ON_ERR_NUMERIC;
-    if (!values_finite(col->g, col->len)) return ON_ERR_NUMERIC;
-  }
+  const on_status noise_ok = check_noise(n, noise, nq);
+  if (noise_ok != ON_OK) return noise_ok;
 
   /* Everything that can fail runs on the workspace first; ud is written only after. */
   ON_PROFILE_MARK(ON_PROF_TU_PHI_U);

@@ -73,6 +73,8 @@ py::dict run(const std::string& scenario, const std::string& receiver, std::opti
   d["rejected_gate"] = array(std::move(r.rejected_gate));
   d["rejected_input"] = array(std::move(r.rejected_input));
   d["excluded_fault"] = array(std::move(r.excluded_fault));
+  d["freq_test"] = array(std::move(r.freq_test));
+  d["freq_alarm"] = array(std::move(r.freq_alarm));
   d["nees"] = array(std::move(r.nees));
   d["nav_count"] = r.nav_count;
   d["nav_encoded"] =

@@ -73,6 +73,8 @@ class FirmwareSink : public sim::MessageSink {
     out_.rejected_gate.push_back(fd.rejected_gate);
     out_.rejected_input.push_back(fd.rejected_input);
     out_.excluded_fault.push_back(fd.excluded_fault);
+    out_.freq_test.push_back(fresh ? fd.freq_test : 0.0);
+    out_.freq_alarm.push_back(fresh ? fd.freq_alarm : 0);
     out_.nees.push_back(std::numeric_limits<double>::quiet_NaN());  // set by the epoch's TRUTH
     epoch_utime_ = fresh ? m.utime : -1;
   }
@@ -303,6 +305,8 @@ MissionResult run_matched_model(const sim::Scenario& sc, const on_config& cfg, u
         static_cast<int32_t>(f->diag.rejected[ON_REJ_GATE_PR] + f->diag.rejected[ON_REJ_GATE_PRR]));
     out.rejected_input.push_back(0);
     out.excluded_fault.push_back(0);
+    out.freq_test.push_back(0.0);
+    out.freq_alarm.push_back(0);
     out.nees.push_back(scaled_nees(pm, e));
   }
   return out;

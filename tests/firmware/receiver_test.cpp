@@ -118,6 +118,17 @@ TEST(Receiver, ConfigurationValidationNamesTheReason) {
   c.num_select = 4;
   c.range_bias_sigma = ON_R(0.0);
   EXPECT_STREQ(on_config_problem(&c), "range_bias_sigma: must be finite and > 0");
+  c.range_bias_sigma = ON_R(2.0);
+  c.adapt_freq = 1;
+  c.adapt_threshold = ON_R(100.0);
+  EXPECT_STREQ(on_config_problem(&c), "adapt_threshold: must be 0.5 .. 50");
+  c.adapt_threshold = ON_R(4.0);
+  c.adapt_drift = ON_R(-0.1);
+  EXPECT_STREQ(on_config_problem(&c), "adapt_drift: must be 0 .. 5");
+  c.adapt_drift = ON_R(0.5);
+  c.adapt_freq = 2;
+  EXPECT_STREQ(on_config_problem(&c), "adapt_freq: must be 0 or 1");
+  c.range_bias_sigma = ON_R(0.0);
   on_filter* f = new on_filter;
   on_ephemeris_store* e = new on_ephemeris_store{};
   EXPECT_EQ(on_init(f, &c, e), ON_ERR_CONFIG);  // the filter refuses it too
@@ -147,6 +158,11 @@ TEST(Receiver, BadFilesNameFileLineAndKey) {
   EXPECT_NE(neg.find("range_bias.tau_s'"), std::string::npos) << neg;
   const std::string many = load_error("[range_bias]\nslots = 13\n");
   EXPECT_NE(many.find("range_bias.slots': value 13 out of range"), std::string::npos) << many;
+  // a detector threshold out of range
+  const std::string thr = load_error("[adaptive]\nthreshold = 0.1\n");
+  EXPECT_NE(thr.find("adaptive.threshold': value 0.1 out of range"), std::string::npos) << thr;
+  const std::string drift = load_error("[adaptive]\ndrift = -1.0\n");
+  EXPECT_NE(drift.find("adaptive.drift'"), std::string::npos) << drift;
   const std::string few = load_error("[filter]\nnum_select = 6\n[range_bias]\nslots = 4\n");
   EXPECT_NE(few.find("range_bias.slots': must be 0 or >= [filter] num_select"), std::string::npos)
       << few;

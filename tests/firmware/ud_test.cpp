@@ -14,6 +14,7 @@
 #include <random>
 
 extern "C" {
+#include "oscnav/on_adaptive.h"
 #include "oscnav/on_model.h"
 #include "oscnav/on_ud.h"
 }
@@ -334,6 +335,67 @@ TEST(UdResetState, RefusesBadInputAndLeavesTheFactorUntouched) {
   EXPECT_EQ(on_ud_reset_state(&ud, 3, 1, (on_real)NAN, &ws), ON_ERR_NUMERIC);
   EXPECT_EQ(on_ud_reset_state(nullptr, 3, 1, ON_R(1.0), &ws), ON_ERR_NULL);
   EXPECT_EQ(std::memcmp(&ud, &copy, sizeof ud), 0);
+}
+
+// Extra noise on one state (the adaptive filter's frequency noise) against P + dq e_s e_s'.
+TEST(UdAddStateNoise, MatchesTheDenseDefinition) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  double worst = 0.0;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = 5 + trial % (ON_MAX_STATES - 4);
+    on_ud ud{};
+    for (int i = 0; i < n; ++i) {
+      ud.d[i] = static_cast<on_real>(std::pow(10.0, 3.0 * uni(rng)));
+      for (int j = 0; j < n; ++j)
+        ud.u[i][j] = static_cast<on_real>((j > i) ? uni(rng) : (i == j ? 1.0 : 0.0));
+    }
+    for (const int s : {0, n / 2, n - 1}) {
+      on_ud work = ud;
+      on_real a[ON_MAX_STATES], b[ON_MAX_STATES];
+      const Mat before = covariance(work, n);
+      ASSERT_EQ(on_ud_add_state_noise(&work, n, s, ON_R(0.7), a, b), ON_OK);
+      Mat expect = before;
+      expect(s, s) += 0.7;
+      const Mat after = covariance(work, n);
+      for (int i = 0; i < n; ++i)
+        for (int j = 0; j < n; ++j) {
+          const double scale = std::sqrt(expect(i, i) * expect(j, j));
+          worst = std::max(worst, std::fabs(after(i, j) - expect(i, j)) / scale);
+        }
+    }
+  }
+  std::printf("add state noise: worst |P - P_dense| / (sigma_i sigma_j) = %.2e\n", worst);
+  EXPECT_LT(worst, kTol);
+  on_ud ud{};
+  const on_real sig[3] = {1, 2, 3};
+  on_ud_init_diag(&ud, 3, sig);
+  const on_ud copy = ud;
+  on_real a[ON_MAX_STATES], b[ON_MAX_STATES];
+  EXPECT_EQ(on_ud_add_state_noise(&ud, 3, 3, ON_R(1.0), a, b), ON_ERR_CONFIG);
+  EXPECT_EQ(on_ud_add_state_noise(&ud, 3, 1, ON_R(-1.0), a, b), ON_ERR_NUMERIC);
+  EXPECT_EQ(on_ud_add_state_noise(&ud, 3, 1, (on_real)NAN, a, b), ON_ERR_NUMERIC);
+  EXPECT_EQ(std::memcmp(&ud, &copy, sizeof ud), 0);
+}
+
+// The CUSUM (on_adaptive.h) on sequences whose answer is known by hand.
+TEST(Cusum, AlarmsWhereTheSumCrossesTheThresholdAndRestarts) {
+  on_cusum c;
+  on_cusum_init(&c);
+  // kappa 0.5, h 4: z = 3 gives 2.5, then 2 gives 4.0 (not > 4), then 1 gives 4.5: alarm
+  EXPECT_EQ(on_cusum_step(&c, ON_R(3.0), ON_R(0.5), ON_R(4.0)), 0);
+  EXPECT_EQ(on_cusum_step(&c, ON_R(2.0), ON_R(0.5), ON_R(4.0)), 0);
+  EXPECT_NEAR(static_cast<double>(on_cusum_value(&c)), 4.0, 1e-6);
+  EXPECT_EQ(on_cusum_step(&c, ON_R(1.0), ON_R(0.5), ON_R(4.0)), 1);
+  EXPECT_EQ(static_cast<double>(on_cusum_value(&c)), 0.0);  // restarted
+  // the lower sum: negative steps alarm alike
+  for (int k = 0; k < 2; ++k) EXPECT_EQ(on_cusum_step(&c, ON_R(-2.5), ON_R(0.5), ON_R(4.0)), 0);
+  EXPECT_EQ(on_cusum_step(&c, ON_R(-2.5), ON_R(0.5), ON_R(4.0)), 1);
+  // white N(0, 1)-sized values with kappa 0.5 drift back to 0; a NaN is ignored
+  EXPECT_EQ(on_cusum_step(&c, ON_R(0.4), ON_R(0.5), ON_R(4.0)), 0);
+  EXPECT_EQ(static_cast<double>(on_cusum_value(&c)), 0.0);
+  EXPECT_EQ(on_cusum_step(&c, (on_real)NAN, ON_R(0.5), ON_R(4.0)), 0);
+  EXPECT_EQ(static_cast<double>(on_cusum_value(&c)), 0.0);
 }
 
 TEST(Model, TransitionHasTheBlockStructureTheTimeUpdateNeeds) {

@@ -82,6 +82,12 @@ typedef struct {
   on_real iono_sigma;       /* [m] common vertical ionosphere Markov sigma, 0 = no such state
                                (only with range_bias_slots > 0) */
   on_real iono_tau;         /* [s] its correlation time */
+  /* Adaptive frequency noise (on_adaptive.h): the CUSUM on the common-mode range-rate
+   * innovation; on an alarm the frequency state's variance is raised by the squared
+   * common-mode innovation, so the epoch's updates can follow a step or excess noise. */
+  int32_t adapt_freq;      /* [-] 0: off (paper); 1: on */
+  on_real adapt_threshold; /* [-] alarm threshold h on the CUSUM, 0.5 .. 50 */
+  on_real adapt_drift;     /* [-] drift kappa, half the design shift in sigma of z, 0 .. 5 */
   /* Input validation limits. */
   on_real max_ins_gap;      /* [s] longer INS gaps are bridged and reported (ON_EVT_INS_GAP) */
   on_real max_epoch_lag;    /* [s] largest |INS time - GNSS epoch time| accepted */

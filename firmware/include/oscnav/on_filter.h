@@ -6,6 +6,7 @@
 #ifndef OSCNAV_ON_FILTER_H
 #define OSCNAV_ON_FILTER_H
 
+#include "oscnav/on_adaptive.h"
 #include "oscnav/on_config.h"
 #include "oscnav/on_ephemeris.h"
 #include "oscnav/on_integrity.h"
@@ -101,8 +102,12 @@ typedef struct {
   int32_t excluded_prn[ON_MAX_CHANNELS]; /* [-] their PRNs */
   int32_t num_used_prn;
   int32_t used_prn[ON_MAX_CHANNELS];
-  on_real gdop;   /* [-] of the used set */
-  int32_t status; /* [-] status of the last epoch */
+  on_real gdop;       /* [-] of the used set */
+  on_real freq_test;  /* [-] common-mode range-rate statistic z of the epoch (on_adaptive.h),
+                         computed whether or not adaptation is on; 0 without range rates */
+  on_real freq_cusum; /* [-] the CUSUM after it (0 right after an alarm) */
+  int32_t freq_alarm; /* [-] 1 = the CUSUM fired this epoch (noise added if adapt_freq) */
+  int32_t status;     /* [-] status of the last epoch */
 } on_diagnostics;
 
 /* Per-channel geometry of one epoch (scratch). */
@@ -163,6 +168,7 @@ typedef struct {
   on_ins_fix jump_candidate; /* last sample refused as a discontinuity */
   int32_t fault_flag;        /* [-] 1 = the monitor has an unexcluded fault this epoch */
   on_fde_state fde;
+  on_cusum freq_cusum; /* adaptive frequency noise detector (on_adaptive.h) */
 } on_filter;
 
 /* eph must outlive the filter and be zero-initialised or cleared (on_ephemeris_store_clear)

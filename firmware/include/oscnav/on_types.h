@@ -87,6 +87,7 @@ typedef enum {
   ON_EVT_FAULT_UNEXCLUDED, /* ... and no exclusion was possible (health degraded) */
   ON_EVT_EPHEMERIS_NEW,    /* an ephemeris set accepted: the first of its PRN or a new IODE/toe */
   ON_EVT_EPHEMERIS_REPEAT, /* a repeat of the held set (same IODE and toe): ignored */
+  ON_EVT_FREQ_ALARM,       /* adaptive filter: the frequency CUSUM fired (noise added to d) */
   ON_EVT_COUNT
 } on_event;
 

@@ -113,6 +113,13 @@ on_status on_ud_scalar_update(on_ud* ud, int32_t n, on_real* x, on_real nu, on_r
  * variance that is not finite and > 0 (ud unchanged in both cases). */
 on_status on_ud_reset_state(on_ud* ud, int32_t n, int32_t s, on_real variance, on_ud_workspace* ws);
 
+/* P <- P + dq e_s e_s' (extra noise on state s alone, dq >= 0): one Agee-Turner rank-one
+ * update (Bierman 1977, V.3.3) over rows 0..s; a and b are caller scratch of n entries each
+ * (the adaptive filter's frequency noise). ON_ERR_CONFIG for s outside 0..n-1, ON_ERR_NUMERIC
+ * for a dq that is negative or not finite (ud unchanged). */
+on_status on_ud_add_state_noise(on_ud* ud, int32_t n, int32_t s, on_real dq, on_real* a,
+                                on_real* b);
+
 /* P_ii = sum_j U_ij^2 D_j. */
 on_real on_ud_variance(const on_ud* ud, int32_t n, int32_t i);
 

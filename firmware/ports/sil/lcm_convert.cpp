@@ -51,7 +51,8 @@ static_assert(+ON_EVT_FAULT_DETECTED == +Diag::EVT_FAULT_DETECTED &&
               +ON_EVT_FAULT_EXCLUDED == +Diag::EVT_FAULT_EXCLUDED &&
               +ON_EVT_FAULT_UNEXCLUDED == +Diag::EVT_FAULT_UNEXCLUDED &&
               +ON_EVT_EPHEMERIS_NEW == +Diag::EVT_EPHEMERIS_NEW &&
-              +ON_EVT_EPHEMERIS_REPEAT == +Diag::EVT_EPHEMERIS_REPEAT);
+              +ON_EVT_EPHEMERIS_REPEAT == +Diag::EVT_EPHEMERIS_REPEAT &&
+              +ON_EVT_FREQ_ALARM == +Diag::EVT_FREQ_ALARM);
 
 on_ins_sample to_ins(const oscnav::ins_t& m) {
   on_ins_sample s{};
@@ -180,6 +181,9 @@ oscnav::filter_diag_t to_filter_diag(const on_diagnostics& d, int64_t seq, int64
   for (int r = 0; r < ON_REJ_COUNT; ++r)
     m.rejected_by_reason[r] = static_cast<int32_t>(d.rejected[r]);
   for (int k = 0; k < ON_EVT_COUNT; ++k) m.events[k] = static_cast<int32_t>(d.events[k]);
+  m.freq_test = static_cast<double>(d.freq_test);
+  m.freq_cusum = static_cast<double>(d.freq_cusum);
+  m.freq_alarm = static_cast<int8_t>(d.freq_alarm);
   return m;
 }
 

@@ -210,6 +210,14 @@ void read_range_bias(const Reader& root, on_config& c) {
     b.fail_key("slots", "must be 0 or >= [filter] num_select (one slot per selected satellite)");
 }
 
+// Adaptive frequency noise (on_adaptive.h).
+void read_adaptive(const Reader& root, on_config& c) {
+  const Reader a = root.table("adaptive");
+  c.adapt_freq = a.boolean("enabled") ? 1 : 0;
+  c.adapt_threshold = static_cast<on_real>(a.number("threshold", 0.5, 50.0));
+  c.adapt_drift = static_cast<on_real>(a.number("drift", 0.0, 5.0));
+}
+
 void read_initial_sigma(const Reader& root, on_config& c) {
   const Reader s = root.table("initial_sigma");
   auto set = [&](int i, const char* key, double lo, double hi) {
@@ -271,6 +279,7 @@ Receiver load_receiver(const std::string& path) {
   c.warmup_tau = static_cast<on_real>(warmup_tau);
   read_ins(root, c);
   read_range_bias(root, c);
+  read_adaptive(root, c);
   const double p_x1f = static_cast<double>(c.p0_sigma[ON_S_X1F]);
   const double p_x2f = static_cast<double>(c.p0_sigma[ON_S_X2F]);
   read_initial_sigma(root, c);

@@ -47,6 +47,8 @@ struct MissionResult {
   std::vector<int32_t> rejected_gate;   // [-] cumulative gate rejections
   std::vector<int32_t> rejected_input;  // [-] cumulative input rejections (all other reasons)
   std::vector<int32_t> excluded_fault;  // [-] cumulative satellite-epochs excluded
+  std::vector<double> freq_test;        // [-] adaptive detector statistic z (on_adaptive.h)
+  std::vector<int32_t> freq_alarm;      // [-] 1 = its CUSUM fired
   std::vector<double> nees;             // [-] after the update, n dof (NaN if not updated)
   // every NAV_SOLUTION message, LCM-encoded, concatenated (only if asked for)
   std::vector<uint8_t> nav_encoded;

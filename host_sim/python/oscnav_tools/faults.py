@@ -36,6 +36,7 @@ EVENTS = [
     "fault_unexcluded",
     "ephemeris_new",
     "ephemeris_repeat",
+    "freq_alarm",
 ]
 # The events that are the receiver's reaction to a fault (the ephemeris-store events are the
 # navigation message's normal flow: a new set every IODE change, a repeat every 30 s).

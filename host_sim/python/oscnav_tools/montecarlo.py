@@ -89,6 +89,8 @@ def mission_tables(d: dict) -> tuple[dict, dict]:
         "nis_dof": d["num_accepted"].astype(np.int32),
         "rejected_gate": d["rejected_gate"].astype(np.int32),
         "rejected_input": d["rejected_input"].astype(np.int32),
+        "freq_test": d["freq_test"].astype(np.float64),
+        "freq_alarm": d["freq_alarm"].astype(np.int32),
     }
     if len(d["t"]) == 0:
         samples = {"t": np.zeros(0), "phase": np.zeros(0, np.int32)}
