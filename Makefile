@@ -19,7 +19,7 @@ export OSCNAV_OUT_DIR := $(value OUT)
 PYPATH    := $(CURDIR)/$(BUILD)/lcm_types/python/oscnav_lcm:$(CURDIR)/host_sim/python
 export PYTHONPATH := $(PYPATH)
 
-.PHONY: deps build firmware pil test sim sil spy can candump bench fuzz clean format lint montecarlo tradeoff replay
+.PHONY: deps build firmware pil test sim sil spy can candump bench fuzz clean format lint montecarlo tradeoff filter-design replay
 
 deps:
 	@bash tools/deps.sh
@@ -76,6 +76,13 @@ montecarlo: build
 	  $${OSCNAV_OUT_DIR:+--out-dir "$$OSCNAV_OUT_DIR"}
 	@exec env PYTHONPATH=$(CURDIR)/host_sim/python $(PY) -m oscnav_tools.ensemble \
 	  "$${OSCNAV_OUT_DIR:-out/mc}/$${OSCNAV_CAMPAIGN:-default}"
+
+# Filter design beyond the paper (consistent ranging, all in view, adaptive filter) on
+# ensembles: out/mc/<CAMPAIGN or filter_design>/index.html. N= runs per pair (default 20).
+filter-design: build
+	@exec env PYTHONPATH=$(CURDIR)/host_sim/python $(PY) -m oscnav_tools.filter_design \
+	  $${OSCNAV_N:+-n "$$OSCNAV_N"} --campaign "$${OSCNAV_CAMPAIGN:-filter_design}" \
+	  $${OSCNAV_WORKERS:+--workers "$$OSCNAV_WORKERS"}
 
 # The modified filter's trade-off (issue 13): its knobs over a benign and a harsh world on
 # ensembles, the Pareto front (out/mc/<CAMPAIGN or tradeoff>/index.html). N= runs (default 20).

@@ -7,7 +7,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 source tools/m7_qemu.sh
 for sc in baseline modified_benign baseline:all_in_view baseline:consistent \
-  baseline:consistent_all_in_view; do
+  baseline:consistent_all_in_view shock:adaptive; do
   d=$(m7_run_scenario build/firmware/m7/oscnav_pil.elf "$sc" out/bench/pil)
   echo "-- $sc"
   grep "PIL bench" "$d/console.txt" | sed 's/^PIL bench: /  M7 /'

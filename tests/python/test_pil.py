@@ -62,8 +62,10 @@ FEW_SATELLITES = ROOT / "scenarios" / "faults" / "few_satellites.toml"
         # slots are released and reassigned on the M7 exactly as on the host
         (FEW_SATELLITES, "consistent", 25),
         (FEW_SATELLITES, "consistent_all_in_view", 33),
+        # the adaptive filter on the shock: its CUSUM alarms and noise additions on the M7
+        (ROOT / "scenarios" / "shock.toml", "adaptive", 20),
     ],
-    ids=["paper", "consistent", "consistent_all_in_view"],
+    ids=["paper", "consistent", "consistent_all_in_view", "adaptive"],
 )
 def test_cortex_m7_build_matches_host_build(tmp_path, scenario, receiver, states):
     res, host, pil = run_pil(tmp_path, scenario, receiver=receiver)

@@ -18,9 +18,9 @@ def test_pareto_front_is_the_non_dominated_set():
 
 def test_grid_holds_the_paper_filters_once():
     names = [n for n, _ in tradeoff.variants(tradeoff.GRIDS["full"])]
-    assert names[:2] == ["paper", "modified"] and len(set(names)) == len(names)
+    assert names[:3] == ["paper", "modified", "adaptive"] and len(set(names)) == len(names)
     assert "nowarm_q0" not in names and "warm_q1_s3.05_tau100" not in names
-    assert len(names) == 2 + 6 + 7 * 9 - 1  # 7 noise levels, 3 x 3 warm-up priors, 2 copies out
+    assert len(names) == 3 + 6 + 7 * 9 - 1  # 7 noise levels, 3 x 3 warm-up priors, 2 copies out
 
 
 def test_small_campaign(tmp_path):

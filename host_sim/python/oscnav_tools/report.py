@@ -401,6 +401,45 @@ def _tradeoff_result() -> dict:
     return res
 
 
+def _filter_design_result() -> tuple:
+    """The newest filter-design campaign under out/mc (make sil, make filter-design): (its
+    result, the directory), or ({}, None)."""
+    mc = paths.OUT / "mc"
+    files = (
+        sorted(mc.glob("*/filter_design.json"), key=lambda p: p.stat().st_mtime)
+        if mc.is_dir()
+        else []
+    )
+    if not files:
+        return {}, None
+    res = json.loads(files[-1].read_text())
+    res["campaign"] = files[-1].parent.name
+    return res, files[-1].parent
+
+
+def _filter_design_html(report_dir) -> str:
+    """The filter-design section: consistency, all in view, the adaptive filter, the detector
+    curve and the M7 cost per option (the figure copied beside the report's)."""
+    import shutil  # noqa: PLC0415
+
+    from . import filter_design  # noqa: PLC0415
+
+    res, where = _filter_design_result()
+    head = '<h2 id="filter-design">Filter design: consistent ranging, all in view, adaptive</h2>'
+    if not res:
+        return head + (
+            "<p>No filter-design campaign yet: <code>make filter-design</code> (or the full "
+            "<code>make sil</code>) runs the receiver options on ensembles.</p>"
+        )
+    shutil.copyfile(where / "detector.png", Path(report_dir) / "fd_detector.png")
+    return (
+        head
+        + f"<p>Campaign <code>{html.escape(res['campaign'])}</code>: receivers/*.toml options on "
+        'ensembles paired by seed (docs/firmware.md "Consistent ranging" and "Adaptive '
+        'frequency noise").</p>' + filter_design.html_section(res, img="fd_detector.png")
+    )
+
+
 def _real_data() -> tuple:
     """The newest replay of real data under out/replay (make replay; the full `make sil` runs
     station 0759): (its summary.json, the directory), or ({}, None)."""
@@ -610,6 +649,8 @@ def build(
                 ),
                 # the newest trade-off campaign (make tradeoff): the Pareto fronts
                 "tradeoff": _tradeoff_result(),
+                # the newest filter-design campaign: consistency, adaptive filter, detector
+                "filter_design": _filter_design_result()[0],
                 # the newest replay of real data (make replay): oscnav beside RTKLIB
                 "real_data": _real_data_summary(_real_data()[0]),
                 "faults": {
@@ -626,6 +667,7 @@ def build(
         page = page.replace("</body></html>", section + "</body></html>")
     page = page.replace("</body></html>", _real_data_html(REPORT) + "</body></html>")
     page = page.replace("</body></html>", _tradeoff_html(REPORT) + "</body></html>")
+    page = page.replace("</body></html>", _filter_design_html(REPORT) + "</body></html>")
     page = page.replace("</body></html>", _campaigns_html(REPORT) + "</body></html>")
     (REPORT / "index.html").write_text(page)
     print_table(summ)

@@ -7,14 +7,16 @@ that nothing was dropped, stops every process (on success, failure and Ctrl-C al
 analyses the log. Logs go to out/sil/<scenario>/run.lcmlog, the report to out/report/.
 
   python -m oscnav_tools.sil [--scenario NAME ...] [--realtime] [--no-sweep] [--no-faults]
-                             [--no-replay]
+                             [--no-replay] [--no-filter-design]
                              [--out-dir DIR]
 
 A scenario is a name under scenarios/ (e.g. `baseline`, `faults/clock_jump`); anything that
 resolves outside scenarios/ is refused. The full suite also runs the fault campaign
 (scenarios/faults/) for the report's "faults and integrity" section unless --no-faults, and
 the replay of real data (replay.py: station 0759 beside RTKLIB) for its "real data" section
-unless --no-replay.
+unless --no-replay, and the filter-design ensembles (filter_design.py: consistent ranging, all in
+view, the adaptive filter, 20 runs per pair, about a minute on two cores) for its "filter
+design" section unless --no-filter-design.
 SIGINT, SIGTERM and SIGHUP stop every process of the run and remove its namespace and pid file;
 so does the death of the parent (make). A full disk or an unwritable output directory gives
 one message and exit status 1. Exit status: 0 ok, 1 a run failed, 2 bad arguments, 130
@@ -441,6 +443,11 @@ def main(argv=None) -> int:
     ap.add_argument(
         "--no-replay", action="store_true", help="skip the real-data replay (station 0759)"
     )
+    ap.add_argument(
+        "--no-filter-design",
+        action="store_true",
+        help="skip the filter-design ensembles (consistent ranging, adaptive filter)",
+    )
     ap.add_argument("--out-dir", help="output root instead of out/ (logs, report)")
     ap.add_argument("--url", default=paths.DEFAULT_URL)
     ap.add_argument("--inner", help=argparse.SUPPRESS)
@@ -490,6 +497,7 @@ def main(argv=None) -> int:
             return 2
     with_faults = not args.scenario and not args.no_faults and not args.realtime
     with_replay = not args.scenario and not args.no_replay and not args.realtime
+    with_design = not args.scenario and not args.no_filter_design and not args.realtime
     for sig in (signal.SIGTERM, signal.SIGHUP):
         signal.signal(sig, _raise_interrupt)
     _die_with_parent()
@@ -552,6 +560,14 @@ def main(argv=None) -> int:
                     replay.rinex_input.RinexError) as e:  # fmt: skip
                 print(f"make sil: error: real-data replay: {e}", file=sys.stderr)
                 failed.append("replay")
+        if with_design:  # the full suite: the filter-design ensembles too
+            from . import filter_design  # noqa: PLC0415
+
+            print("[sil] filter design: ensembles of the receiver options (20 runs per pair)",
+                  flush=True)  # fmt: skip
+            if filter_design.main(["-n", "20", "--out-dir", str(paths.OUT / "mc")]) != 0:
+                print("make sil: error: the filter-design ensembles failed", file=sys.stderr)
+                failed.append("filter_design")
         # One scenario's (or a few's) report goes beside the suite's, never over it.
         report_dir = paths.OUT / "report"
         if args.scenario and not args.out_dir:

@@ -52,7 +52,8 @@ PAPER_WARMUP = (3.05, 100.0)  # [m/s], [s] the modified filter's warm-up prior a
 def variants(grid: dict) -> list:
     """(name, receiver-file overrides) of every filter of the grid, the paper's two first
     (receivers/paper.toml, receivers/modified.toml; the grid's copies of them are skipped)."""
-    out = [("paper", None), ("modified", None)]
+    # the adaptive filter (receivers/adaptive.toml, item 4) is placed against the same front
+    out = [("paper", None), ("modified", None), ("adaptive", None)]
     for q in grid["q_scale"]:
         noise = q * PAPER_Q
         if q != 0.0:  # q = 0 without the warm-up state is the paper's filter
@@ -135,7 +136,8 @@ def figure(res: dict, path: Path) -> None:
         front = [names.index(n) for n in res["front"][q]]
         order = sorted(front, key=lambda i: b[i])
         ax.plot(b[order], h[order], "o-", color="tab:blue", ms=5, label="Pareto front")
-        for n, mk, col in (("paper", "s", "tab:red"), ("modified", "D", "tab:green")):
+        for n, mk, col in (("paper", "s", "tab:red"), ("modified", "D", "tab:green"),
+                           ("adaptive", "*", "tab:purple")):  # fmt: skip
             i = names.index(n)
             ax.scatter([b[i]], [h[i]], marker=mk, s=60, color=col, zorder=5, label=f"{n} filter")
         ax.set_xlabel(f"benign (baseline) RMS {q}")
@@ -159,8 +161,9 @@ def write_html(res: dict, path: Path) -> None:
         "collapse;font-size:14px}td,th{border:1px solid #bbb;padding:3px 6px}</style></head><body>",
         f"<h1>The modified filter's trade-off: benign vs harsh, {res['runs']} runs each</h1>",
         "<p>Ensemble RMS over every sample of every run; the same seeds for every filter and "
-        "both worlds. The paper's filter (20 states) and its modified filter (21 states, "
-        f"q = {PAPER_Q:g} (m/s)<sup>2</sup>/s) are marked.</p>",
+        "both worlds. The paper's filter (20 states), its modified filter (21 states, "
+        f"q = {PAPER_Q:g} (m/s)<sup>2</sup>/s) and the adaptive filter (the paper's with a "
+        "frequency CUSUM, receivers/adaptive.toml) are marked.</p>",
         "<a href='tradeoff.png'><img src='tradeoff.png' alt='Pareto fronts'></a>",
     ]
     for q, front in res["front"].items():
@@ -169,7 +172,7 @@ def write_html(res: dict, path: Path) -> None:
         for n in sorted(front, key=lambda n: res["rms"][n]["benign"][q]):
             r = res["rms"][n]
             parts.append(f"<tr><td>{esc(n)}</td><td>{r['benign'][q]:.4g}</td><td>{r['harsh'][q]:.4g}</td></tr>")  # fmt: skip
-        for n in ("paper", "modified"):
+        for n in ("paper", "modified", "adaptive"):
             if n not in front:
                 r = res["rms"][n]
                 parts.append(f"<tr><td><i>{n} (off the front)</i></td><td>{r['benign'][q]:.4g}</td><td>{r['harsh'][q]:.4g}</td></tr>")  # fmt: skip
