@@ -18,14 +18,23 @@ int32_t on_config_iono_state(const on_config* cfg) {
   return slots_of(cfg) > 0 && cfg->iono_sigma > ON_R(0.0) ? on_config_num_base_states(cfg) : -1;
 }
 
-int32_t on_config_first_slot(const on_config* cfg) {
+int32_t on_config_doppler_state(const on_config* cfg) {
+  if (slots_of(cfg) == 0 || !(cfg->doppler_count_s > ON_R(0.0))) return -1;
   return on_config_num_base_states(cfg) + (on_config_iono_state(cfg) >= 0 ? 1 : 0);
+}
+
+int32_t on_config_first_slot(const on_config* cfg) {
+  return on_config_num_base_states(cfg) + (on_config_iono_state(cfg) >= 0 ? 1 : 0) +
+         (on_config_doppler_state(cfg) >= 0 ? 1 : 0);
 }
 
 on_real on_config_initial_sigma(const on_config* cfg, int32_t i) {
   if (i < 0 || i >= ON_MAX_STATES) return ON_R(0.0);
   if (i < on_config_num_base_states(cfg)) return cfg->p0_sigma[i];
-  return i == on_config_iono_state(cfg) ? cfg->iono_sigma : cfg->range_bias_sigma;
+  if (i == on_config_iono_state(cfg)) return cfg->iono_sigma;
+  if (i == on_config_doppler_state(cfg)) /* white FM over the count: q_b / T */
+    return (on_real)sqrt((double)cfg->q_b / (double)cfg->doppler_count_s);
+  return cfg->range_bias_sigma;
 }
 
 int32_t on_config_num_states(const on_config* cfg) {
@@ -120,6 +129,7 @@ on_status on_config_default(on_config* cfg, on_filter_kind kind) {
   cfg->range_bias_tau = (on_real)3600.0; /* [assumed] satellite clock and orbit */
   cfg->iono_sigma = (on_real)2.0;        /* [assumed] vertical ionosphere residual */
   cfg->iono_tau = (on_real)1800.0;       /* [assumed] */
+  cfg->doppler_count_s = (on_real)0.0;   /* [paper] range-rate noise independent per channel */
   cfg->adapt_freq = 0;                   /* [paper] no adaptation */
   cfg->adapt_threshold = (on_real)4.0;   /* [assumed] see docs/firmware.md */
   cfg->adapt_drift = (on_real)0.5;       /* [assumed] tuned for a 1-sigma shift */
@@ -168,6 +178,10 @@ static const char* filter_problem(const on_config* cfg) {
     ON_REQUIRE(nonneg(cfg->iono_sigma), "iono_sigma: must be finite and >= 0");
     ON_REQUIRE(cfg->iono_sigma == ON_R(0.0) || positive(cfg->iono_tau),
                "iono_tau: must be finite and > 0");
+    ON_REQUIRE(cfg->doppler_count_s >= ON_R(0.0) && cfg->doppler_count_s <= ON_R(100.0),
+               "doppler_count_s: must be 0 .. 100");
+    ON_REQUIRE(cfg->doppler_count_s == ON_R(0.0) || cfg->q_b > ON_R(0.0),
+               "doppler_count_s: needs white FM in the clock model (q_b > 0)");
   }
   const int32_t n = on_config_num_base_states(cfg);
   for (int32_t i = 0; i < n; ++i)

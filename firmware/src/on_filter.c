@@ -556,6 +556,14 @@ on_status on_range_bias_follow(on_filter* f, const int32_t* prns, int32_t num) {
   if (num < 0 || num > slots) return ON_ERR_RANGE;
   for (int32_t i = 0; i < num; ++i)
     if (prns[i] < 1 || prns[i] > ON_MAX_SV || in_list(prns, i, prns[i])) return ON_ERR_RANGE;
+  const int32_t dop = on_config_doppler_state(&f->cfg);
+  if (dop >= 0) { /* a new Doppler count: its common clock noise is drawn afresh */
+    const on_real s0 = on_config_initial_sigma(&f->cfg, dop);
+    const on_status st = on_ud_reset_state(&f->ud, f->n, dop, s0 * s0, &f->work.ud);
+    if (st != ON_OK) return st;
+    f->x[dop] = ON_R(0.0);
+    f->x_out[dop] = ON_R(0.0);
+  }
   for (int32_t k = 0; k < slots; ++k) { /* leaving: its state is removed (reset, released) */
     if (f->bias_prn[k] == 0 || in_list(prns, num, f->bias_prn[k])) continue;
     const on_status st = reset_slot(f, k);

@@ -330,11 +330,13 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
     col->len = last + 1;
     col->dq = cache->dq[j];
   }
+  const int32_t dop = n > nb ? on_config_doppler_state(cfg) : -1;
   for (int32_t i = nb; i < n; ++i) { /* ionosphere and range biases: diagonal Phi, unit noise */
     on_sparse_row* row = &out->phi[i];
     row->nnz = 1;
     row->col[0] = (uint8_t)i;
-    row->val[0] = i == iono ? cache->iono_phi : cache->bias_phi;
+    row->val[0] = i == iono ? cache->iono_phi : (i == dop ? ON_R(1.0) : cache->bias_phi);
+    if (i == dop) continue; /* constant between epochs: the filter resets it at each one */
     set_unit_noise(&out->noise[q++], i, (double)(i == iono ? cache->iono_dq : cache->bias_dq));
   }
   out->nq = q;
@@ -363,9 +365,12 @@ void on_model_f_apply(const on_config* cfg, int32_t n, const on_f_rows* f, const
     for (int j = 0; j < nc; ++j) acc += a[i][j] * (double)x[ON_S_B + j];
     xd[ON_S_B + i] = (on_real)acc;
   }
-  const int32_t iono = on_config_iono_state(cfg);
-  for (int32_t i = nb; i < n; ++i) /* ionosphere and range biases */
-    xd[i] = (on_real)(-(double)x[i] / (double)(i == iono ? cfg->iono_tau : cfg->range_bias_tau));
+  const int32_t iono = on_config_iono_state(cfg), dop = on_config_doppler_state(cfg);
+  for (int32_t i = nb; i < n; ++i) /* ionosphere, range biases (the Doppler state: constant) */
+    xd[i] =
+        i == dop
+            ? ON_R(0.0)
+            : (on_real)(-(double)x[i] / (double)(i == iono ? cfg->iono_tau : cfg->range_bias_tau));
 }
 
 void on_model_phi_dense(const on_model_discrete* m, int32_t n, on_real phi[][ON_MAX_STATES]) {
@@ -403,11 +408,16 @@ void on_model_h_prr(const on_config* cfg, int32_t n, const double u[3], on_spars
   const uint8_t cols[6] = {ON_S_VN, ON_S_VE, ON_S_VD, ON_S_D, ON_S_X1F, ON_S_WARMUP};
   const on_real vals[6] = {(on_real)u[0], (on_real)u[1], (on_real)u[2],
                            ON_R(1.0),     ON_R(1.0),     ON_R(1.0)};
-  (void)n;
   const int32_t m = cfg->kind == ON_FILTER_MODIFIED ? 6 : 5;
   for (int32_t q = 0; q < m; ++q) {
     h->col[q] = cols[q];
     h->val[q] = vals[q];
   }
   h->nnz = m;
+  const int32_t dop = on_config_doppler_state(cfg); /* the common clock noise of the count */
+  if (dop > ON_S_WARMUP && dop < n) {
+    h->col[m] = (uint8_t)dop;
+    h->val[m] = ON_R(1.0);
+    h->nnz = m + 1;
+  }
 }

@@ -265,6 +265,9 @@ MissionResult run_matched_model(const sim::Scenario& sc, const on_config& cfg, u
     const int32_t prns[4] = {1, 2, 3, 4};  // the same four all along: their slots stay theirs
     if (on_range_bias_follow(f.get(), prns, 4) != ON_OK)
       throw std::runtime_error("matched model: range-bias slots");
+    const int dop = n > f->nb ? on_config_doppler_state(&cfg) : -1;
+    if (dop >= 0)  // the filter drew its common range-rate noise afresh: so does the truth
+      x(dop) = static_cast<double>(on_config_initial_sigma(&cfg, dop)) * rng();
     for (int s = 0; s < 4; ++s) {
       const double az = az0[s] + 2.0 * kPi * t / 43082.0;
       const double u[3] = {std::cos(el[s]) * std::cos(az), std::cos(el[s]) * std::sin(az),

@@ -74,6 +74,9 @@ McResult run_monte_carlo(const char* kind, int runs) {
       int32_t before[ON_MAX_RANGE_BIAS];
       std::copy(f.bias_prn, f.bias_prn + ON_MAX_RANGE_BIAS, before);
       EXPECT_EQ(on_range_bias_follow(&f, prns, 4), ON_OK);
+      const int dop = rotate ? on_config_doppler_state(&cfg) : -1;
+      if (dop >= 0)  // the common range-rate clock noise of this epoch's Doppler count
+        x(dop) = static_cast<double>(on_config_initial_sigma(&cfg, dop)) * rng.normal();
       for (int k = 0; k < f.n - f.rb0; ++k)
         if (f.bias_prn[k] != before[k]) {
           x(f.rb0 + k) = static_cast<double>(cfg.range_bias_sigma) * rng.normal();
@@ -158,4 +161,5 @@ TEST_P(MatchedModel, AverageNeesAndNisInside95PercentBounds) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Configurations, MatchedModel,
-                         ::testing::Values("paper", "modified", "consistent"));
+                         ::testing::Values("paper", "modified", "consistent",
+                                           "consistent_all_in_view"));

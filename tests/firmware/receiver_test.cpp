@@ -65,7 +65,7 @@ TEST(Receiver, ShippedFilesLoadWithThePapersNumbers) {
   EXPECT_EQ(p.range_bias_slots, 0);  // the paper's ranging errors are white
   const on_config c = sil::load_receiver(kReceivers + "consistent_all_in_view.toml").config;
   EXPECT_EQ(c.range_bias_slots, 12);
-  EXPECT_EQ(on_config_num_states(&c), 33);  // 20 + ionosphere + 12 slots
+  EXPECT_EQ(on_config_num_states(&c), 34);  // 20 + ionosphere + Doppler + 12 slots
   // The paper receiver equals what the suite flew before receiver files existed, when the SIL
   // port derived its configuration from the baseline truth (the derivation written out).
   const sim::Scenario sc = sim::load_scenario(OSCNAV_SOURCE_DIR "/scenarios/baseline.toml");

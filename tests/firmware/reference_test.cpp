@@ -47,6 +47,11 @@ TEST(Reference, FirmwareAgreesWithJosephFormEigenFilterEpochByEpoch) {
       std::copy(f.bias_prn, f.bias_prn + ON_MAX_RANGE_BIAS, slot_before);
       ASSERT_EQ(on_gnss_epoch_in(&f, &r.u.epoch), ON_OK);
       if (f.epoch_utime != t_cov) ref.propagate(f.model);
+      const int dop = f.n > f.nb ? on_config_doppler_state(&cfg) : -1;
+      if (dop >= 0) {  // the common range-rate clock noise: a fresh draw every epoch
+        const double s0 = static_cast<double>(on_config_initial_sigma(&cfg, dop));
+        ref.reset_state(dop, s0 * s0);
+      }
       for (int k = 0; k < f.n - f.rb0; ++k)
         if (f.bias_prn[k] != slot_before[k]) {  // released or handed to another satellite
           ref.reset_state(f.rb0 + k, bias_var);

@@ -34,6 +34,6 @@ def test_consistent_receiver_matched_model_ensemble_is_chi_square_consistent(tmp
     lo, hi = c["nees_bounds"]
     print(f"consistent, matched model: NEES {c['nees_mean']:.2f} in [{lo:.2f}, {hi:.2f}] "
           f"({c['states']} states), NIS/meas {c['nis_mean']:.3f} in {c['nis_bounds']}")  # fmt: skip
-    assert c["states"] == 25  # 20 + ionosphere + 4 range-bias slots
+    assert c["states"] == 26  # 20 + ionosphere + Doppler + 4 range-bias slots
     assert lo <= c["nees_mean"] <= hi
     assert c["nis_bounds"][0] <= c["nis_mean"] <= c["nis_bounds"][1]

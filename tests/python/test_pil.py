@@ -60,8 +60,8 @@ FEW_SATELLITES = ROOT / "scenarios" / "faults" / "few_satellites.toml"
         (BASELINE, None, 20),
         # consistent ranging on the outage of all but 3 satellites (200-260 s): the range-bias
         # slots are released and reassigned on the M7 exactly as on the host
-        (FEW_SATELLITES, "consistent", 25),
-        (FEW_SATELLITES, "consistent_all_in_view", 33),
+        (FEW_SATELLITES, "consistent", 26),
+        (FEW_SATELLITES, "consistent_all_in_view", 34),
         # the adaptive filter on the shock: its CUSUM alarms and noise additions on the M7
         (ROOT / "scenarios" / "shock.toml", "adaptive", 20),
     ],

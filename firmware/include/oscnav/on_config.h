@@ -40,8 +40,11 @@ enum {
 };
 /* Consistent ranging (range_bias_slots > 0) appends, after the 20 or 21 above, a common
  * vertical ionosphere state I [m] when iono_sigma > 0 (each pseudo-range sees F(el) I, F the
- * IS-GPS-200 20.3.3.5.2.6 obliquity factor), then one range-bias slot per selected satellite
- * [m]: its own slowly correlated ranging error (satellite clock and orbit, troposphere). */
+ * IS-GPS-200 20.3.3.5.2.6 obliquity factor), a common range-rate clock-noise state [m/s] when
+ * doppler_count_s > 0 (the white-FM part of the receiver clock's mean frequency over the
+ * Doppler count, the same in every satellite's range rate; reset to its prior every epoch),
+ * then one range-bias slot per selected satellite [m]: its own slowly correlated ranging error
+ * (satellite clock and orbit, troposphere). */
 
 typedef struct {
   on_filter_kind kind; /* paper (20 states) or modified (21) */
@@ -82,6 +85,8 @@ typedef struct {
   on_real iono_sigma;       /* [m] common vertical ionosphere Markov sigma, 0 = no such state
                                (only with range_bias_slots > 0) */
   on_real iono_tau;         /* [s] its correlation time */
+  on_real doppler_count_s;  /* [s] the receiver's Doppler count interval T: a common range-rate
+                               state of sigma sqrt(q_b / T) = c sqrt(h0 / (2 T)), 0 = none */
   /* Adaptive frequency noise (on_adaptive.h): the CUSUM on the common-mode range-rate
    * innovation; on an alarm the frequency state's variance is raised by the squared
    * common-mode innovation, so the epoch's updates can follow a step or excess noise. */
@@ -144,6 +149,9 @@ int32_t on_config_num_base_states(const on_config* cfg);
 
 /* Index of the common ionosphere state, -1 without one. */
 int32_t on_config_iono_state(const on_config* cfg);
+
+/* Index of the common range-rate clock-noise state, -1 without one. */
+int32_t on_config_doppler_state(const on_config* cfg);
 
 /* Index of the first range-bias slot (= the number of states without the slots). */
 int32_t on_config_first_slot(const on_config* cfg);

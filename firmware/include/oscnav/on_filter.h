@@ -192,7 +192,9 @@ on_status on_get_covariance(const on_filter* f, on_real p[][ON_MAX_STATES]);
  * on_begin_epoch clears the per-epoch diagnostics. */
 on_status on_propagate(on_filter* f);
 /* Range-bias slots (range_bias_slots > 0) follow a selected set of num distinct PRNs
- * (on_gnss_epoch_in calls it with the epoch's selection): a slot whose satellite left is reset
+ * (on_gnss_epoch_in calls it with the epoch's selection; the common range-rate clock-noise
+ * state, if configured, is reset to its prior here too, once per epoch): a slot whose satellite
+ * left is reset
  * to the prior and released, each satellite without one gets a free slot, reset to the prior
  * (estimate 0, sigma range_bias_sigma, uncorrelated: on_ud_reset_state). A no-op without range
  * biases; ON_ERR_RANGE for more PRNs than slots, a PRN outside 1..32 or one twice. */

@@ -20,8 +20,9 @@ typedef double on_real; /* filter arithmetic precision (default) */
 #define ON_MAX_CHANNELS 12    /* [-] receiver channels */
 #define ON_MAX_RANGE_BIAS 12  /* [-] range-bias states (consistent ranging): one per channel */
 #define ON_MAX_BASE_STATES 21 /* [-] paper filter 20, modified filter 21 */
-#define ON_MAX_STATES (ON_MAX_BASE_STATES + 1 + ON_MAX_RANGE_BIAS) /* [-] + iono + biases: 34 */
-#define ON_MAX_SV 32                                               /* [-] GPS PRNs 1..32 */
+/* [-] + ionosphere + common range-rate clock noise + range biases: 35 */
+#define ON_MAX_STATES (ON_MAX_BASE_STATES + 2 + ON_MAX_RANGE_BIAS)
+#define ON_MAX_SV 32 /* [-] GPS PRNs 1..32 */
 /* [-] columns of the process-noise factor G: 3 velocity + 3 gyro + 1 baro + 5 clock, and one
  * for the common ionosphere and each range-bias state */
 #define ON_MAX_QCOLS (13 + ON_MAX_RANGE_BIAS)

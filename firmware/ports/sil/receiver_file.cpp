@@ -206,6 +206,7 @@ void read_range_bias(const Reader& root, on_config& c) {
   c.range_bias_tau = static_cast<on_real>(b.number("tau_s", 1.0, 1e6));
   c.iono_sigma = static_cast<on_real>(b.number("iono_sigma_m", 0.0, 100.0));
   c.iono_tau = static_cast<on_real>(b.number("iono_tau_s", 1.0, 1e6));
+  c.doppler_count_s = static_cast<on_real>(b.number("doppler_count_s", 0.0, 100.0));
   if (c.range_bias_slots > 0 && c.range_bias_slots < c.num_select)
     b.fail_key("slots", "must be 0 or >= [filter] num_select (one slot per selected satellite)");
 }
