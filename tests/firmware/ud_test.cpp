@@ -286,21 +286,27 @@ TEST(UdScalarUpdate, MatchesTheDenseKalmanUpdate) {
   EXPECT_EQ(std::memcmp(&before, &s.ud, sizeof before), 0);
 }
 
+// A random UD factor of n states: D spans six decades, U entries uniform in [-1, 1].
+on_ud random_factor(std::mt19937_64& rng, int n) {
+  std::uniform_real_distribution<double> uni(-1.0, 1.0);
+  on_ud ud{};
+  for (int i = 0; i < n; ++i) {
+    ud.d[i] = static_cast<on_real>(std::pow(10.0, 3.0 * uni(rng)));
+    for (int j = 0; j < n; ++j)
+      ud.u[i][j] = static_cast<on_real>((j > i) ? uni(rng) : (i == j ? 1.0 : 0.0));
+  }
+  return ud;
+}
+
 // Resetting a state (a range-bias slot changing hands) against its dense definition: row and
 // column zeroed, the prior on the diagonal, every other entry of P exactly as before; for the
-// first, a middle and the last state of random factors up to the filter's 33 states.
+// first, a middle and the last state of random factors up to the filter's 35 states.
 TEST(UdResetState, MatchesTheDenseDefinition) {
   std::mt19937_64 rng(7);
-  std::uniform_real_distribution<double> uni(-1.0, 1.0);
   double worst = 0.0;
   for (int trial = 0; trial < 60; ++trial) {
     const int n = 5 + trial % (ON_MAX_STATES - 4);
-    on_ud ud{};
-    for (int i = 0; i < n; ++i) {
-      ud.d[i] = static_cast<on_real>(std::pow(10.0, 3.0 * uni(rng)));
-      for (int j = 0; j < n; ++j)
-        ud.u[i][j] = static_cast<on_real>((j > i) ? uni(rng) : (i == j ? 1.0 : 0.0));
-    }
+    const on_ud ud = random_factor(rng, n);
     for (const int s : {0, n / 2, n - 1}) {
       on_ud work = ud;
       static on_ud_workspace ws;
@@ -340,16 +346,10 @@ TEST(UdResetState, RefusesBadInputAndLeavesTheFactorUntouched) {
 // Extra noise on one state (the adaptive filter's frequency noise) against P + dq e_s e_s'.
 TEST(UdAddStateNoise, MatchesTheDenseDefinition) {
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> uni(-1.0, 1.0);
   double worst = 0.0;
   for (int trial = 0; trial < 40; ++trial) {
     const int n = 5 + trial % (ON_MAX_STATES - 4);
-    on_ud ud{};
-    for (int i = 0; i < n; ++i) {
-      ud.d[i] = static_cast<on_real>(std::pow(10.0, 3.0 * uni(rng)));
-      for (int j = 0; j < n; ++j)
-        ud.u[i][j] = static_cast<on_real>((j > i) ? uni(rng) : (i == j ? 1.0 : 0.0));
-    }
+    const on_ud ud = random_factor(rng, n);
     for (const int s : {0, n / 2, n - 1}) {
       on_ud work = ud;
       on_real a[ON_MAX_STATES], b[ON_MAX_STATES];

@@ -1,6 +1,6 @@
 """Consistent ranging (issue "Filter design beyond the paper", item 1): the consistent
-receiver's matched-model ensemble (truth drawn from its own 25-state model: 20 + ionosphere +
-4 range-bias slots) is chi-square consistent, so the model the firmware carries is the one it
+receiver's matched-model ensemble (truth drawn from its own 26-state model: 20 + ionosphere +
+Doppler + 4 range-bias slots) is chi-square consistent, so the model the firmware carries is the one it
 claims. Its ensemble against the paper filter in the truth world: test_filter_design.py."""
 
 import os

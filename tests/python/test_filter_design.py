@@ -11,8 +11,8 @@
   false-alarm rate the curve states (2.1 per hour over 40 runs; allowed <= 5 per hour);
 - the adaptive filter is within 5 % of the paper filter's errors in the benign world on every
   quantity, and within 5 % of the modified filter's in the harsh one on horizontal position,
-  altitude and clock phase; vertical velocity 6 % (allowed 10 %: the one quantity it misses,
-  stated in the issue note);
+  altitude and clock phase; vertical velocity 5.4 % over (allowed 10 %: the one quantity it
+  misses, stated in the issue note);
 - the report page and the JSON carry the tables and the detector curve."""
 
 import json

@@ -306,11 +306,8 @@ def main(argv=None) -> int:
     root = Path(a.out_dir or paths.OUT / "mc") / a.campaign
     plans = [montecarlo.PairPlan(sc, rx, paths.SCENARIOS / f"{sc}.toml", paths.RECEIVERS / f"{rx}.toml")
              for sc, rx in PAIRS]  # fmt: skip
-    argv_mc = ["-n", str(a.n), "--campaign", a.campaign, "--block", str(a.block)]
-    argv_mc += ["--workers", str(a.workers)] + (["--scheduler", a.scheduler] if a.scheduler else [])
-    argv_mc += ["--out-dir", str(root.parent)]
     print(f"[filter_design] {len(PAIRS)} pairs x {a.n} runs", flush=True)
-    rc = montecarlo.run_campaign(montecarlo.parser().parse_args(argv_mc), plans)
+    rc = montecarlo.run_plans(a, root, plans)
     if rc:
         return rc
     res = analyse(root)

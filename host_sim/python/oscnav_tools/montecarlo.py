@@ -394,6 +394,15 @@ def run_campaign(args, plans=None) -> int:
     return 0
 
 
+def run_plans(a, root: Path, plans: list) -> int:
+    """A campaign of explicit pairs for the tools built on this one (tradeoff, filter_design):
+    a holds n, block, workers and scheduler; root is the campaign's directory."""
+    argv = ["-n", str(a.n), "--campaign", root.name, "--block", str(a.block)]
+    argv += ["--workers", str(a.workers)] + (["--scheduler", a.scheduler] if a.scheduler else [])
+    argv += ["--out-dir", str(root.parent)]
+    return run_campaign(parser().parse_args(argv), plans)
+
+
 def parser() -> argparse.ArgumentParser:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--scenario", help="one scenario (default: the paper suite's [[run]] pairs)")

@@ -388,33 +388,29 @@ def _campaign_statements() -> tuple[str, list]:
     return files[-1].parent.name, json.loads(files[-1].read_text())
 
 
-def _tradeoff_result() -> dict:
-    """The newest trade-off campaign's result under out/mc (make tradeoff), or {}."""
+def _newest_campaign(result_file: str) -> tuple:
+    """The newest campaign under out/mc that wrote result_file: (its result, with "campaign"
+    set to the campaign's name, and its directory), or ({}, None)."""
     mc = paths.OUT / "mc"
     files = (
-        sorted(mc.glob("*/tradeoff.json"), key=lambda p: p.stat().st_mtime) if mc.is_dir() else []
-    )
-    if not files:
-        return {}
-    res = json.loads(files[-1].read_text())
-    res["campaign"] = files[-1].parent.name
-    return res
-
-
-def _filter_design_result() -> tuple:
-    """The newest filter-design campaign under out/mc (make sil, make filter-design): (its
-    result, the directory), or ({}, None)."""
-    mc = paths.OUT / "mc"
-    files = (
-        sorted(mc.glob("*/filter_design.json"), key=lambda p: p.stat().st_mtime)
-        if mc.is_dir()
-        else []
+        sorted(mc.glob(f"*/{result_file}"), key=lambda p: p.stat().st_mtime) if mc.is_dir() else []
     )
     if not files:
         return {}, None
     res = json.loads(files[-1].read_text())
     res["campaign"] = files[-1].parent.name
     return res, files[-1].parent
+
+
+def _tradeoff_result() -> dict:
+    """The newest trade-off campaign's result (make tradeoff), or {}."""
+    return _newest_campaign("tradeoff.json")[0]
+
+
+def _filter_design_result() -> tuple:
+    """The newest filter-design campaign (make sil, make filter-design): (its result, the
+    directory), or ({}, None)."""
+    return _newest_campaign("filter_design.json")
 
 
 def _filter_design_html(report_dir) -> str:

@@ -201,11 +201,8 @@ def main(argv=None) -> int:
         names.append(name)
         for sc in WORLDS.values():
             plans.append(montecarlo.PairPlan(sc, name, paths.SCENARIOS / f"{sc}.toml", rf))
-    argv_mc = ["-n", str(a.n), "--campaign", a.campaign, "--block", str(a.block)]
-    argv_mc += ["--workers", str(a.workers)] + (["--scheduler", a.scheduler] if a.scheduler else [])
-    argv_mc += ["--out-dir", str(root.parent)]
     print(f"[tradeoff] {len(names)} filters x {len(WORLDS)} worlds x {a.n} runs", flush=True)
-    rc = montecarlo.run_campaign(montecarlo.parser().parse_args(argv_mc), plans)
+    rc = montecarlo.run_plans(a, root, plans)
     if rc:
         return rc
     res = analyse(root, names)
