@@ -1,6 +1,7 @@
 # Firmware core: portable C11, no heap, no stdio. Host builds: double (default) and float.
 set(FW_SOURCES
   src/on_adaptive.c
+  src/on_clock_output.c
   src/on_config.c
   src/on_ephemeris.c
   src/on_filter.c

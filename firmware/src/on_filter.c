@@ -81,6 +81,17 @@ static void euler_from_dcm(const double c[9], double rpy[3]) {
   rpy[2] = atan2(c[3], c[0]);
 }
 
+/* Clock phase and total drift sigma from the clock block's output covariance (which follows
+ * x_out between epochs: on_clock_output.h). */
+static void clock_sigma(on_filter* f) {
+  const on_clock_output* c = &f->clock_out;
+  for (int32_t i = ON_S_B; i < f->nb && i < ON_S_B + ON_CLOCK_STATES; ++i) {
+    const on_real p = c->p[i - ON_S_B][i - ON_S_B];
+    f->sol.sigma[i] = p > ON_R(0.0) ? (on_real)sqrt((double)p) : ON_R(0.0);
+  }
+  f->sol.sigma_clock_drift = sqrt((double)on_clock_output_drift_variance(c, &f->cfg));
+}
+
 static void update_sigma(on_filter* f) {
   for (int32_t i = 0; i < f->n; ++i) {
     const on_real p = on_ud_variance(&f->ud, f->n, i);
@@ -90,19 +101,32 @@ static void update_sigma(on_filter* f) {
     f->sol.sigma_pos[i] = (double)f->sol.sigma[ON_S_RN + i];
     f->sol.sigma_vel[i] = (double)f->sol.sigma[ON_S_VN + i];
   }
-  /* Total clock drift d + x1f (+ w): its variance h P h' with h = 1 on those states, so the
-   * (negative) correlation of d and x1f is counted; a diagonal sum would overstate sigma.
-   * With P = U D U': h P h' = sum_j d_j (U' h)_j^2, (U' h)_j = sum of U[i][j] over the
-   * frequency states i <= j (U unit upper triangular). */
-  const int32_t last = f->cfg.kind == ON_FILTER_MODIFIED ? ON_S_WARMUP : ON_S_X1F;
-  double hph = 0.0;
-  for (int32_t j = ON_S_D; j < f->n; ++j) {
-    double uh = 0.0;
-    for (int32_t i = ON_S_D; i <= last && i <= j; ++i)
-      if (i != ON_S_X2F) uh += (double)f->ud.u[i][j];
-    hph += (double)f->ud.d[j] * uh * uh;
-  }
-  f->sol.sigma_clock_drift = hph > 0.0 ? sqrt(hph) : 0.0;
+  on_clock_output_from_ud(&f->clock_out, &f->ud, f->n, f->nb);
+  clock_sigma(f);
+  /* At an epoch the count that ends now is the one just measured: with a Doppler state its
+   * white FM is estimated, and the drift output (update_solution) includes it, with the
+   * variance h P h' over (d, x1f (, w), Doppler) instead of the prior q_b / T. */
+  const int32_t dop = on_config_doppler_state(&f->cfg);
+  if (dop < 0) return;
+  int32_t idx[4], m = 0;
+  idx[m++] = ON_S_D;
+  idx[m++] = ON_S_X1F;
+  if (f->cfg.kind == ON_FILTER_MODIFIED) idx[m++] = ON_S_WARMUP;
+  idx[m++] = dop;
+  double v = 0.0;
+  for (int32_t a = 0; a < m; ++a)
+    for (int32_t b = 0; b < m; ++b) v += (double)on_ud_covariance(&f->ud, f->n, idx[a], idx[b]);
+  f->sol.sigma_clock_drift = v > 0.0 ? sqrt(v) : 0.0;
+}
+
+/* Between epochs the count that ends at the output time is a new one (one Doppler count or
+ * more after the epoch; within the first count the overlap is ignored, which can only
+ * overstate the sigma): its white FM is unknown, estimate 0 at the Doppler state's prior. */
+static void new_doppler_count(on_filter* f) {
+  const int32_t dop = on_config_doppler_state(&f->cfg);
+  if (dop < 0) return;
+  f->x_out[dop] = ON_R(0.0);
+  f->sol.sigma[dop] = on_config_initial_sigma(&f->cfg, dop);
 }
 
 /* Corrected navigation = INS output minus the estimated INS errors (feed-forward). */
@@ -130,8 +154,12 @@ static void update_solution(on_filter* f) {
       cbn[3 * i + j] = sk[3 * i] * cbp[j] + sk[3 * i + 1] * cbp[3 + j] + sk[3 * i + 2] * cbp[6 + j];
   euler_from_dcm(cbn, o->attitude);
   o->clock_bias = (double)x[ON_S_B];
+  /* The frequency over the Doppler count ending now (with a Doppler state; its estimate is
+   * 0 between epochs: new_doppler_count), else the smooth frequency d + x1f (+ w). */
+  const int32_t dop = on_config_doppler_state(&f->cfg);
   o->clock_drift = (double)x[ON_S_D] + (double)x[ON_S_X1F] +
-                   (f->cfg.kind == ON_FILTER_MODIFIED ? (double)x[ON_S_WARMUP] : 0.0);
+                   (f->cfg.kind == ON_FILTER_MODIFIED ? (double)x[ON_S_WARMUP] : 0.0) +
+                   (dop >= 0 ? (double)x[dop] : 0.0);
   o->num_states = f->n;
   for (int32_t i = 0; i < f->n; ++i) o->state[i] = x[i];
   int32_t flags = f->diag.num_excluded > 0 ? ON_FLAG_EXCLUDED : 0;
@@ -340,6 +368,10 @@ on_status on_ins_sample_in(on_filter* f, const on_ins_sample* s) {
   } else {
     const double dt = (double)time_diff_us(in.utime, f->ins.utime) * 1e-6;
     if (propagate_output(f, &in, dt) != ON_OK) return reject(f, ON_REJ_NUMERIC, ON_ERR_NUMERIC);
+    if (on_clock_output_propagate(&f->clock_out, &f->cfg, dt, &f->work.model.clock) != ON_OK)
+      return reject(f, ON_REJ_NUMERIC, ON_ERR_NUMERIC);
+    clock_sigma(f);
+    new_doppler_count(f);
     if (timing == ON_INS_GAP) {
       f->diag.events[ON_EVT_INS_GAP]++;
       f->recover_epochs = ON_RECOVER_EPOCHS;

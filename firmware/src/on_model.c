@@ -107,12 +107,13 @@ static void clock_continuous(const on_config* cfg, double a[NC][NC]) {
   }
 }
 
-static void clock_block(const on_config* cfg, double dt, on_clock_cache* out, on_clock_scratch* c) {
+/* Van Loan (Brown & Hwang 3.9): M = [[-A, Qc], [0, A']] dt; Phi = E22', Qd = Phi E12. Leaves
+ * exp(M) in c->e and Qd in c->t[0..NC-1][0..NC-1]. */
+static void clock_van_loan(const on_config* cfg, double dt, on_clock_scratch* c) {
   double(*a)[NC] = c->a;
   clock_continuous(cfg, a);
   const double qc[NC] = {(double)cfg->q_b, (double)cfg->q_d, (double)cfg->q_x1f, (double)cfg->q_x2f,
                          0.0};
-  /* Van Loan: M = [[-A, Qc], [0, A']] dt; Phi = E22', Qd = Phi E12. */
   for (int i = 0; i < NV; ++i)
     for (int j = 0; j < NV; ++j) c->m[i][j] = 0.0;
   for (int i = 0; i < NC; ++i) {
@@ -124,13 +125,30 @@ static void clock_block(const on_config* cfg, double dt, on_clock_cache* out, on
   }
   expm10(c);
   for (int i = 0; i < NC; ++i)
-    for (int j = 0; j < NC; ++j) out->phi[i][j] = (on_real)c->e[NC + j][NC + i];
-  for (int i = 0; i < NC; ++i)
     for (int j = 0; j < NC; ++j) {
       double s = 0.0;
       for (int k = 0; k < NC; ++k) s += c->e[NC + k][NC + i] * c->e[k][NC + j];
       c->t[i][j] = s;
     }
+}
+
+on_status on_model_clock_step(const on_config* cfg, double dt, on_real phi[][ON_CLOCK_STATES],
+                              on_real qd[][ON_CLOCK_STATES], on_clock_scratch* c) {
+  if (!cfg || !phi || !qd || !c) return ON_ERR_NULL;
+  if (!(dt > 0.0) || !isfinite(dt)) return ON_ERR_RANGE;
+  clock_van_loan(cfg, dt, c);
+  for (int i = 0; i < NC; ++i)
+    for (int j = 0; j < NC; ++j) {
+      phi[i][j] = (on_real)c->e[NC + j][NC + i];
+      qd[i][j] = (on_real)(0.5 * (c->t[i][j] + c->t[j][i]));
+    }
+  return ON_OK;
+}
+
+static void clock_block(const on_config* cfg, double dt, on_clock_cache* out, on_clock_scratch* c) {
+  clock_van_loan(cfg, dt, c);
+  for (int i = 0; i < NC; ++i)
+    for (int j = 0; j < NC; ++j) out->phi[i][j] = (on_real)c->e[NC + j][NC + i];
   factor_clock_q(c, out);
   /* baro Markov error over dt: sigma^2 (1 - exp(-2 dt / tau)) */
   const double sb = (double)cfg->baro_sigma;

@@ -461,3 +461,10 @@ on_real on_ud_variance(const on_ud* ud, int32_t n, int32_t i) {
   for (int32_t j = i + 1; j < n; ++j) p += ud->u[i][j] * ud->u[i][j] * ud->d[j];
   return p;
 }
+
+on_real on_ud_covariance(const on_ud* ud, int32_t n, int32_t i, int32_t k) {
+  const int32_t j0 = i > k ? i : k;
+  on_real p = ON_R(0.0);
+  for (int32_t j = j0; j < n; ++j) p += ud->u[i][j] * ud->d[j] * ud->u[k][j];
+  return p;
+}

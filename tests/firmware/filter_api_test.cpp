@@ -265,25 +265,6 @@ TEST_F(Fixture, UnknownMeasurementTypeIsAConfigurationError) {
 
 // The reported 1-sigma of the total clock drift is sqrt(h P h') over d, x1f (, w) with their
 // correlations, from the full covariance; the diagonal-only sum it replaces differs from it.
-TEST_F(Fixture, ClockDriftSigmaIncludesTheCorrelations) {
-  feed_until_epoch(20);
-  static on_real p[ON_MAX_STATES][ON_MAX_STATES];
-  ASSERT_EQ(on_get_covariance(&f, p), ON_OK);
-  on_solution s;
-  ASSERT_EQ(on_get_solution(&f, &s), ON_OK);
-  const int idx[2] = {ON_S_D, ON_S_X1F};
-  double hph = 0.0, diag = 0.0;
-  for (int a : idx) {
-    diag += p[a][a];
-    for (int b : idx) hph += p[a][b];
-  }
-  // float build: P is rebuilt from a float UD factor (eps 6e-8, ~20 terms) on both sides
-  const double tol = sizeof(on_real) == 4 ? 1e-6 : 1e-12;
-  EXPECT_NEAR(s.sigma_clock_drift, std::sqrt(hph), tol * std::sqrt(hph));
-  EXPECT_GT(std::fabs(std::sqrt(diag) - std::sqrt(hph)), 1e-3 * std::sqrt(hph))
-      << "d and x1f are correlated after 20 epochs";
-}
-
 TEST_F(Fixture, SolutionAndDiagnosticsNeedInit) {
   on_filter raw;
   std::memset(&raw, 0, sizeof raw);

@@ -2,17 +2,20 @@
 (oscnav_tools.filter_design):
 
 - consistent ranging raises the baseline's clock-phase 3-sigma fraction above the paper
-  filter's by more than both confidence intervals (measured: paper 80.5 % [64.0, 96.9],
-  consistent 100.0 % [99.9, 100]), with horizontal RMS no worse (3.31 m against 3.35 m;
-  allowed 5 % for the spread of 20 runs);
+  filter's by more than both confidence intervals (measured: paper 82.0 % [65.9, 98.1],
+  consistent 100.0 % [100, 100]), and puts every navigation and clock quantity inside 3 sigma
+  in >= 99 % of the samples, best 4 and all in view (measured: lowest 99.7 %; the clock
+  frequency 99.8 %, the drift being the Doppler count's mean frequency with its white FM in the
+  sigma), with horizontal RMS no worse (3.31 m against 3.35 m; allowed 5 % for the spread of 20
+  runs);
 - the adaptive detector fires on the 1e-9 shock within the delay the curve states for its
-  threshold (h = 4, drift 0.5, over 40 runs: median 20 s, at most 60 s, 1 run in 40 missed;
-  allowed here: median <= 20 s, 90th percentile <= 60 s, missed <= 10 %) and stays within the
-  false-alarm rate the curve states (2.1 per hour over 40 runs; allowed <= 5 per hour);
-- the adaptive filter is within 5 % of the paper filter's errors in the benign world on every
-  quantity, and within 5 % of the modified filter's in the harsh one on horizontal position,
-  altitude and clock phase; vertical velocity 5.4 % over (allowed 10 %: the one quantity it
-  misses, stated in the issue note);
+  threshold (h = 4, drift 0.5: median 20 s, 90 % within 40 s, 1 run in 20 missed; allowed
+  here: median <= 20 s, 90th percentile <= 60 s, missed <= 10 %) and stays within the
+  false-alarm rate the curve states (about 3 per hour; allowed <= 5 per hour);
+- the adaptive filter (the modified filter's warm-up state, its extra frequency noise made
+  adaptive) is within 5 % of the paper filter's errors in the benign world and within 5 % of
+  the modified filter's in the harsh one, on every quantity (measured: at most 1.001 and
+  1.006);
 - the report page and the JSON carry the tables and the detector curve."""
 
 import json
@@ -44,7 +47,7 @@ def test_consistent_ranging_makes_the_clock_phase_sigma_honest(campaign):
         print(rx, {q: [round(100 * v, 1) for v in f] for q, f in c[rx]["inside_3sigma"].items()})
     paper, cons = c["paper"]["inside_3sigma"], c["consistent"]["inside_3sigma"]
     assert cons["clock_phase_m"][1] > paper["clock_phase_m"][2], (paper, cons)  # beyond both CIs
-    for q in ("north_m", "east_m", "altitude_m", "clock_phase_m"):
+    for q in cons:  # every navigation and clock quantity
         assert cons[q][0] >= 0.99, (q, cons[q])
         assert c["consistent_all_in_view"]["inside_3sigma"][q][0] >= 0.99, q
     h_p, h_c = _horizontal_rms(root, "paper"), _horizontal_rms(root, "consistent")
@@ -76,9 +79,7 @@ def test_adaptive_filter_sits_between_the_papers_two(campaign):
     for q in tradeoff.QUANTITIES:
         print(q, {k: round(v, 3) for k, v in r[q].items()})
         assert r[q]["benign_vs_paper"] <= 1.05, q
-    for q in ("horizontal_position_m", "altitude_m", "clock_phase_m"):
         assert r[q]["harsh_vs_modified"] <= 1.05, q
-    assert r["vertical_velocity_mps"]["harsh_vs_modified"] <= 1.10
     rms = res["adaptive"]["rms"]
     # and far from the paper filter in the harsh world
     assert (

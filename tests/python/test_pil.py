@@ -62,9 +62,9 @@ FEW_SATELLITES = ROOT / "scenarios" / "faults" / "few_satellites.toml"
         # slots are released and reassigned on the M7 exactly as on the host
         (FEW_SATELLITES, "consistent", 26),
         (FEW_SATELLITES, "consistent_all_in_view", 34),
-        # the adaptive filter on the shock: its CUSUM alarm (one, at 360 s) and noise addition
-        # on the M7
-        (ROOT / "scenarios" / "shock.toml", "adaptive", 20),
+        # the adaptive filter (21 states: the warm-up state) on the shock: its CUSUM alarm
+        # (one, at 360 s on this seed) and noise addition on the M7
+        (ROOT / "scenarios" / "shock.toml", "adaptive", 21),
     ],
     ids=["paper", "consistent", "consistent_all_in_view", "adaptive"],
 )

@@ -6,6 +6,7 @@ world the modified filter's errors are far below the paper filter's on every qua
 import json
 
 import numpy as np
+import pytest
 from oscnav_tools import tradeoff
 
 
@@ -14,6 +15,30 @@ def test_pareto_front_is_the_non_dominated_set():
     front = set(tradeoff.pareto_front(pts).tolist())
     # (2, 3) is dominated by (2, 2); (4, 4) by (2, 2); the two (1, 5) tie: both kept
     assert front == {0, 1, 2, 5, 6}
+
+
+def test_statistical_front_keeps_what_the_runs_cannot_resolve():
+    rng = np.random.default_rng(7)
+    seed_spread = rng.uniform(0.5, 2.0, 20)  # shared by every filter: cancels when paired
+    base = {w: seed_spread for w in tradeoff.WORLDS}
+    alternating = np.tile([1.0, -1.0], 10)
+    ms = {
+        "a": {w: 1.00 * v for w, v in base.items()},
+        # 0.2 % better in both worlds, but with a per-run scatter of 5 % of the mean (zero
+        # sum): not resolved by 20 runs
+        "b": {w: 0.996 * v + 0.05 * np.mean(v) * alternating for w, v in base.items()},
+        # 10 % better in mean square in both worlds, consistently: beats a
+        "c": {w: 0.90 * v for w, v in base.items()},
+    }
+    e, h = tradeoff.significantly_worse(ms["a"]["benign"], ms["c"]["benign"])
+    assert e == pytest.approx(np.sqrt(1 / 0.9) - 1) and 0.0 < h < e
+    e, h = tradeoff.significantly_worse(ms["a"]["benign"], ms["b"]["benign"])
+    assert h > abs(e)  # the interval covers the difference
+    assert tradeoff.statistical_front(ms) == ["c"]  # a and b are both beaten by c
+    del ms["c"]
+    assert tradeoff.statistical_front(ms) == ["a", "b"]
+    pts = np.array([[np.mean(ms[n][w]) for w in tradeoff.WORLDS] for n in ms])
+    assert len(tradeoff.pareto_front(pts)) == 1  # the strict front keeps only one of them
 
 
 def test_grid_holds_the_paper_filters_once():
@@ -37,3 +62,4 @@ def test_small_campaign(tmp_path):
         pts = np.array([[rms[n]["benign"][q], rms[n]["harsh"][q]] for n in rms])
         names = list(rms)
         assert sorted(res["front"][q]) == sorted(names[i] for i in tradeoff.pareto_front(pts))
+        assert set(res["front"][q]) <= set(res["front_95"][q])  # the strict front is inside

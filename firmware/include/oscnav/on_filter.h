@@ -7,6 +7,7 @@
 #define OSCNAV_ON_FILTER_H
 
 #include "oscnav/on_adaptive.h"
+#include "oscnav/on_clock_output.h"
 #include "oscnav/on_config.h"
 #include "oscnav/on_ephemeris.h"
 #include "oscnav/on_integrity.h"
@@ -62,13 +63,18 @@ typedef struct {
 } on_gnss_epoch;
 
 typedef struct {
-  int64_t utime;                /* [us] */
-  double lat, lon, h;           /* [rad, rad, m] corrected position */
-  double v_ned[3];              /* [m/s] corrected velocity NED */
-  double attitude[3];           /* [rad] corrected roll, pitch, yaw */
-  double clock_bias;            /* [m] c dphi estimate */
-  double clock_drift;           /* [m/s] c df estimate (d + x1f (+ w)) */
-  double sigma_clock_drift;     /* [m/s] 1-sigma of clock_drift, sqrt(h P h'), correlations in */
+  int64_t utime;      /* [us] */
+  double lat, lon, h; /* [rad, rad, m] corrected position */
+  double v_ned[3];    /* [m/s] corrected velocity NED */
+  double attitude[3]; /* [rad] corrected roll, pitch, yaw */
+  double clock_bias;  /* [m] c dphi estimate */
+  /* clock_drift [m/s]: c df estimate d + x1f (+ w); with a Doppler count interval T > 0 the
+   * mean frequency over the count ending now (the Doppler state's estimate added at an epoch,
+   * 0 between epochs). sigma_clock_drift [m/s]: its 1-sigma, sqrt(h P h') with correlations
+   * (T > 0: plus the count's white FM q_b / T between epochs). The clock sigma follow x_out
+   * between epochs (on_clock_output.h); the other sigma are the last epoch's. */
+  double clock_drift;
+  double sigma_clock_drift;
   double sigma_pos[3];          /* [m] 1-sigma N, E, altitude */
   double sigma_vel[3];          /* [m/s] 1-sigma N, E, D */
   int32_t num_states;           /* [-] 20 or 21, plus the range-bias slots */
@@ -141,6 +147,7 @@ typedef struct {
   on_ud ud;
   on_model_discrete model;
   on_clock_cache clock;
+  on_clock_output clock_out; /* clock block's covariance at x_out's time (output sigma) */
   union { /* epoch scratch: discretisation, then the UD time update, then the integrity tests */
     on_model_scratch model;
     on_ud_workspace ud;

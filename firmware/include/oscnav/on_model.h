@@ -84,6 +84,13 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
                               double dt, on_clock_cache* cache, on_model_scratch* scratch,
                               on_model_discrete* out);
 
+/* The clock block alone over dt [s] (> 0): dense transition phi and process-noise covariance
+ * qd of (b, d, x1f, x2f, w), the same Van Loan discretisation on_model_discretize uses. The
+ * clock rows of F depend on the clock states only, so the clock block's marginal covariance
+ * propagates exactly with these (on_clock_output.h). scratch c is clobbered. */
+on_status on_model_clock_step(const on_config* cfg, double dt, on_real phi[][ON_CLOCK_STATES],
+                              on_real qd[][ON_CLOCK_STATES], on_clock_scratch* c);
+
 /* The continuous-time error dynamics F of the same model, at ctx: on_model_f_build fills the
  * sparse INS-block rows (the ones on_model_discretize turns into Phi), on_model_f_apply gives
  * xd = F x over all n states (INS rows from f, clock rows from the clock model's A). The

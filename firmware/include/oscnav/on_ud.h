@@ -122,6 +122,8 @@ on_status on_ud_add_state_noise(on_ud* ud, int32_t n, int32_t s, on_real dq, on_
 
 /* P_ii = sum_j U_ij^2 D_j. */
 on_real on_ud_variance(const on_ud* ud, int32_t n, int32_t i);
+/* P_ik = sum_{j >= max(i, k)} U_ij D_j U_kj. */
+on_real on_ud_covariance(const on_ud* ud, int32_t n, int32_t i, int32_t k);
 
 #ifdef __cplusplus
 }

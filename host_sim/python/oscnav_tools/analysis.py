@@ -89,6 +89,18 @@ def errors(log) -> Errors:
     return errors_from_arrays(log_arrays(log))
 
 
+def count_mean_frequency(phase_m: np.ndarray, t: np.ndarray) -> np.ndarray:
+    """[m/s] Mean frequency over the interval ending at each sample (backward difference; the
+    first sample, with no interval before it, takes the first interval's)."""
+    f = np.empty_like(phase_m, dtype=np.float64)
+    if len(t) < 2:
+        f[:] = np.nan
+        return f
+    f[1:] = np.diff(phase_m) / np.diff(t)
+    f[0] = f[1]
+    return f
+
+
 def errors_from_arrays(d: dict) -> Errors:
     """Estimate minus truth from per-sample arrays (log_arrays, or oscnav_mission.run)."""
     lat_t = d["truth_lat"]
@@ -101,11 +113,14 @@ def errors_from_arrays(d: dict) -> Errors:
         ]
     )
     t = d["t"]
-    # True frequency as the receiver can see it: the phase slope over +-1 s (central
-    # difference of the 1 Hz truth phase). The instantaneous value carries the 120 Hz
-    # vibration ripple (~1 m/s rms) that no Doppler count or filter state represents.
+    # True frequency as the receiver can see it: the mean over the Doppler count that ends at
+    # t, the phase change over the last sample interval (the world's prr_window_s is 1 s in
+    # every scenario, as is the truth sample interval): exactly what the range rates measure
+    # (host_sim simulator.cpp). It carries the white FM of that count, sigma c sqrt(h0 / 2T);
+    # the instantaneous value would carry the 120 Hz vibration ripple (~1 m/s rms) too, which no
+    # Doppler count or filter state represents.
     phase_m = C * d["truth_clock_phase"]
-    mean_freq = np.gradient(phase_m, t)
+    mean_freq = count_mean_frequency(phase_m, t)
     sig_clock = d["sigma_clock"] if "sigma_clock" in d else d["sigma"][:, nav_solution_t.S_B]
     return Errors(
         t=t,

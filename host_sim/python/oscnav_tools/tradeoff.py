@@ -13,7 +13,8 @@ Knobs (receiver-file keys, each variant a receiver file under <campaign>/receive
       [--workers N] [--scheduler tcp://...]
 
 Writes <campaign>/tradeoff.json (every filter's ensemble RMS per quantity and world, the
-front) and index.html with the Pareto figure and table (the SIL report links it).
+strict front, and front_95: the filters no other beats in both worlds beyond the paired 95 %
+interval) and index.html with the Pareto figure and table (the SIL report links it).
 """
 
 import argparse
@@ -103,6 +104,55 @@ def pareto_front(points: np.ndarray) -> np.ndarray:
     return np.array(keep, dtype=int)
 
 
+def significantly_worse(a: np.ndarray, b: np.ndarray, level: float = 0.95) -> tuple:
+    """Is filter a's ensemble RMS above filter b's beyond the paired interval? a, b: per-run
+    mean squared errors of the same seeds. Returns (excess, half): the RMS ratio minus one,
+    sqrt(mean a / mean b) - 1 ~ mean(a - b) / (2 mean b), and the half-width of its interval,
+    t_{(1+level)/2, M-1} sd(a - b) / (2 mean b sqrt(M)) (delta method, paired by seed: the
+    seed-to-seed spread both filters share cancels in a - b)."""
+    from scipy import stats  # noqa: PLC0415
+
+    d = np.asarray(a, float) - np.asarray(b, float)
+    mb = float(np.mean(b))
+    excess = float(np.sqrt(np.mean(a) / mb) - 1.0)
+    if len(d) < 2:
+        return excess, float("inf")
+    half = float(stats.t.ppf(0.5 + level / 2, len(d) - 1) * np.std(d, ddof=1) / np.sqrt(len(d)))
+    return excess, half / (2.0 * mb)
+
+
+def statistical_front(ms: dict, level: float = 0.95) -> list:
+    """Filters no other filter beats in both worlds beyond the paired interval
+    (significantly_worse); ms: name -> world -> per-run mean squares of one quantity. The
+    strict front (pareto_front) reads differences of 0.1 % that 20 runs cannot resolve."""
+    names = list(ms)
+    keep = []
+    for n in names:
+        beaten = False
+        for o in names:
+            if o == n:
+                continue
+            worse = [significantly_worse(ms[n][w], ms[o][w], level) for w in WORLDS]
+            if all(e > h for e, h in worse):
+                beaten = True
+                break
+        if not beaten:
+            keep.append(n)
+    return keep
+
+
+def run_mean_squares(root: Path, world: str, receiver: str) -> dict:
+    """Per quantity: each run's mean squared error (runs in index order: paired by seed)."""
+    t = montecarlo.read_pair(root, world, receiver, "samples")
+    run = t.column("run").to_numpy()
+    runs, inv = np.unique(run, return_inverse=True)
+    out = {}
+    for q, cols in QUANTITIES.items():
+        sq = sum(t.column(c).to_numpy() ** 2 for c in cols)
+        out[q] = np.bincount(inv, sq, len(runs)) / np.bincount(inv, minlength=len(runs))
+    return out
+
+
 def ensemble_rms(root: Path, world: str, receiver: str) -> dict:
     """Per quantity: the RMS over every sample of every run (the ensemble's RMS error)."""
     t = montecarlo.read_pair(root, world, receiver, "samples")
@@ -116,11 +166,14 @@ def ensemble_rms(root: Path, world: str, receiver: str) -> dict:
 
 def analyse(root: Path, names: list) -> dict:
     rms = {name: {w: ensemble_rms(root, sc, name) for w, sc in WORLDS.items()} for name in names}
-    fronts = {}
+    per_run = {n: {w: run_mean_squares(root, sc, n) for w, sc in WORLDS.items()} for n in names}
+    fronts, fronts95 = {}, {}
     for q in QUANTITIES:
         pts = np.array([[rms[n]["benign"][q], rms[n]["harsh"][q]] for n in names])
         fronts[q] = [names[i] for i in pareto_front(pts)]
-    return {"runs": rms[names[0]]["benign"]["runs"], "rms": rms, "front": fronts}
+        fronts95[q] = statistical_front({n: {w: per_run[n][w][q] for w in WORLDS} for n in names})
+    return {"runs": rms[names[0]]["benign"]["runs"], "rms": rms, "front": fronts,
+            "front_95": fronts95}  # fmt: skip
 
 
 def figure(res: dict, path: Path) -> None:
@@ -162,8 +215,12 @@ def write_html(res: dict, path: Path) -> None:
         f"<h1>The modified filter's trade-off: benign vs harsh, {res['runs']} runs each</h1>",
         "<p>Ensemble RMS over every sample of every run; the same seeds for every filter and "
         "both worlds. The paper's filter (20 states), its modified filter (21 states, "
-        f"q = {PAPER_Q:g} (m/s)<sup>2</sup>/s) and the adaptive filter (the paper's with a "
-        "frequency CUSUM, receivers/adaptive.toml) are marked.</p>",
+        f"q = {PAPER_Q:g} (m/s)<sup>2</sup>/s) and the adaptive filter (the modified filter's "
+        "warm-up state, its extra noise raised by a frequency CUSUM only when it fires, "
+        "receivers/adaptive.toml) are marked. The strict front reads differences 20 runs "
+        "cannot resolve; a filter is <i>on the front within 95 %</i> when no other beats it in "
+        "both worlds beyond the paired 95 % interval of the RMS ratio (same seeds, delta "
+        "method).</p>",
         "<a href='tradeoff.png'><img src='tradeoff.png' alt='Pareto fronts'></a>",
     ]
     for q, front in res["front"].items():
@@ -172,11 +229,17 @@ def write_html(res: dict, path: Path) -> None:
         for n in sorted(front, key=lambda n: res["rms"][n]["benign"][q]):
             r = res["rms"][n]
             parts.append(f"<tr><td>{esc(n)}</td><td>{r['benign'][q]:.4g}</td><td>{r['harsh'][q]:.4g}</td></tr>")  # fmt: skip
+        f95 = res.get("front_95", {}).get(q, [])
         for n in ("paper", "modified", "adaptive"):
             if n not in front:
                 r = res["rms"][n]
-                parts.append(f"<tr><td><i>{n} (off the front)</i></td><td>{r['benign'][q]:.4g}</td><td>{r['harsh'][q]:.4g}</td></tr>")  # fmt: skip
+                why = "on the front within 95 %" if n in f95 else "off the front"
+                parts.append(f"<tr><td><i>{n} ({why})</i></td><td>{r['benign'][q]:.4g}</td><td>{r['harsh'][q]:.4g}</td></tr>")  # fmt: skip
         parts.append("</table>")
+        if f95:
+            parts.append(f"<p>Not beaten in both worlds beyond the paired 95 % interval: {len(f95)} "
+                         f"of {len(res['rms'])} filters ({esc(', '.join(f95[:12]))}"
+                         f"{', ...' if len(f95) > 12 else ''}).</p>")  # fmt: skip
     parts.append("</body></html>")
     path.write_text("\n".join(parts))
 
@@ -211,9 +274,11 @@ def main(argv=None) -> int:
     write_html(res, root / "index.html")
     for q, front in res["front"].items():
         p, m = res["rms"]["paper"], res["rms"]["modified"]
+        on95 = [n for n in ("paper", "modified", "adaptive") if n in res["front_95"][q]]
         print(
             f"  {q}: paper {p['benign'][q]:.3g}/{p['harsh'][q]:.3g}, modified "
             f"{m['benign'][q]:.3g}/{m['harsh'][q]:.3g} (benign/harsh); front: {', '.join(front)}"
+            f"; within 95 %: {len(res['front_95'][q])} filters, of the marked {', '.join(on95)}"
         )
     print(f"[tradeoff] {root / 'tradeoff.json'}, {root / 'index.html'}")
     return 0

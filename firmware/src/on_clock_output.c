@@ -1,0 +1,60 @@
+#include "oscnav/on_clock_output.h"
+
+#include <math.h>
+
+#define NC ON_CLOCK_STATES
+
+void on_clock_output_from_ud(on_clock_output* o, const on_ud* ud, int32_t n, int32_t nb) {
+  for (int32_t i = 0; i < NC; ++i)
+    for (int32_t k = 0; k < NC; ++k) o->p[i][k] = ON_R(0.0);
+  const int32_t last = nb < ON_S_B + NC ? nb : ON_S_B + NC; /* one past the block's last state */
+  /* P_ik = sum_{j >= max(i, k)} U_ij d_j U_kj over all n states (the range biases included:
+   * they are correlated with the clock through the updates). */
+  for (int32_t i = ON_S_B; i < last; ++i)
+    for (int32_t k = i; k < last; ++k) {
+      const on_real s = on_ud_covariance(ud, n, i, k);
+      o->p[i - ON_S_B][k - ON_S_B] = s;
+      o->p[k - ON_S_B][i - ON_S_B] = s;
+    }
+}
+
+on_status on_clock_output_propagate(on_clock_output* o, const on_config* cfg, double dt,
+                                    on_clock_scratch* c) {
+  if (!o || !cfg || !c) return ON_ERR_NULL;
+  if (!(dt > 0.0) || !isfinite(dt)) return ON_ERR_RANGE;
+  if (!(o->step_dt > 0.0) || fabs(dt - o->step_dt) > ON_CLOCK_STEP_RTOL * o->step_dt) {
+    const on_status st = on_model_clock_step(cfg, dt, o->phi, o->qd, c);
+    if (st != ON_OK) return st;
+    o->step_dt = dt;
+  }
+  on_real a[NC][NC]; /* Phi P */
+  for (int i = 0; i < NC; ++i)
+    for (int j = 0; j < NC; ++j) {
+      on_real s = ON_R(0.0);
+      for (int k = 0; k < NC; ++k) s += o->phi[i][k] * o->p[k][j];
+      a[i][j] = s;
+    }
+  for (int i = 0; i < NC; ++i)
+    for (int j = i; j < NC; ++j) {
+      on_real s = o->qd[i][j];
+      for (int k = 0; k < NC; ++k) s += a[i][k] * o->phi[j][k];
+      o->p[i][j] = s;
+      o->p[j][i] = s;
+    }
+  return ON_OK;
+}
+
+on_real on_clock_output_drift_variance(const on_clock_output* o, const on_config* cfg) {
+  /* h = (0, 1, 1, 0, w?) over (b, d, x1f, x2f, w): the (negative) correlation of d and x1f
+   * is counted; a diagonal sum would overstate the sigma. */
+  const int32_t nh = cfg->kind == ON_FILTER_MODIFIED ? 3 : 2;
+  const int32_t idx[3] = {ON_S_D - ON_S_B, ON_S_X1F - ON_S_B, ON_S_WARMUP - ON_S_B};
+  on_real v = ON_R(0.0);
+  for (int32_t a = 0; a < nh; ++a)
+    for (int32_t b = 0; b < nh; ++b) v += o->p[idx[a]][idx[b]];
+  /* The frequency a receiver measures is a Doppler count's mean over T: it carries the white FM
+   * of that count, q_b / T (the Doppler state's prior, on_config_initial_sigma), which no state
+   * of the smooth frequency holds and no later epoch can estimate. */
+  if (cfg->doppler_count_s > ON_R(0.0)) v += cfg->q_b / cfg->doppler_count_s;
+  return v > ON_R(0.0) ? v : ON_R(0.0);
+}

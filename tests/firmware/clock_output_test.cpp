@@ -1,0 +1,162 @@
+// The clock output between and at epochs (on_clock_output.h): the clock block's marginal
+// covariance follows the output state sample by sample exactly as the full covariance would
+// (the clock rows of F depend on the clock states only), the drift sigma keeps the (negative)
+// correlation of d and x1f, and with a Doppler count interval T the drift is the count's mean
+// frequency: the Doppler state's estimate and covariance at an epoch, its prior (0, q_b / T)
+// between epochs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+
+#include "world.hpp"
+
+using namespace oscnav;
+
+namespace {
+
+const fwtest::Replay& world() {
+  static const fwtest::Replay w =
+      fwtest::simulate(sim::load_scenario(OSCNAV_SOURCE_DIR "/scenarios/baseline.toml"));
+  return w;
+}
+
+struct Filter {
+  on_filter f{};
+  on_ephemeris_store eph{};
+  explicit Filter(const char* receiver) {
+    const on_config cfg = fwtest::receiver_config(receiver);
+    on_ephemeris_store_clear(&eph);
+    EXPECT_EQ(on_init(&f, &cfg, &eph), ON_OK);
+  }
+  // Feeds the tape up to the k-th epoch record: through it (process_epoch) or to the INS sample
+  // at its time, the epoch itself not yet processed.
+  void feed(int k, bool process_epoch) {
+    int seen = 0;
+    for (const pil_record& r : world().tape) {
+      if (r.kind == PIL_EPHEMERIS) ASSERT_EQ(on_load_ephemeris(&f, &r.u.ephemeris), ON_OK);
+      if (r.kind == PIL_INS) ASSERT_EQ(on_ins_sample_in(&f, &r.u.ins), ON_OK);
+      if (r.kind != PIL_EPOCH) continue;
+      if (seen == k && !process_epoch) return;
+      ASSERT_EQ(on_gnss_epoch_in(&f, &r.u.epoch), ON_OK);
+      if (seen++ == k) return;
+    }
+  }
+  // The first INS sample after the current one.
+  void next_ins() {
+    for (const pil_record& r : world().tape)
+      if (r.kind == PIL_INS && r.u.ins.utime > f.ins.utime) {
+        ASSERT_EQ(on_ins_sample_in(&f, &r.u.ins), ON_OK);
+        return;
+      }
+    FAIL() << "no INS sample after the current one";
+  }
+};
+
+// h P h' over a set of states of the full covariance p.
+double quad(const on_real p[][ON_MAX_STATES], std::initializer_list<int> idx) {
+  double v = 0.0;
+  for (int a : idx)
+    for (int b : idx) v += p[a][b];
+  return v;
+}
+
+// float build: P is rebuilt from a float UD factor (eps 6e-8, ~20 terms) on both sides
+const double kTolEpoch = sizeof(on_real) == 4 ? 1e-6 : 1e-12;
+// 500 steps of 0.02 s against one of 10 s: rounding only (float: ~1e-7 per step, random walk)
+const double kTolSteps = sizeof(on_real) == 4 ? 3e-5 : 1e-9;
+
+}  // namespace
+
+TEST(ClockOutput, DriftSigmaIncludesTheCorrelations) {
+  static Filter x("paper");
+  x.feed(20, true);
+  static on_real p[ON_MAX_STATES][ON_MAX_STATES];
+  ASSERT_EQ(on_get_covariance(&x.f, p), ON_OK);
+  on_solution s;
+  ASSERT_EQ(on_get_solution(&x.f, &s), ON_OK);
+  const double hph = quad(p, {ON_S_D, ON_S_X1F});
+  const double diag = p[ON_S_D][ON_S_D] + p[ON_S_X1F][ON_S_X1F];
+  EXPECT_NEAR(s.sigma_clock_drift, std::sqrt(hph), kTolEpoch * std::sqrt(hph));
+  EXPECT_GT(std::fabs(std::sqrt(diag) - std::sqrt(hph)), 1e-3 * std::sqrt(hph))
+      << "d and x1f are correlated after 20 epochs";
+}
+
+// Sample by sample (on_clock_output_propagate) against the full filter covariance propagated
+// in one go to the same time (on_propagate on a copy).
+TEST(ClockOutput, SigmaGrowsBetweenEpochsAsTheFullCovarianceDoes) {
+  for (const char* rx : {"paper", "modified"}) {
+    SCOPED_TRACE(rx);
+    const auto x = std::make_unique<Filter>(rx);  // ~27 KB: off the stack
+    x->feed(20, false);  // INS samples up to the 20th epoch's time, 10 s after the 19th
+    on_solution s;
+    ASSERT_EQ(on_get_solution(&x->f, &s), ON_OK);
+    static on_filter g;
+    g = x->f;
+    ASSERT_EQ(on_propagate(&g), ON_OK);
+    static on_real p[ON_MAX_STATES][ON_MAX_STATES], p0[ON_MAX_STATES][ON_MAX_STATES];
+    ASSERT_EQ(on_get_covariance(&g, p), ON_OK);
+    ASSERT_EQ(on_get_covariance(&x->f, p0), ON_OK);  // the last epoch's
+    const bool modified = x->f.cfg.kind == ON_FILTER_MODIFIED;
+    const double hph =
+        modified ? quad(p, {ON_S_D, ON_S_X1F, ON_S_WARMUP}) : quad(p, {ON_S_D, ON_S_X1F});
+    const double hph0 =
+        modified ? quad(p0, {ON_S_D, ON_S_X1F, ON_S_WARMUP}) : quad(p0, {ON_S_D, ON_S_X1F});
+    EXPECT_NEAR(s.sigma_clock_drift, std::sqrt(hph), kTolSteps * std::sqrt(hph));
+    for (int i = ON_S_B; i < x->f.nb; ++i)
+      EXPECT_NEAR(s.sigma[i], std::sqrt(p[i][i]), kTolSteps * std::sqrt(p[i][i])) << i;
+    // and it did grow over the 10 s: by more than 5 % (paper: 0.049 -> 0.059 m/s)
+    EXPECT_GT(s.sigma_clock_drift, 1.05 * std::sqrt(hph0));
+    EXPECT_GT(s.sigma[ON_S_B], 1.05 * std::sqrt(p0[ON_S_B][ON_S_B]));
+  }
+}
+
+// With a Doppler count interval T (consistent: T = 1 s and a Doppler state): at the epoch the
+// drift is d + x1f + Doppler with the full h P h' over the three; one INS sample later the
+// count is a new one: Doppler estimate 0, variance h P_c h' + q_b / T.
+TEST(ClockOutput, DriftIsTheDopplerCountsMeanFrequency) {
+  static Filter x("consistent");
+  const on_config& cfg = x.f.cfg;
+  const int dop = on_config_doppler_state(&cfg);
+  ASSERT_GE(dop, 0);
+  ASSERT_GT(cfg.doppler_count_s, (on_real)0.0);
+  x.feed(20, true);
+  static on_real p[ON_MAX_STATES][ON_MAX_STATES];
+  ASSERT_EQ(on_get_covariance(&x.f, p), ON_OK);
+  on_solution s;
+  ASSERT_EQ(on_get_solution(&x.f, &s), ON_OK);
+  const double at_epoch = quad(p, {ON_S_D, ON_S_X1F, dop});
+  EXPECT_NEAR(s.clock_drift, (double)x.f.x[ON_S_D] + x.f.x[ON_S_X1F] + x.f.x[dop], 1e-12);
+  EXPECT_NE(x.f.x[dop], (on_real)0.0) << "the range rates did move the Doppler state";
+  EXPECT_NEAR(s.sigma_clock_drift, std::sqrt(at_epoch), kTolEpoch * std::sqrt(at_epoch));
+
+  const double q_count = (double)cfg.q_b / (double)cfg.doppler_count_s;
+  x.next_ins();
+  ASSERT_EQ(on_get_solution(&x.f, &s), ON_OK);
+  EXPECT_EQ(x.f.x_out[dop], (on_real)0.0);
+  EXPECT_NEAR(s.sigma[dop], std::sqrt(q_count), 1e-6 * std::sqrt(q_count));
+  EXPECT_NEAR(s.clock_drift, (double)x.f.x_out[ON_S_D] + x.f.x_out[ON_S_X1F], 1e-12);
+  static on_filter g;
+  g = x.f;
+  ASSERT_EQ(on_propagate(&g), ON_OK);
+  ASSERT_EQ(on_get_covariance(&g, p), ON_OK);
+  const double between = quad(p, {ON_S_D, ON_S_X1F}) + q_count;
+  EXPECT_NEAR(s.sigma_clock_drift, std::sqrt(between), kTolSteps * std::sqrt(between));
+  EXPECT_GT(s.sigma_clock_drift, std::sqrt(at_epoch));
+}
+
+// The count's white FM in the drift variance, on a hand-made P_c.
+TEST(ClockOutput, DriftVarianceCountsTheWhiteFmOfTheDopplerCount) {
+  on_config c = fwtest::receiver_config("paper");
+  on_clock_output o{};
+  for (int i = 0; i < ON_CLOCK_STATES; ++i)
+    for (int j = 0; j < ON_CLOCK_STATES; ++j)
+      o.p[i][j] = (on_real)(i == j ? 0.01 * (i + 1) : 0.001);
+  const double smooth = (double)on_clock_output_drift_variance(&o, &c);
+  EXPECT_NEAR(smooth, 0.02 + 0.03 + 2 * 0.001, 1e-7);  // d, x1f and their covariance
+  c.doppler_count_s = (on_real)2.0;
+  const double counted = (double)on_clock_output_drift_variance(&o, &c);
+  EXPECT_GT(c.q_b, (on_real)0.0);
+  EXPECT_NEAR(counted - smooth, (double)c.q_b / 2.0, 1e-6 * (double)c.q_b);
+}
