@@ -18,29 +18,42 @@ void on_clock_output_from_ud(on_clock_output* o, const on_ud* ud, int32_t n, int
     }
 }
 
-on_status on_clock_output_propagate(on_clock_output* o, const on_config* cfg, double dt,
-                                    on_clock_scratch* c) {
-  if (!o || !cfg || !c) return ON_ERR_NULL;
-  if (!(dt > 0.0) || !isfinite(dt)) return ON_ERR_RANGE;
-  if (!(o->step_dt > 0.0) || fabs(dt - o->step_dt) > ON_CLOCK_STEP_RTOL * o->step_dt) {
-    const on_status st = on_model_clock_step(cfg, dt, o->phi, o->qd, c);
-    if (st != ON_OK) return st;
-    o->step_dt = dt;
-  }
+/* One step of the cached length: P <- Phi P Phi' + Qd. */
+static void clock_output_step(on_clock_output* o) {
+  /* Phi_c is upper triangular (the clock chain b <- d, x1f <- x2f, w: on_model.c
+   * clock_continuous; exp keeps the zeros exactly), so both products start at the diagonal. */
   on_real a[NC][NC]; /* Phi P */
   for (int i = 0; i < NC; ++i)
     for (int j = 0; j < NC; ++j) {
       on_real s = ON_R(0.0);
-      for (int k = 0; k < NC; ++k) s += o->phi[i][k] * o->p[k][j];
+      for (int k = i; k < NC; ++k) s += o->phi[i][k] * o->p[k][j];
       a[i][j] = s;
     }
   for (int i = 0; i < NC; ++i)
     for (int j = i; j < NC; ++j) {
       on_real s = o->qd[i][j];
-      for (int k = 0; k < NC; ++k) s += a[i][k] * o->phi[j][k];
+      for (int k = j; k < NC; ++k) s += a[i][k] * o->phi[j][k];
       o->p[i][j] = s;
       o->p[j][i] = s;
     }
+}
+
+on_status on_clock_output_propagate(on_clock_output* o, const on_config* cfg, double dt,
+                                    on_clock_scratch* c) {
+  if (!o || !cfg || !c) return ON_ERR_NULL;
+  if (!(dt > 0.0) || !isfinite(dt)) return ON_ERR_RANGE;
+  /* A bridged INS gap goes in equal sub-steps of at most ON_CLOCK_STEP_MAX_S, as the filter's
+   * own time update does: the Van Loan exponential of a long step loses the flicker poles. */
+  const double steps_d = ceil(dt / ON_CLOCK_STEP_MAX_S);
+  if (steps_d > (double)ON_CLOCK_SUBSTEPS_MAX) return ON_ERR_RANGE;
+  const int32_t steps = steps_d < 1.0 ? 1 : (int32_t)steps_d;
+  const double h = dt / (double)steps;
+  if (!(o->step_dt > 0.0) || fabs(h - o->step_dt) > ON_CLOCK_STEP_RTOL * o->step_dt) {
+    const on_status st = on_model_clock_step(cfg, h, o->phi, o->qd, c);
+    if (st != ON_OK) return st;
+    o->step_dt = h;
+  }
+  for (int32_t k = 0; k < steps; ++k) clock_output_step(o);
   return ON_OK;
 }
 

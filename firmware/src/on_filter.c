@@ -15,9 +15,9 @@ _Static_assert(ON_MODEL_DYN_SPLIT == ON_UD_FIXED_ND1 && ON_MODEL_DYN_STATES == O
 #define ON_RECOVER_EPOCHS 3          /* [-] good epochs after an event before health is good */
 #define ON_DIVERGE_EPOCHS 3          /* [-] epochs in a row with most PRs gated = divergence */
 #define ON_REANCHOR_MAX_LEVEL 4      /* [-] re-anchor sigma inflation up to 4^4 = 256 */
-#define ON_PROP_STEP_MAX_S 12.0      /* [s] longest step of one discretisation (sub-steps) */
-#define ON_PROP_SUBSTEPS_MAX 300     /* [-] = 3600 s (max_coast_s bound) / ON_PROP_STEP_MAX_S */
-#define ON_OUT_STEP_MAX_S 1.0        /* [s] output-state Euler sub-step across a bridged gap */
+#define ON_PROP_STEP_MAX_S ON_CLOCK_STEP_MAX_S /* [s] longest step of one discretisation (12 s) */
+#define ON_PROP_SUBSTEPS_MAX 300 /* [-] = 3600 s (max_coast_s bound) / ON_PROP_STEP_MAX_S */
+#define ON_OUT_STEP_MAX_S 1.0    /* [s] output-state Euler sub-step across a bridged gap */
 /* [rad] |latitude| limit, 89.5 deg: the north-slaved NED mechanisation and its error model
  * have tan(lat) and 1/cos(lat) terms (transport rate, longitude error), finite but useless
  * at the pole; 89.5 deg keeps them below 115. */

@@ -160,3 +160,48 @@ TEST(ClockOutput, DriftVarianceCountsTheWhiteFmOfTheDopplerCount) {
   EXPECT_GT(c.q_b, (on_real)0.0);
   EXPECT_NEAR(counted - smooth, (double)c.q_b / 2.0, 1e-6 * (double)c.q_b);
 }
+
+// The propagation skips the lower triangle of Phi_c: it must be exactly zero (paper and
+// modified clock models, from the INS step to the longest sub-step).
+TEST(ClockOutput, ClockTransitionIsUpperTriangular) {
+  for (const char* rx : {"paper", "modified"}) {
+    const on_config c = fwtest::receiver_config(rx);
+    for (double dt : {0.02, 10.0, ON_CLOCK_STEP_MAX_S}) {
+      on_real phi[ON_CLOCK_STATES][ON_CLOCK_STATES], qd[ON_CLOCK_STATES][ON_CLOCK_STATES];
+      static on_clock_scratch scratch;
+      ASSERT_EQ(on_model_clock_step(&c, dt, phi, qd, &scratch), ON_OK);
+      for (int i = 0; i < ON_CLOCK_STATES; ++i) {
+        EXPECT_GT(phi[i][i], (on_real)0.0);
+        for (int j = 0; j < i; ++j) EXPECT_EQ(phi[i][j], (on_real)0.0) << rx << dt << i << j;
+      }
+      EXPECT_GT(qd[0][0], (on_real)0.0);
+    }
+  }
+  const on_config c = fwtest::receiver_config("paper");
+  on_real phi[ON_CLOCK_STATES][ON_CLOCK_STATES], qd[ON_CLOCK_STATES][ON_CLOCK_STATES];
+  static on_clock_scratch scratch;
+  EXPECT_EQ(on_model_clock_step(&c, 0.0, phi, qd, &scratch), ON_ERR_RANGE);
+  EXPECT_EQ(on_model_clock_step(&c, NAN, phi, qd, &scratch), ON_ERR_RANGE);
+  EXPECT_EQ(on_model_clock_step(nullptr, 1.0, phi, qd, &scratch), ON_ERR_NULL);
+}
+
+// A bridged gap (one call of 600 s) goes in 12-s sub-steps: the same as 50 calls of 12 s, finite,
+// and the limit of 3600 s is refused beyond it.
+TEST(ClockOutput, LongIntervalGoesInSubSteps) {
+  const on_config c = fwtest::receiver_config("modified");
+  static on_clock_scratch scratch;
+  on_clock_output one{}, many{};
+  for (int i = 0; i < ON_CLOCK_STATES; ++i) one.p[i][i] = many.p[i][i] = (on_real)(0.1 * (i + 1));
+  ASSERT_EQ(on_clock_output_propagate(&one, &c, 600.0, &scratch), ON_OK);
+  for (int k = 0; k < 50; ++k)
+    ASSERT_EQ(on_clock_output_propagate(&many, &c, 12.0, &scratch), ON_OK);
+  const double tol = sizeof(on_real) == 4 ? 1e-5 : 1e-12;
+  for (int i = 0; i < ON_CLOCK_STATES; ++i)
+    for (int j = 0; j < ON_CLOCK_STATES; ++j) {
+      ASSERT_TRUE(std::isfinite((double)one.p[i][j]));
+      EXPECT_NEAR(one.p[i][j], many.p[i][j], tol * std::sqrt((double)one.p[i][i] * one.p[j][j]));
+    }
+  EXPECT_GT(one.p[0][0], (on_real)(c.q_b * 600.0));  // the phase random walk alone
+  EXPECT_EQ(on_clock_output_propagate(&one, &c, 3601.0, &scratch), ON_ERR_RANGE);
+  EXPECT_EQ(on_clock_output_propagate(&one, &c, -1.0, &scratch), ON_ERR_RANGE);
+}

@@ -22,7 +22,9 @@
 extern "C" {
 #endif
 
-#define ON_CLOCK_STEP_RTOL 1e-3 /* [-] a cached step serves intervals within 0.1 % of its dt */
+#define ON_CLOCK_STEP_RTOL 1e-3   /* [-] a cached step serves intervals within 0.1 % of its dt */
+#define ON_CLOCK_STEP_MAX_S 12.0  /* [s] longest step (the filter's ON_PROP_STEP_MAX_S) */
+#define ON_CLOCK_SUBSTEPS_MAX 300 /* [-] 3600 s (the max_coast_s bound) / ON_CLOCK_STEP_MAX_S */
 
 typedef struct {
   on_real p[ON_CLOCK_STATES][ON_CLOCK_STATES];   /* [m^2, m^2/s, m^2/s^2] P_c of (b [m], d, x1f,
@@ -36,8 +38,9 @@ typedef struct {
  * nb paper states; a missing warm-up state has a zero row and column). */
 void on_clock_output_from_ud(on_clock_output* o, const on_ud* ud, int32_t n, int32_t nb);
 
-/* P_c across dt [s] (> 0, finite); the step's Phi_c, Qd_c are cached and reused while dt stays
- * within ON_CLOCK_STEP_RTOL of it (the INS rate). scratch c is clobbered. */
+/* P_c across dt [s] (> 0, finite, <= 3600 s: ON_ERR_RANGE otherwise) in equal sub-steps of at
+ * most ON_CLOCK_STEP_MAX_S; the step's Phi_c, Qd_c are cached and reused while it stays within
+ * ON_CLOCK_STEP_RTOL (the INS rate). scratch c is clobbered. */
 on_status on_clock_output_propagate(on_clock_output* o, const on_config* cfg, double dt,
                                     on_clock_scratch* c);
 
