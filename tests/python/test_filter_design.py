@@ -14,8 +14,8 @@
   false-alarm rate the curve states (about 3 per hour; allowed <= 5 per hour);
 - the adaptive filter (the modified filter's warm-up state, its extra frequency noise made
   adaptive) is within 5 % of the paper filter's errors in the benign world and within 5 % of
-  the modified filter's in the harsh one, on every quantity (measured: at most 1.001 and
-  1.006);
+  the modified filter's in the harsh one, on every quantity (measured: at most 1.004 and
+  1.013);
 - the report page and the JSON carry the tables and the detector curve."""
 
 import json

@@ -189,6 +189,9 @@ def analyse(root: Path) -> dict:
         "detector_curve": detector_curve(root, drift),
         "adaptive": {
             "config": receiver_adaptive("adaptive"),
+            "description": tomllib.loads((paths.RECEIVERS / "adaptive.toml").read_text())
+            .get("receiver", {})
+            .get("description", ""),
             "alarms": adaptive_alarms(root),
             "rms": trade,
             "ratios": verdict,
@@ -256,7 +259,10 @@ def html_section(res: dict, img: str = "detector.png") -> str:
                      f"<td>{r['nis_per_measurement']:.2f}</td><td>{m7s}</td></tr>")  # fmt: skip
     parts.append("</table>")
     a = res["adaptive"]
-    parts.append("<h3>Adaptive filter: benign / harsh / shock ensemble RMS</h3><table><tr><th>quantity</th>"
+    desc = a.get("description", "")
+    parts.append("<h3>Adaptive filter: benign / harsh / shock ensemble RMS</h3>"
+                 + (f"<p>receivers/adaptive.toml: {esc(desc)}.</p>" if desc else "")
+                 + "<table><tr><th>quantity</th>"
                  + "".join(f"<th>{n}</th>" for n in ("paper", "modified", "adaptive"))
                  + "<th>adaptive / paper (benign)</th><th>adaptive / modified (harsh)</th></tr>")  # fmt: skip
     for q in tradeoff.QUANTITIES:
