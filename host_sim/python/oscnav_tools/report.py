@@ -492,22 +492,32 @@ def _tradeoff_html(report_dir) -> str:
         )
     page = paths.OUT / "mc" / res["campaign"] / "index.html"
     rows = []
+    marked = [n for n in ("paper", "modified", "adaptive") if n in res["rms"]]
+    f95 = res.get("front_95", {})
+
+    def cell(n, q):
+        r = res["rms"][n]
+        on = " (front)" if n in res["front"][q] else " (95 %)" if n in f95.get(q, []) else ""
+        return f"<td>{r['benign'][q]:.3g} / {r['harsh'][q]:.3g}{on}</td>"
+
     for q, front in res["front"].items():
-        p, m = res["rms"]["paper"], res["rms"]["modified"]
         rows.append(
-            f"<tr><td>{html.escape(q)}</td><td>{p['benign'][q]:.3g} / {p['harsh'][q]:.3g}</td>"
-            f"<td>{m['benign'][q]:.3g} / {m['harsh'][q]:.3g}</td><td>{len(front)}: "
+            f"<tr><td>{html.escape(q)}</td>" + "".join(cell(n, q) for n in marked)
+            + f"<td>{len(front)}: "
             + html.escape(", ".join(front[:6]) + (" ..." if len(front) > 6 else ""))
+            + (f"</td><td>{len(f95[q])}" if q in f95 else "</td><td>-")
             + "</td></tr>"
-        )
+        )  # fmt: skip
     return (
         "<h2>Filter design: the benign/harsh trade-off</h2><p>The modified filter's knobs "
         f"swept on ensembles ({res['runs']} runs per filter and world, paired seeds; campaign "
         f"<a href='{os.path.relpath(page, report_dir)}'>{html.escape(res['campaign'])}</a>, "
         "its Pareto figure and tables). Ensemble RMS, benign (baseline) / harsh (every "
-        "environmental source):</p><table><tr><th>quantity</th><th>paper filter</th>"
-        "<th>modified filter</th><th>Pareto front</th></tr>" + "".join(rows) + "</table>"
-    )
+        "environmental source); (front): on the strict Pareto front, (95 %): no filter beats it "
+        "in both worlds beyond the paired 95 % interval:</p><table><tr><th>quantity</th>"
+        + "".join(f"<th>{n} filter</th>" for n in marked)
+        + "<th>Pareto front</th><th>filters within 95 %</th></tr>" + "".join(rows) + "</table>"
+    )  # fmt: skip
 
 
 def _campaigns_html(report_dir) -> str:
