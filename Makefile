@@ -120,17 +120,22 @@ tradeoff: build
 	  $${OSCNAV_SCHEDULER:+--scheduler "$$OSCNAV_SCHEDULER"} \
 	  $${OSCNAV_OUT_DIR:+--out-dir "$$OSCNAV_OUT_DIR"}
 
-# Real receiver data through the firmware over LCM, beside RTKLIB (issue 14): OBS= and NAV=
-# RINEX files (default: station 0759 of data/real), REF="X Y Z" the reference position (ECEF,
-# m; default: the observation header's), RECEIVER= a receiver file (default trimble_5700).
+# Real receiver data through the firmware over LCM, beside RTKLIB (issues 14, 26): OBS= and
+# NAV= RINEX files (2.10-3.05, any systems, .gz read; default: station 0759 of data/real), or
+# UBX= a u-blox raw log (converted by convbin; NAV= optional), REF="X Y Z" the reference
+# position (ECEF, m; default: the observation header's), RECEIVER= a receiver file (default
+# trimble_5700), INTERVAL= the filter's epoch interval in s (default: every epoch of the file).
 # Writes out/replay/<obs name>/ (index.html, summary.json, the run's log).
-unexport OBS NAV REF
+unexport OBS NAV REF UBX INTERVAL
 export OSCNAV_OBS := $(value OBS)
 export OSCNAV_NAV := $(value NAV)
 export OSCNAV_REF := $(value REF)
+export OSCNAV_UBX := $(value UBX)
+export OSCNAV_INTERVAL := $(value INTERVAL)
 replay: build
 	@exec $(PY) -m oscnav_tools.realdata.replay \
-	  --obs "$${OSCNAV_OBS:-data/real/07590920.05o}" --nav "$${OSCNAV_NAV:-data/real/07590920.05n}" \
+	  $${OSCNAV_OBS:+--obs "$$OSCNAV_OBS"} $${OSCNAV_NAV:+--nav "$$OSCNAV_NAV"} \
+	  $${OSCNAV_UBX:+--ubx "$$OSCNAV_UBX"} $${OSCNAV_INTERVAL:+--epoch-interval "$$OSCNAV_INTERVAL"} \
 	  $${OSCNAV_REF:+--ref "$$OSCNAV_REF"} $${OSCNAV_RECEIVER:+--receiver "$$OSCNAV_RECEIVER"} \
 	  $${OSCNAV_OUT_DIR:+--out-dir "$$OSCNAV_OUT_DIR"}
 

@@ -86,9 +86,12 @@ def satellite_positions(nav_path, gps_s: float, prns: list) -> dict:
             nav = _nav_cache[str(nav_path)] = RinexNav(str(nav_path))
     t_ms = gps_s * 1e3
     toe_ms = tow_to_gps_millis(nav["gps_week"], nav["t_oe"])
+    is_gps = np.asarray(nav["gnss_id"]) == "gps"
     cols = []
     for prn in prns:
-        k = np.where(nav["sv_id"] == prn)[0]
+        # GPS records only: in a mixed file GLONASS R01, Galileo E01, BeiDou C01 share the
+        # number, and a nearer toe of theirs propagated as a GPS orbit gives NaN (issue 26)
+        k = np.where((nav["sv_id"] == prn) & is_gps)[0]
         if len(k):
             cols.append(int(k[np.argmin(np.abs(toe_ms[k] - t_ms))]))
     if not cols:
@@ -98,6 +101,13 @@ def satellite_positions(nav_path, gps_s: float, prns: list) -> dict:
         int(sv): np.array([np.atleast_1d(st[f"{a}_sv_m"])[j] for a in "xyz"])
         for j, sv in enumerate(np.atleast_1d(st["sv_id"]))
     }
+
+
+def satellite_velocities(nav_path, gps_s: float, prns: list) -> dict:
+    """(position [m], velocity [m/s]) ECEF of the given satellites (as satellite_positions)."""
+    pos0 = satellite_positions(nav_path, gps_s - 0.5, prns)
+    pos1 = satellite_positions(nav_path, gps_s + 0.5, prns)
+    return {sv: ((pos0[sv] + pos1[sv]) / 2.0, pos1[sv] - pos0[sv]) for sv in pos0 if sv in pos1}
 
 
 _nav_cache: dict = {}
@@ -122,34 +132,69 @@ def instantaneous_range_rates(obs) -> np.ndarray:
     return out
 
 
-def corrected_epochs(obs, nav, rx_ecef=None, mask_deg: float = MASK_DEG) -> list:
-    """Per epoch: GPS week and time of week of the receiver's time tag, and per satellite
-    above the mask the pseudo-range less the Klobuchar and Saastamoinen delays, the range rate
-    at the time tag (instantaneous_range_rates; NaN where refused), the elevation, and the two
-    corrections. rx_ecef: the receiver's approximate position for the corrections and the mask
-    (default: the RINEX header's, what a receiver has from its last fix)."""
+DROP_REASONS = {
+    "no_pseudorange": "tracked (phase, Doppler or signal strength) but no L1 C/A pseudo-range",
+    "no_ephemeris": "no GPS ephemeris for the satellite in the navigation file",
+    "satellite_position": "satellite position not computable from its ephemeris",
+    "below_mask": "below the elevation mask",
+    "correction": "ionosphere or troposphere correction not computable",
+}
+
+
+def _tracked(obs, k: int) -> np.ndarray:
+    """Satellites with any L1 observable at epoch k."""
+    any_ = np.isfinite(obs.pr[k]) | np.isfinite(obs.phase[k])
+    for extra in (obs.doppler, obs.cn0):
+        if extra is not None:
+            any_ |= np.isfinite(extra[k])
+    return any_
+
+
+def corrected_epochs(obs, nav, rx_ecef=None, mask_deg: float = MASK_DEG) -> tuple:
+    """(epochs, drops). Per epoch: GPS week and time of week of the receiver's time tag, and
+    per satellite above the mask the pseudo-range less the Klobuchar and Saastamoinen delays,
+    the range rate at the time tag (instantaneous_range_rates; NaN where refused), C/N0 (0
+    where the file has none), the elevation and the two corrections. A satellite without a
+    usable pseudo-range is dropped before it is written and counted by reason (DROP_REASONS);
+    nothing non-finite is handed on as valid. rx_ecef: the receiver's approximate position
+    for the corrections and the mask (default: the RINEX header's, what a receiver has from
+    its last fix)."""
     rx = np.asarray(obs.position if rx_ecef is None else rx_ecef, dtype=float)
     lat, lon, h = ecef_to_geodetic(rx)
     rate = instantaneous_range_rates(obs)
+    have_eph = {e["prn"] for e in nav.ephemerides}
+    drops = dict.fromkeys(DROP_REASONS, 0)
     out = []
     for k, t in enumerate(obs.gps_s):
         week, tow = int(t // 604800.0), float(t % 604800.0)
+        tracked = _tracked(obs, k)
+        drops["no_pseudorange"] += int(np.sum(tracked & ~np.isfinite(obs.pr[k])))
         seen = [(j, sv) for j, sv in enumerate(obs.sv) if np.isfinite(obs.pr[k, j])]
+        drops["no_ephemeris"] += sum(1 for _, sv in seen if sv not in have_eph)
+        seen = [(j, sv) for j, sv in seen if sv in have_eph]
         pos = satellite_positions(nav.path, float(t) - 0.075, [sv for _, sv in seen])
         chans = []
         for j, sv in seen:
-            if sv not in pos:
+            if sv not in pos or not np.all(np.isfinite(pos[sv])):
+                drops["satellite_position"] += 1
                 continue
             az, el = az_el(rx, pos[sv])
-            if math.degrees(el) < mask_deg:
+            if not math.degrees(el) >= mask_deg:
+                drops["below_mask"] += 1
                 continue
             iono = klobuchar_delay(lat, lon, az, el, tow, nav.klobuchar_alpha, nav.klobuchar_beta)
             tropo = saastamoinen_delay(lat, h, el)
+            pr = float(obs.pr[k, j]) - iono - tropo
+            if not math.isfinite(pr):
+                drops["correction"] += 1
+                continue
+            cn0 = float(obs.cn0[k, j]) if obs.cn0 is not None else 0.0
             chans.append(
                 {
                     "prn": sv,
-                    "pseudorange": float(obs.pr[k, j]) - iono - tropo,
+                    "pseudorange": pr,
                     "range_rate": float(rate[k, j]),
+                    "cn0": cn0 if math.isfinite(cn0) else 0.0,
                     "elevation": el,
                     "azimuth": az,
                     "iono_m": iono,
@@ -157,7 +202,7 @@ def corrected_epochs(obs, nav, rx_ecef=None, mask_deg: float = MASK_DEG) -> list
                 }
             )
         out.append({"week": week, "tow": tow, "gps_s": float(t), "channels": chans})
-    return out
+    return out, drops
 
 
 def main(argv=None) -> int:
@@ -172,9 +217,10 @@ def main(argv=None) -> int:
     except rinex_input.RinexError as e:
         print(f"measurement_layer: {e}", file=sys.stderr)
         return 1
-    ep = corrected_epochs(obs, nav)
+    ep, drops = corrected_epochs(obs, nav)
     e0 = ep[0]
-    print(f"{len(ep)} epochs; first epoch {e0['week']}/{e0['tow']:.3f}:")
+    print(f"{len(ep)} epochs; satellites dropped by reason: {drops}; first epoch "
+          f"{e0['week']}/{e0['tow']:.3f}:")  # fmt: skip
     for c in e0["channels"]:
         print(
             f"  PRN {c['prn']:2d} el {math.degrees(c['elevation']):5.1f} deg  iono "

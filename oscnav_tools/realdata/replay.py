@@ -34,12 +34,21 @@ import math
 import shutil
 import signal
 import sys
+import tempfile
+import warnings
 from pathlib import Path
 
 import numpy as np
 
 from oscnav_tools.core import paths
-from oscnav_tools.realdata import measurement_layer, rinex_input, rtklib
+from oscnav_tools.realdata import (
+    measurement_layer,
+    motion,
+    rinex_input,
+    rinex_scan,
+    rtklib,
+    ubx_input,
+)
 
 C = 299792458.0
 DEFAULT_RECEIVER = "trimble_5700"
@@ -91,12 +100,16 @@ def write_replay_file(path: Path, epochs: list, ephs: list, t0_gps_s: float, sou
             f"M {ep['gps_s'] - t0_gps_s:.6f} {ep['week']} {ep['tow']:.9f} {len(ep['channels'])}"
         ]
         for c in ep["channels"]:
+            if not (math.isfinite(c["pseudorange"]) and math.isfinite(c["elevation"])):
+                raise ReplayError(  # the measurement layer drops these: a defect if one is here
+                    f"epoch {ep['gps_s']}: PRN {c['prn']} pseudo-range {c['pseudorange']} not finite"
+                )
             ok_rate = math.isfinite(c["range_rate"])
             n_rate += ok_rate
             flags = 1 | (2 if ok_rate else 0)
             fields.append(
                 f"{c['prn']} {c['pseudorange']:.4f} {c['range_rate'] if ok_rate else 0.0:.5f} "
-                f"0 {c['elevation']:.6f} {flags}"
+                f"{c.get('cn0', 0.0):g} {c['elevation']:.6f} {flags}"
             )  # cn0 0: not in the file
         lines.append(" ".join(fields))
     path.write_text("\n".join(lines) + "\n")
@@ -136,12 +149,29 @@ climb_rate_mps = 0.0
     )
 
 
-def prepare(obs_path: Path, nav_path: Path, ref=None) -> dict:
-    """Reads and checks the inputs and applies the measurement layer (nothing written)."""
-    obs = rinex_input.load_observations(obs_path)
-    nav = rinex_input.load_navigation(nav_path)
+def select_epochs(epochs: list, interval_s: float, data_interval_s: float) -> list:
+    """The epochs the filter takes: all of them (interval_s 0), or the first and then each one
+    at least interval_s after the last taken (within half the data's interval: time tags of an
+    unsteered receiver sit off the second, 42.094, 43.094, ...)."""
+    if interval_s <= 0.0 or not epochs:
+        return list(epochs)
+    out, last = [epochs[0]], epochs[0]["gps_s"]
+    for e in epochs[1:]:
+        if e["gps_s"] - last >= interval_s - 0.5 * data_interval_s:
+            out.append(e)
+            last = e["gps_s"]
+    return out
+
+
+def prepare(obs_path: Path, nav_path: Path, ref=None, epoch_interval_s: float = 0.0) -> dict:
+    """Reads and checks the inputs, applies the measurement layer and checks that the antenna
+    is static (nothing written). Every stage's drops are counted in prep["input"]."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        obs = rinex_input.load_observations(obs_path)
+        nav = rinex_input.load_navigation(nav_path)
     consistency = rinex_input.check_consistent(obs, nav)
-    if ref is None and not np.all(np.isfinite(obs.position)):
+    if ref is None and not (np.all(np.isfinite(obs.position)) and np.linalg.norm(obs.position) > 0):
         raise ReplayError(
             f"{obs_path}: no APPROX POSITION XYZ in the header: give the reference, "
             'REF="X Y Z" (ECEF, m)'
@@ -151,11 +181,59 @@ def prepare(obs_path: Path, nav_path: Path, ref=None) -> dict:
         raise ReplayError(
             f"reference position {ref} is not a point on the Earth's surface (ECEF, m)"
         )
-    epochs = measurement_layer.corrected_epochs(obs, nav, ref)
+    every, drops = measurement_layer.corrected_epochs(obs, nav, ref)
+    moving = motion.check_static(obs, nav, every, ref)
+    epochs = select_epochs(every, epoch_interval_s, obs.interval_s)
     usable = [e for e in epochs if len(e["channels"]) >= 4]
     if not usable:
         raise ReplayError(f"{obs_path}: no epoch with four satellites above the mask")
-    return {"obs": obs, "nav": nav, "ref": ref, "epochs": epochs, "consistency": consistency}
+    _, rate_refused = rinex_input.range_rates(obs)
+    taken = {id(e) for e in epochs}
+    info = {
+        **obs.input_summary,
+        "gps_channels_dropped": drops,
+        "gps_channels_without_range_rate": sum(
+            1 for e in epochs for c in e["channels"] if not math.isfinite(c["range_rate"])
+        ),
+        "phase_range_rate_refused": rate_refused,
+        "doppler": obs.doppler is not None,
+        "klobuchar": nav.klobuchar_source,
+        "motion": moving,
+        "epochs_in_file": len(every),
+        "epochs_used": len(epochs),
+        "epoch_interval_s": epoch_interval_s if epoch_interval_s > 0 else "all",
+        "epochs_skipped_by_interval": sum(1 for e in every if id(e) not in taken),
+        "warnings": [str(w.message) for w in caught],
+    }
+    return {"obs": obs, "nav": nav, "ref": ref, "epochs": epochs, "consistency": consistency,
+            "input": info}  # fmt: skip
+
+
+def input_text(info: dict) -> str:
+    """One paragraph of what the file held and what was dropped, for the page and the log."""
+    systems = info["satellite_observations_by_system"]
+    others = {k: v for k, v in systems.items() if k != "G"}
+    read_past = ", ".join(f"{rinex_scan.SYSTEMS.get(k, k)} {v}" for k, v in others.items())
+    cut = info["records_dropped"]
+    drops = {k: v for k, v in info["gps_channels_dropped"].items() if v}
+    skipped = info["epochs_skipped_by_interval"]
+    return (
+        f"RINEX {info['rinex_version']:g}, {info['epochs_in_file']} epochs of "
+        f"{info['interval_s']:g} s; GPS satellite observations {systems.get('G', 0)}"
+        + (f"; read past (other systems): {read_past}" if read_past else "")
+        + (f"; records dropped: {len(cut)} ("
+           + "; ".join(f"line {d['line']}, {d['time']}: {d['reason']}" for d in cut) + ")"
+           if cut else "")
+        + (f"; GPS channels dropped: {drops}" if drops else "; no GPS channel dropped")
+        + f"; channels without a range rate: {info['gps_channels_without_range_rate']}"
+        + (f"; epochs used: {info['epochs_used']} (one per {info['epoch_interval_s']:g} s, "
+           f"{skipped} skipped)" if skipped else "; every epoch used")
+        + (f"; header INTERVAL {info['header_interval_s']:g} s disagrees with the data"
+           if "header_interval_s" in info else "")
+        + ("; no Klobuchar coefficients in the navigation file: RTKLIB's default set"
+           if info["klobuchar"] == "default" else "")
+        + "."
+    )  # fmt: skip
 
 
 # ---------------------------------------------------------------- analysis
@@ -328,6 +406,7 @@ def section_html(summary: dict, img_prefix: str = "") -> str:
     return f"""
 <h2 id="real-data">Real data: {html.escape(summary["name"])} through the firmware, beside RTKLIB</h2>
 <p>{html.escape(summary["description"])}</p>
+<p><b>The file:</b> {html.escape(summary.get("input_text", ""))}</p>
 <table border="1" cellpadding="4" style="border-collapse:collapse">
 <tr><th>solution</th><th>epochs</th><th>horizontal RMS [m]</th><th>horizontal max [m]</th>
 <th>vertical RMS [m]</th><th>vertical max [m]</th></tr>{rows}</table>
@@ -371,25 +450,44 @@ def verdict(r: dict, rtk: dict | None) -> str:
 
 
 # ---------------------------------------------------------------- driver
-def run(obs_path: Path, nav_path: Path, ref=None, receiver: str = DEFAULT_RECEIVER,
-        out_root: Path | None = None, with_rtklib: bool = True, progress=print) -> dict:  # fmt: skip
+def run(obs_path: Path | None, nav_path: Path | None, ref=None, receiver: str = DEFAULT_RECEIVER,
+        out_root: Path | None = None, with_rtklib: bool = True, progress=print,
+        ubx: Path | None = None, epoch_interval_s: float = 0.0) -> dict:  # fmt: skip
+    """The replay of OBS + NAV, or of a UBX log (converted by convbin; NAV then optional)."""
     from oscnav_tools.sil import chain as sil  # noqa: PLC0415
 
     rx_file = sil.receiver_path(receiver)
     if rx_file is None:
         raise ReplayError(f"no receiver '{receiver}' under receivers/")
-    prep = prepare(obs_path, nav_path, ref)
-    name = Path(obs_path).name.replace(".", "_")
-    out = Path(out_root or paths.OUT / "replay") / name
-    if out.exists():
-        shutil.rmtree(out)  # a run never leaves stale files beside new ones
-    out.mkdir(parents=True)
+    if epoch_interval_s < 0.0 or epoch_interval_s > 60.0:
+        raise ReplayError(f"epoch interval {epoch_interval_s} s: give 0 (every epoch) .. 60 s")
+    with tempfile.TemporaryDirectory(prefix="oscnav-replay-") as tmp:
+        source = ubx if ubx is not None else obs_path
+        if ubx is not None:
+            progress(f"[replay] {Path(ubx).name}: converting the UBX log with convbin")
+            obs_path, ubx_nav = ubx_input.convert(Path(ubx), Path(tmp))
+            nav_path = nav_path or ubx_nav
+        prep = prepare(obs_path, nav_path, ref, epoch_interval_s)
+        name = Path(source).name.replace(".", "_")
+        out = Path(out_root or paths.OUT / "replay") / name
+        if out.exists():
+            shutil.rmtree(out)  # a run never leaves stale files beside new ones
+        out.mkdir(parents=True)
+        if ubx is not None:  # the conversion is kept beside the run
+            for f in Path(tmp).iterdir():
+                shutil.copy(f, out / f.name)
+            converted_nav = Path(nav_path).parent == Path(tmp)
+            obs_path = out / Path(obs_path).name
+            nav_path = out / Path(nav_path).name if converted_nav else Path(nav_path)
+    clean_obs = out / "input_clean.obs"  # what the reader read: RTKLIB gets the same epochs
+    clean_obs.write_text(rinex_scan.scan(obs_path).text())
     epochs, ref = prep["epochs"], prep["ref"]
     t0 = epochs[0]["gps_s"]
     ephs = ephemeris_records(prep["nav"], t0)
     n_rate = write_replay_file(out / "replay.gnss", epochs, ephs, t0, f"{obs_path} {nav_path}")
     write_site_scenario(out / "scenario.toml", ref, t0, epochs[-1]["gps_s"] - t0, name)
     n_ch = sum(len(e["channels"]) for e in epochs)
+    progress(f"[replay] {name}: {input_text(prep['input'])}")
     progress(
         f"[replay] {name}: {len(epochs)} epochs, {n_ch} channels above the mask "
         f"({n_rate} with a range rate), {len(ephs)} ephemeris sets; running the SIL chain"
@@ -403,7 +501,7 @@ def run(obs_path: Path, nav_path: Path, ref=None, receiver: str = DEFAULT_RECEIV
     res = analyse(log, ref, t0)
     rtk = None
     if with_rtklib:
-        sol = rtklib.single_point(Path(obs_path), Path(nav_path), out / "rtklib")
+        sol = rtklib.single_point(clean_obs, Path(nav_path), out / "rtklib")
         enu = rtklib.enu_errors(sol[:, 1:4], ref)
         sod0 = t0 % 86400.0
         rtk = {
@@ -411,14 +509,15 @@ def run(obs_path: Path, nav_path: Path, ref=None, receiver: str = DEFAULT_RECEIV
             "t_s": (sol[:, 0] - sod0).tolist(),
             "neu_m": np.column_stack([enu[:, 1], enu[:, 0], enu[:, 2]]).tolist(),
         }
+    rate_source = "from the Doppler" if prep["input"]["doppler"] else "from differenced L1 phase"
     summary = {
         "name": name,
         "description": (
-            f"{Path(obs_path).name} with {Path(nav_path).name}: {len(epochs)} epochs, receiver "
+            f"{Path(source).name} with {Path(nav_path).name}: {len(epochs)} epochs, receiver "
             f"file {receiver}, reference {' '.join(f'{v:.4f}' for v in ref)} (ECEF, m). "
             "Measurement layer: broadcast Klobuchar ionosphere, Saastamoinen troposphere, 10° "
-            "mask, range rate from differenced L1 phase; INS: static, level platform with the "
-            "scenario's sensor errors."
+            f"mask, range rate {rate_source}; INS: static, level platform with the scenario's "
+            "sensor errors."
         ),
         "receiver": receiver,
         "reference_ecef_m": ref.tolist(),
@@ -426,6 +525,8 @@ def run(obs_path: Path, nav_path: Path, ref=None, receiver: str = DEFAULT_RECEIV
         "rtklib": rtk,
         "sil": {"wall_s": runinfo.get("wall_s"), "sim_wall_s": runinfo.get("sim_wall_s")},
         "consistency": prep["consistency"],
+        "input": prep["input"],
+        "input_text": input_text(prep["input"]),
     }
     summary["verdict"] = verdict(res, rtk)
     summary["figures"] = figures(res, rtk, out, name)
@@ -456,13 +557,24 @@ def main(argv=None) -> int:
     ap = argparse.ArgumentParser(
         description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter
     )
-    ap.add_argument("--obs", required=True, help="RINEX observation file (2.10 or 3.x)")
-    ap.add_argument("--nav", required=True, help="RINEX GPS navigation file of the same day")
+    ap.add_argument("--obs", help="RINEX observation file (2.10/2.11, 3.02-3.05; .gz read)")
+    ap.add_argument("--nav", help="RINEX navigation file of the same day (GPS or mixed)")
+    ap.add_argument("--ubx", help="u-blox raw log (RXM-RAWX + SFRBX) instead of --obs/--nav")
+    ap.add_argument("--epoch-interval", type=float, default=0.0,
+                    help="the filter's epoch interval [s]: 0 every epoch of the file (default)")  # fmt: skip
     ap.add_argument("--ref", help='reference position "X Y Z" (ECEF, m; default: the header)')
     ap.add_argument("--receiver", default=DEFAULT_RECEIVER, help="receiver file under receivers/")
     ap.add_argument("--out-dir", help="output root (default out/replay)")
     ap.add_argument("--no-rtklib", action="store_true", help="skip the RTKLIB comparison")
     args = ap.parse_args(argv)
+    if args.ubx and args.obs:
+        print("make replay: give OBS= (with NAV=) or UBX=, not both", file=sys.stderr)
+        return 2
+    if not args.ubx and not args.obs:
+        args.obs, args.nav = str(SHIPPED_OBS), args.nav or str(SHIPPED_NAV)
+    if args.obs and not args.nav:
+        print("make replay: OBS= needs its navigation file, NAV=", file=sys.stderr)
+        return 2
     ref = None
     if args.ref:
         try:
@@ -481,8 +593,9 @@ def main(argv=None) -> int:
         signal.signal(sig, sil.raise_interrupt)
     sil.die_with_parent()
     try:
-        s = run(Path(args.obs), Path(args.nav), ref, args.receiver,
-                Path(args.out_dir) if args.out_dir else None, not args.no_rtklib)  # fmt: skip
+        s = run(Path(args.obs) if args.obs else None, Path(args.nav) if args.nav else None, ref,
+                args.receiver, Path(args.out_dir) if args.out_dir else None, not args.no_rtklib,
+                ubx=Path(args.ubx) if args.ubx else None, epoch_interval_s=args.epoch_interval)  # fmt: skip
     except (rinex_input.RinexError, ReplayError, rtklib.RtklibError, sil.RunError) as e:
         print(f"make replay: error: {e}", file=sys.stderr)
         return 1

@@ -1,26 +1,30 @@
 """Real receiver data in (issue 14, item 1): RINEX observation and navigation files read with
 georinex (no parser of our own), checked, and turned into what the replay feeds the filter.
 
-- Observations (RINEX 2.10/2.11 and 3.x, GPS): the L1 C/A pseudo-range (C1 / C1C), the L1
-  carrier phase with its loss-of-lock indicator, Doppler where the file has it (D1 / D1C).
-  RINEX 2 goes through georinex's per-system reader (`rinexsystem2`): its top-level `load`
-  merges systems into an empty float-time dataset, which numpy 2 refuses (georinex 1.16.1).
+- Observations (RINEX 2.10/2.11 and 3.02-3.05, any mix of systems): the file's structure is
+  checked first (rinex_scan: a record cut by the end of the file or by the next epoch line is
+  dropped and named, event records and header records inside the body are read past, every
+  system's satellites are counted); georinex reads the clean copy, GPS only: the L1 C/A
+  pseudo-range (C1 / C1C), the L1 carrier phase with its loss-of-lock indicator, Doppler
+  (D1 / D1C) and signal strength (S1 / S1C) where the file has them. RINEX 2 goes through
+  georinex's per-system reader (`rinexsystem2`): its top-level `load` merges systems into an
+  empty float-time dataset, which numpy 2 refuses (georinex 1.16.1). The epoch interval is
+  the data's (the header's INTERVAL is noted when it disagrees).
 - A range rate where the file has no Doppler: the L1 phase differenced over one interval,
-  refused (NaN) across a gap, a loss of lock (LLI bit 0) or a cycle slip (the phase rate
-  departing from the code rate by more than SLIP_MPS).
-- Navigation (RINEX 2/3 GPS): every ephemeris term, T_GD, health, and the Klobuchar
-  coefficients of the header (ION ALPHA / ION BETA).
-- Checks with a clear message (RinexError): a file cut short (its last epoch holds fewer
-  satellites than its epoch line announces, or the file ends inside a line); a navigation file
-  without ephemerides for the observed satellites; an observation file of another day than
-  the navigation file.
+  refused (NaN) across a gap, a power failure (epoch flag 1), a loss of lock (LLI bit 0) or a
+  cycle slip (the phase rate departing from the code rate by more than SLIP_MPS).
+- Navigation (RINEX 2/3, GPS or mixed: GPS LNAV used): every ephemeris term, T_GD, health,
+  and the Klobuchar coefficients of the header (ION ALPHA / ION BETA, or GPSA / GPSB).
+- Checks with a clear message (RinexError): a file without one complete epoch or without GPS
+  L1; a navigation file without ephemerides for the observed satellites; an observation file
+  of another day than the navigation file.
 
   python -m oscnav_tools.realdata.rinex_input OBS NAV [--out epochs.npz]   (exit 0 ok, 1 bad input)
 """
 
 import argparse
+import math
 import os
-import re
 import sys
 import tempfile
 import warnings
@@ -28,6 +32,8 @@ from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from oscnav_tools.realdata import rinex_scan
 
 C = 299792458.0
 F_L1 = 1575.42e6  # [Hz] IS-GPS-200
@@ -38,8 +44,10 @@ SLIP_GF_M = 0.1  # [m] geometry-free (L1 - L2) phase step over one interval: mea
 # station 0759 (ionosphere); a one-cycle slip moves it 0.19 m (L1) or 0.24 m (L2)
 EPH_VALID_S = 4 * 3600.0  # [s] an ephemeris counts for an epoch within 4 h of its toe
 GPS_EPOCH = np.datetime64("1980-01-06T00:00:00")
-# A RINEX 2 epoch line (yy mm dd hh mm ss.sssssss, flag, satellite count), RINEX 2.11 A.1
-EPOCH2 = re.compile(r"^ [ \d]\d [ \d]\d [ \d]\d [ \d]\d [ \d]\d [ \d]\d\.\d{7}  [0-6][ \d]{2}\d")
+# Klobuchar alpha (s, s/sc, s/sc^2, s/sc^3) and beta (s, ...) when a navigation file has none:
+# RTKLIB's default set (rtkcmn.c ion_default, "2004/1/1"), so the replay and RTKLIB agree
+KLOBUCHAR_DEFAULT = np.array([0.1118e-07, -0.7451e-08, -0.5961e-07, 0.1192e-06,
+                              0.1167e06, -0.2294e06, -0.1311e06, 0.1049e07])  # fmt: skip
 
 
 class RinexError(ValueError):
@@ -58,7 +66,10 @@ class Observations:
     phase2: np.ndarray | None  # [cycles] L2 carrier phase (the geometry-free slip test)
     doppler: np.ndarray | None  # [Hz] L1 Doppler, or None when the file has none
     position: np.ndarray  # [m] APPROX POSITION XYZ (ECEF)
-    interval_s: float
+    interval_s: float  # [s] the data's median epoch spacing
+    cn0: np.ndarray | None = None  # [dB-Hz] L1 C/A signal strength (S1 / S1C), None if absent
+    power_failure: np.ndarray | None = None  # [-] bool per epoch: a power failure before it
+    input_summary: dict | None = None  # what the file held (rinex_scan.Scan.summary, interval)
 
 
 @dataclass
@@ -67,79 +78,106 @@ class Navigation:
     ephemerides: list  # dicts: prn, week, toe, toc, every term, tgd, health, iode
     klobuchar_alpha: np.ndarray  # [s, s/sc, s/sc^2, s/sc^3]
     klobuchar_beta: np.ndarray  # [s, s/sc, s/sc^2, s/sc^3]
+    klobuchar_source: str = "header"  # "header", or "default" when the file has none
 
 
 def _gps_seconds(t: np.ndarray) -> np.ndarray:
     return (t - GPS_EPOCH) / np.timedelta64(1, "ns") / 1e9
 
 
-def _check_not_truncated(path: Path, version: float, last_epoch_svs: int) -> None:
-    """The last epoch is complete: the file ends with a line end, and the satellites read in
-    the last epoch are those its epoch line announces (an integrity check of the last record,
-    on top of georinex, which returns a cut epoch silently)."""
-    data = path.read_bytes()
-    if not data.endswith(b"\n"):
-        raise RinexError(f"{path}: truncated (the file ends inside a line)")
-    lines = data.decode("ascii", errors="replace").splitlines()
-    announced = None
-    for line in reversed(lines):
-        if version >= 3 and line.startswith(">"):
-            announced = int(line[32:35])
-            break
-        if version < 3 and EPOCH2.match(line):
-            announced = int(line[29:32])
-            break
-    if announced is not None and last_epoch_svs < announced:
-        raise RinexError(
-            f"{path}: truncated (the last epoch announces {announced} satellites, "
-            f"{last_epoch_svs} are in the file)"
-        )
+def _scan_time(t: str, version: float) -> np.datetime64:
+    """The datetime64 of an epoch line's time field as rinex_scan keeps it."""
+    f = t.split()
+    year = int(f[0])
+    if version < 3:
+        year += 2000 if year < 80 else 1900  # RINEX 2.11 6.5: two-digit years 1980..2079
+    sec = float(f[5])
+    day = f"{year:04d}-{int(f[1]):02d}-{int(f[2]):02d}T{int(f[3]):02d}:{int(f[4]):02d}"
+    return np.datetime64(day) + np.timedelta64(int(round(sec * 1e9)), "ns")
 
 
-def load_observations(path) -> Observations:
+def _read_clean(clean: Path, version: float):
+    """georinex on the clean copy, GPS only (RINEX 2 through its per-system reader)."""
     import georinex as gr  # noqa: PLC0415
 
-    path = Path(path)
-    if not path.is_file():
-        raise RinexError(f"{path}: no such file")
-    try:
-        hdr = gr.rinexheader(path)
-        version = float(hdr["version"])
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore")
-            if version < 3:
-                from georinex.obs2 import rinexsystem2  # noqa: PLC0415
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        if version < 3:
+            from georinex.obs2 import rinexsystem2  # noqa: PLC0415
 
-                ds = rinexsystem2(path, system="G", fast=False, useindicators=True)
-            else:
-                ds = gr.load(path, use="G", useindicators=True)
-    except RinexError:
-        raise
+            return gr.rinexheader(clean), rinexsystem2(
+                clean, system="G", fast=False, useindicators=True
+            )
+        return gr.rinexheader(clean), gr.load(clean, use="G", useindicators=True)
+
+
+def load_observations(path, clean_to=None) -> Observations:
+    """Scans the file (rinex_scan: cut records dropped and named, events read past, every
+    system counted), writes the clean copy (to clean_to, else a temporary file) and reads its
+    GPS observations with georinex."""
+    path = Path(path)
+    try:
+        sc = rinex_scan.scan(path)
+    except rinex_scan.ScanError as e:
+        raise RinexError(str(e)) from e
+    clean, tmp = (Path(clean_to), None) if clean_to else (None, None)
+    if clean is None:
+        fd, tmp = tempfile.mkstemp(suffix=".obs", prefix="oscnav-rinex-")
+        os.close(fd)
+        clean = Path(tmp)
+    try:
+        clean.write_text(sc.text())
+        hdr, ds = _read_clean(clean, sc.version)
     except Exception as e:  # noqa: BLE001 - georinex raises many types on a bad file
         raise RinexError(f"{path}: not a readable RINEX observation file ({e})") from e
+    finally:
+        if tmp:
+            os.unlink(tmp)
+    return _observations(path, sc, hdr, ds)
+
+
+def _near(t: np.ndarray, marks: np.ndarray) -> np.ndarray:
+    """Per epoch of t, whether one of marks is within 0.5 ms (georinex's float seconds carry
+    microsecond rounding: 42.2940000 reads as 42.293999)."""
+    out = np.zeros(len(t), dtype=bool)
+    tn = t.astype("datetime64[ns]").astype(np.int64)
+    for m in marks.astype(np.int64):
+        k = int(np.argmin(np.abs(tn - m)))
+        out[k] |= abs(int(tn[k]) - int(m)) < 500_000
+    return out
+
+
+def _observations(path: Path, sc, hdr: dict, ds) -> Observations:
     code = "C1" if "C1" in ds else "C1C" if "C1C" in ds else None
     ph = "L1" if "L1" in ds else "L1C" if "L1C" in ds else None
-    if code is None or ph is None:
-        raise RinexError(f"{path}: no L1 C/A pseudo-range and phase (C1/L1 or C1C/L1C)")
+    if code is None or ph is None or len(ds.time) == 0:
+        raise RinexError(
+            f"{path}: no GPS L1 C/A pseudo-range and phase (C1/L1 or C1C/L1C); satellite "
+            f"observations by system: {sc.satellites_by_system}"
+        )
     dop = "D1" if "D1" in ds else "D1C" if "D1C" in ds else None
-    if len(ds.time) == 0:
-        raise RinexError(f"{path}: no GPS observation epoch")
-    last = ds.isel(time=-1)
-    n_last = int(
-        np.sum(np.any(np.isfinite(np.vstack([last[v].values for v in (code, ph)])), axis=0))
-    )
-    _check_not_truncated(path, version, n_last)
-    svs = [int(s[1:]) for s in ds.sv.values]
+    snr = "S1" if "S1" in ds else "S1C" if "S1C" in ds else None
     lli_name = f"{ph}lli"
     lli = ds[lli_name].values if lli_name in ds else np.zeros(ds[ph].shape)
     pos = np.asarray(hdr.get("position", ds.attrs.get("position", [np.nan] * 3)), dtype=float)
     t = ds.time.values
-    interval = float(hdr.get("interval") or np.median(np.diff(_gps_seconds(t))))
+    gps_s = _gps_seconds(t)
+    interval = (
+        round(float(np.median(np.diff(gps_s))), 6)
+        if len(t) > 1
+        else float(hdr.get("interval") or 1)
+    )
+    pf = np.array([_scan_time(x, sc.version) for x in sc.power_failure_times], "datetime64[ns]")
+    summary = {**sc.summary(), "interval_s": interval}
+    hdr_int = float(hdr.get("interval") or 0.0)
+    if hdr_int and abs(hdr_int - interval) > 1e-3 * interval:
+        summary["header_interval_s"] = hdr_int  # the header says otherwise: the data is used
     ph2 = "L2" if "L2" in ds else "L2W" if "L2W" in ds else None
     return Observations(
-        path, t, _gps_seconds(t), svs, ds[code].values, ds[ph].values,
+        path, t, gps_s, [int(s[1:]) for s in ds.sv.values], ds[code].values, ds[ph].values,
         np.nan_to_num(lli, nan=0.0).astype(int), ds[ph2].values if ph2 else None,
-        ds[dop].values if dop else None, pos, interval,
+        ds[dop].values if dop else None, pos, interval, ds[snr].values if snr else None,
+        _near(t, pf), summary,
     )  # fmt: skip
 
 
@@ -148,9 +186,12 @@ def range_rates(obs: Observations) -> tuple:
     epoch k is the L1 phase change from k-1 to k over the interval (its mean over it), so the
     filter's range-rate model should average over the same interval."""
     rate = np.full(obs.pr.shape, np.nan)
-    why = {"gap": 0, "loss_of_lock": 0, "cycle_slip": 0, "no_phase": 0}
+    why = {"gap": 0, "loss_of_lock": 0, "cycle_slip": 0, "no_phase": 0, "power_failure": 0}
     dt = np.diff(obs.gps_s)
     for k in range(1, len(obs.gps_s)):
+        if obs.power_failure is not None and obs.power_failure[k]:  # the phase is not continuous
+            why["power_failure"] += int(np.sum(np.isfinite(obs.phase[k])))
+            continue
         if abs(dt[k - 1] - obs.interval_s) > 0.01 * obs.interval_s:  # time tags jitter by ms
             why["gap"] += int(np.sum(np.isfinite(obs.phase[k])))
             continue
@@ -207,13 +248,22 @@ def load_navigation(path) -> Navigation:
             toc = d.time.values[i]
             row["prn"] = int(str(sv)[1:])
             row["toc_gps_s"] = float(_gps_seconds(np.array([toc]))[0])
+            # A week written modulo 1024 (the broadcast's 10 bits; some writers keep them
+            # across the rollovers of 1999-08-22 and 2019-04-07): the full week nearest the toc's
+            week_toc = math.floor(row["toc_gps_s"] / 604800.0)
+            row["week"] += 1024.0 * round((week_toc - row["week"]) / 1024.0)
             row["toe_gps_s"] = row["week"] * 604800.0 + row["toe"]
             ephs.append(row)
     if not ephs:
         raise RinexError(f"{path}: no GPS ephemeris")
     iono = np.asarray(ds.attrs.get("ionospheric_corr_GPS", []), dtype=float)
-    if iono.size != 8:
-        raise RinexError(f"{path}: no Klobuchar coefficients (ION ALPHA / ION BETA) in the header")
+    if iono.size != 8:  # a log without the almanac page 18 (a short u-blox log, convbin)
+        warnings.warn(
+            f"{path}: no Klobuchar coefficients (ION ALPHA / ION BETA, GPSA / GPSB) in the "
+            "header: RTKLIB's default set is used, as RTKLIB does",
+            stacklevel=2,
+        )
+        return Navigation(path, ephs, KLOBUCHAR_DEFAULT[:4], KLOBUCHAR_DEFAULT[4:], "default")
     return Navigation(path, ephs, iono[:4], iono[4:])
 
 
@@ -261,7 +311,8 @@ def main(argv=None) -> int:
         f"{obs.path.name}: {len(obs.gps_s)} epochs of {obs.interval_s:g} s, {len(obs.sv)} "
         f"satellites, Doppler {'yes' if obs.doppler is not None else 'no (phase-differenced range rate)'}; "
         f"{nav.path.name}: {len(nav.ephemerides)} ephemerides; range rates refused: {why}; "
-        f"observed without ephemeris: {cov['without_ephemeris']}"
+        f"observed without ephemeris: {cov['without_ephemeris']}; records dropped: "
+        f"{len(obs.input_summary['records_dropped'])} {obs.input_summary['records_dropped'] or ''}"
     )
     if a.out:  # written whole or not at all (temporary file, then renamed)
         out = Path(a.out)

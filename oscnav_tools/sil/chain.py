@@ -286,6 +286,13 @@ def check_inputs(scenario: Path, receiver: Path) -> None:
             raise InputFileError((res.stderr.strip() or f"{cmd[0]} exited {res.returncode}"))
 
 
+def _last_line(path: Path) -> str:
+    """A process's last non-empty stderr line (its message), at most 300 characters."""
+    text = path.read_text(errors="replace") if path.exists() else ""
+    lines = [ln for ln in text.splitlines() if ln.strip()]
+    return lines[-1][-300:] if lines else "(no message)"
+
+
 def run_scenario(
     scenario: Path,
     out: Path,
@@ -373,14 +380,16 @@ def run_scenario(
             + ((out / "logger.err").read_text(errors="replace").strip() or "write failures")
         )
     problems = []
-    if run.get("host_sim_rc") != 0:
+    if run.get("host_sim_rc") != 0:  # its message is its last line (file:line: reason)
         problems.append(
-            f"host_sim exited {run.get('host_sim_rc')}: {(out / 'host_sim.err').read_text()[-500:]}"
+            f"host_sim exited {run.get('host_sim_rc')}: {_last_line(out / 'host_sim.err')}"
         )
-    if run.get("sil_rc") != 0:
-        problems.append(
-            f"SIL node exited {run.get('sil_rc')}: {(out / 'sil.err').read_text()[-500:]}"
-        )
+        if run.get("sil_rc") != 0:  # a consequence: its counters are in sil.err, not repeated
+            problems.append(
+                f"the SIL node stopped with it (exit {run.get('sil_rc')}; {out}/sil.err)"
+            )
+    elif run.get("sil_rc") != 0:
+        problems.append(f"SIL node exited {run.get('sil_rc')}: {_last_line(out / 'sil.err')}")
     for ch, c in (run.get("sil_summary") or {}).items():
         bad = {k: v for k, v in c.items() if k not in ("received", "accepted") and v}
         if bad and not inject and not expect_input_faults:

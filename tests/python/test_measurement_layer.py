@@ -24,7 +24,7 @@ OMEGA_E = 7.2921151467e-5
 def data():
     obs = rinex_input.load_observations(OBS)
     nav = rinex_input.load_navigation(NAV)
-    return obs, nav, ml.corrected_epochs(obs, nav)
+    return obs, nav, ml.corrected_epochs(obs, nav)[0]
 
 
 def test_klobuchar_agrees_with_gnss_lib_py(data):

@@ -81,11 +81,15 @@ def _cli(*args):
 
 
 def test_replay_refuses_bad_inputs_and_writes_nothing(tmp_path):
-    cut = tmp_path / "cut.05o"
-    cut.write_text(OBS.read_text()[:40000])  # ends inside a line
+    cut = tmp_path / "cut.05o"  # cut inside its header (a cut record is dropped, not refused)
+    cut.write_text(OBS.read_text()[:1000])
     out = tmp_path / "out"
     cases = [
-        (["--obs", cut, "--nav", NAV], 1, "truncated"),
+        (["--obs", cut, "--nav", NAV], 1, "no END OF HEADER"),
+        (["--obs", OBS], 2, "OBS= needs its navigation file"),
+        (["--obs", OBS, "--nav", NAV, "--ubx", OBS], 2, "not both"),
+        (["--ubx", OBS], 1, "not a u-blox UBX log"),
+        (["--obs", OBS, "--nav", NAV, "--epoch-interval", "-1"], 1, "epoch interval"),
         (["--obs", OBS, "--nav", OTHER_DAY_NAV], 1, "of another day"),
         (["--obs", tmp_path / "missing.05o", "--nav", NAV], 1, "no such file"),
         (["--obs", OBS, "--nav", NAV, "--ref", "1 2"], 2, "REF must be three numbers"),

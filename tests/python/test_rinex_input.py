@@ -12,6 +12,7 @@ import pytest
 from conftest import ROOT
 
 from oscnav_tools.realdata import rinex_input as ri
+from oscnav_tools.realdata import rinex_scan
 
 OBS = ROOT / "data" / "real" / "07590920.05o"
 NAV = ROOT / "data" / "real" / "07590920.05n"
@@ -40,7 +41,7 @@ def test_station_0759(obs):
 def test_range_rate_from_phase_agrees_with_the_code_rate(obs):
     rate, why = ri.range_rates(obs)
     print(why)
-    assert why == {"gap": 0, "loss_of_lock": 5, "cycle_slip": 0, "no_phase": 9}
+    assert why == {"gap": 0, "loss_of_lock": 5, "cycle_slip": 0, "no_phase": 9, "power_failure": 0}
     code = np.diff(obs.pr, axis=0) / np.diff(obs.gps_s)[:, None]
     d = rate[1:] - code
     assert np.nanstd(d) < 0.03 and np.nanmax(np.abs(d)) < 0.1  # code noise over 30 s
@@ -71,13 +72,16 @@ def _cli(*args, out=None):
 
 
 def test_bad_inputs_are_refused_and_nothing_is_written(tmp_path):
+    """Refused: a file cut inside its header, another day's or a foreign navigation file, a
+    missing file. A file cut inside its last record is not refused (issue 26): that record is
+    dropped and named, the complete epochs are used (test_cut_records_are_dropped_and_named)."""
     text = OBS.read_text()
-    cut_line = tmp_path / "cut_line.05o"
-    cut_line.write_text(text[:40000])  # ends inside a line
-    lines = text.splitlines(keepends=True)
-    epoch = [i for i, ln in enumerate(lines) if ri.EPOCH2.match(ln)][-2]
-    cut_epoch = tmp_path / "cut_epoch.05o"
-    cut_epoch.write_text("".join(lines[: epoch + 3]))  # the epoch line and one satellite
+    cut_header = tmp_path / "cut_header.05o"
+    cut_header.write_text(text[: text.index("END OF HEADER") - 60])
+    no_epoch = tmp_path / "no_epoch.05o"
+    no_epoch.write_text(
+        text[: text.index("END OF HEADER") + 14] + text[text.index("END OF HEADER") + 14 :][:100]
+    )
     nav_lines = NAV.read_text().splitlines(keepends=True)
     end = next(i for i, ln in enumerate(nav_lines) if "END OF HEADER" in ln) + 1
     observed = set(ri.load_observations(OBS).sv)
@@ -89,8 +93,8 @@ def test_bad_inputs_are_refused_and_nothing_is_written(tmp_path):
     foreign = tmp_path / "foreign.05n"
     foreign.write_text("".join(nav_lines[:end]) + "".join(body))
     cases = [
-        (cut_line, NAV, "truncated (the file ends inside a line)"),
-        (cut_epoch, NAV, "truncated (the last epoch announces"),
+        (cut_header, NAV, "no END OF HEADER line"),
+        (no_epoch, NAV, "no complete observation epoch"),
         (OBS, OTHER_DAY_NAV, "of another day"),
         (OBS, foreign, "no ephemeris for the observed satellites"),
         (tmp_path / "missing.05o", NAV, "no such file"),
@@ -102,6 +106,7 @@ def test_bad_inputs_are_refused_and_nothing_is_written(tmp_path):
         assert message in r.stderr and "Traceback" not in r.stderr, r.stderr
         assert not out.exists() and not list(tmp_path.glob("*.npz")), "something was written"
     r = _cli(OBS, NAV, out=tmp_path / "ok" / "epochs.npz")
+    assert "records dropped: 0" in r.stdout, r.stdout
     assert r.returncode == 0, r.stderr
     d = np.load(tmp_path / "ok" / "epochs.npz")
     assert d["pr"].shape == (120, 11)
@@ -163,3 +168,24 @@ def test_rinex3_with_doppler_reads_like_rinex2(obs, tmp_path):
     r2, r3 = ml.instantaneous_range_rates(obs), ml.instantaneous_range_rates(o3n)
     both = np.isfinite(r2) & np.isfinite(r3)
     assert both.sum() > 500 and np.allclose(r2[both], r3[both], atol=1e-3)
+
+
+def test_cut_records_are_dropped_and_named(tmp_path):
+    """A file ending inside a line, and one whose last epoch holds one satellite of those its
+    epoch line announces: the complete epochs are read, the cut one is named."""
+    text = OBS.read_text()
+    lines = text.splitlines(keepends=True)
+    epochs = [i for i, ln in enumerate(lines) if rinex_scan.EPOCH2.match(ln)]
+    cut_line = tmp_path / "cut_line.05o"
+    cut_line.write_text(text[:40000])  # ends inside a line
+    cut_epoch = tmp_path / "cut_epoch.05o"
+    cut_epoch.write_text("".join(lines[: epochs[-2] + 3]))  # the epoch line and one satellite
+    full = {f: len(rinex_scan.scan(f).records) for f in (cut_line, cut_epoch)}
+    for f, why in ((cut_line, "the file ends inside it"), (cut_epoch, "the file ends inside it")):
+        r = _cli(f, NAV)
+        assert r.returncode == 0, r.stderr
+        obs = ri.load_observations(f)
+        dropped = obs.input_summary["records_dropped"]
+        assert len(dropped) == 1 and why in dropped[0]["reason"], dropped
+        assert len(obs.gps_s) == full[f] and "records dropped: 1" in r.stdout
+    assert full[cut_epoch] == len(epochs) - 2  # the last complete one was the one before
