@@ -17,7 +17,7 @@ export OSCNAV_RECEIVER := $(value RECEIVER)
 export OSCNAV_REALTIME := $(value REALTIME)
 export OSCNAV_OUT_DIR := $(value OUT)
 
-.PHONY: deps build firmware pil test test-long sim sil spy can candump bench fuzz clean format lint montecarlo tradeoff filter-design integrity oscillators replay
+.PHONY: deps build firmware pil test test-long sim sil spy can candump bench fuzz clean format lint montecarlo tradeoff filter-design integrity oscillators replay replay-corpus
 
 deps:
 	@bash tools/deps.sh
@@ -137,6 +137,12 @@ replay: build
 	  $${OSCNAV_OBS:+--obs "$$OSCNAV_OBS"} $${OSCNAV_NAV:+--nav "$$OSCNAV_NAV"} \
 	  $${OSCNAV_UBX:+--ubx "$$OSCNAV_UBX"} $${OSCNAV_INTERVAL:+--epoch-interval "$$OSCNAV_INTERVAL"} \
 	  $${OSCNAV_REF:+--ref "$$OSCNAV_REF"} $${OSCNAV_RECEIVER:+--receiver "$$OSCNAV_RECEIVER"} \
+	  $${OSCNAV_OUT_DIR:+--out-dir "$$OSCNAV_OUT_DIR"}
+
+# The real-data corpus (issue 26): every file of data/real replayed whole beside RTKLIB, the
+# table of docs/real-data.md (UPDATE_DOCS=1 rewrites it). About 2 minutes.
+replay-corpus: build
+	@exec $(PY) -m oscnav_tools.realdata.corpus $${UPDATE_DOCS:+--update-docs} \
 	  $${OSCNAV_OUT_DIR:+--out-dir "$$OSCNAV_OUT_DIR"}
 
 # Live monitoring: lcm-spy with the generated types jar (every channel decodes).

@@ -36,6 +36,8 @@ std::string load_error(const std::string& body) {
 TEST(Scenario, PaperSuiteLoads) {
   for (const auto& entry : fs::directory_iterator(source_path("scenarios"))) {
     if (entry.path().extension() != ".toml") continue;
+    // a bad-file test of this or another process writes and removes _test_bad_<pid>.toml here
+    if (entry.path().filename().string().rfind("_test_", 0) == 0) continue;
     SCOPED_TRACE(entry.path().string());
     const auto s = load_scenario(entry.path().string());
     EXPECT_FALSE(s.name.empty());

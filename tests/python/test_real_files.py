@@ -15,6 +15,7 @@ Bounds, and why:
   passes (median speed 0.01-0.11 m/s measured, the threshold 0.5 m/s)."""
 
 import gzip
+import json
 import math
 import subprocess
 import sys
@@ -65,7 +66,9 @@ def test_corpus_files_within_the_size_limit_and_documented():
 
 
 def test_reach_m2_mixed_10hz_replays_beside_rtklib(tmp_path):
-    s = replay.run(REACH, REACH_NAV, out_root=tmp_path, progress=lambda *_: None)
+    s = replay.run(
+        REACH, REACH_NAV, receiver="ublox_tcxo", out_root=tmp_path, progress=lambda *_: None
+    )
     r, q = s["oscnav"]["all"], s["rtklib"]["stats"]
     info = s["input"]
     print(f"\nReach M2: {s['input_text']}\n  oscnav H {r['horizontal_rms_m']:.2f} V "
@@ -176,12 +179,22 @@ def test_ubx_log_gives_the_epochs_of_its_rinex_conversion(tmp_path):
     reference position."""
     shipped = (F9P.with_suffix(".obs.gz"), F9P.with_suffix(".nav"))
     converted = ubx_input.convert(F9P.with_suffix(".ubx.gz"), tmp_path / "ubx")
-    full = [rinex_input.load_observations(o) for o in (converted[0], shipped[0])]
-    assert len(full[0].gps_s) == len(full[1].gps_s) == 931
-    assert np.max(np.abs(full[0].gps_s - full[1].gps_s)) < 1e-6
-    assert full[0].sv == full[1].sv
-    assert np.array_equal(np.isfinite(full[0].pr), np.isfinite(full[1].pr))
-    ref = full[1].position
+    scans = [rinex_scan.scan(o) for o in (converted[0], shipped[0])]
+    assert len(scans[0].records) == len(scans[1].records) == 931
+    for ra, rb in zip(scans[0].records, scans[1].records, strict=True):
+        assert (
+            ra.time.split() == rb.time.split()
+            or abs(  # the same time tag (to 1 us)
+                float(ra.time.split()[-1]) - float(rb.time.split()[-1])
+            )
+            < 1e-6
+        ), (ra.time, rb.time)
+        gps = [  # GPS satellites with a pseudo-range (RTKCONV also writes a line without one)
+            sorted(ln[:3] for ln in r.lines[1:] if ln.startswith("G") and ln[3:17].strip())
+            for r in (ra, rb)
+        ]
+        assert gps[0] == gps[1], ra.time
+    ref = rinex_input.load_observations(_slice(shipped[0], tmp_path / "ref.obs", 0, 1)).position
     a, b = (
         replay.prepare(_slice(o, tmp_path / f"{i}.obs", 0, 60), nav, ref)["epochs"]
         for i, (o, nav) in enumerate((converted, shipped))
@@ -308,3 +321,22 @@ def test_epoch_interval_takes_the_epochs_on_it():
         abs(b["gps_s"] - a["gps_s"] - 1.0) < 1e-3 for a, b in zip(one_hz, one_hz[1:], strict=False)
     )
     assert replay.select_epochs(ep, 0.0, 0.1) == ep
+
+
+@pytest.mark.long
+def test_corpus_whole_files_beside_rtklib(tmp_path):
+    """The long tier: every corpus file replayed whole beside RTKLIB (make replay-corpus),
+    each within 1.5x RTKLIB's horizontal and vertical RMS, the moving file refused."""
+    from oscnav_tools.realdata import corpus
+
+    assert corpus.main(["--out-dir", str(tmp_path)]) == 0
+    rows = {r["name"]: r for r in json.loads((tmp_path / "corpus.json").read_text())}
+    assert sorted(rows) == sorted(e.name for e in corpus.CORPUS)
+    for name, r in rows.items():
+        if "refused" in r:
+            assert name == "spirent_circle" and "moving receiver" in r["refused"]
+            continue
+        o, q = r["oscnav"], r["rtklib"]
+        assert o["epochs"] >= 0.95 * q["epochs"], name
+        assert o["horizontal_rms_m"] <= 1.5 * q["horizontal_rms_m"], (name, o, q)
+        assert o["vertical_rms_m"] <= 1.5 * q["vertical_rms_m"], (name, o, q)
