@@ -71,43 +71,64 @@ def az_el(rx_ecef, sv_ecef) -> tuple:
     return math.atan2(east, north) % (2 * PI), math.atan2(up, math.hypot(east, north))
 
 
-def satellite_positions(nav_path, gps_s: float, prns: list) -> dict:
-    """ECEF positions [m] of the given satellites at gps_s from the broadcast ephemeris with
-    the nearest toe (gnss_lib_py's IS-GPS-200 implementation; elevation and azimuth only: the
-    filter computes its own from the same ephemerides)."""
+def _nav_records(nav_path):
+    """The navigation file's records (gnss_lib_py) and the columns the search needs, read
+    once per file."""
     from gnss_lib_py.parsers.rinex_nav import RinexNav  # noqa: PLC0415
-    from gnss_lib_py.utils.sv_models import find_sv_states  # noqa: PLC0415
     from gnss_lib_py.utils.time_conversions import tow_to_gps_millis  # noqa: PLC0415
 
-    nav = _nav_cache.get(str(nav_path))
-    if nav is None:
+    cached = _nav_cache.get(str(nav_path))
+    if cached is None:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
-            nav = _nav_cache[str(nav_path)] = RinexNav(str(nav_path))
-    t_ms = gps_s * 1e3
-    toe_ms = tow_to_gps_millis(nav["gps_week"], nav["t_oe"])
-    is_gps = np.asarray(nav["gnss_id"]) == "gps"
-    cols = []
-    for prn in prns:
+            nav = RinexNav(str(nav_path))
+        toe = np.asarray(tow_to_gps_millis(nav["gps_week"], nav["t_oe"]), dtype=float)
         # GPS records only: in a mixed file GLONASS R01, Galileo E01, BeiDou C01 share the
         # number, and a nearer toe of theirs propagated as a GPS orbit gives NaN (issue 26)
-        k = np.where((nav["sv_id"] == prn) & is_gps)[0]
+        gps = np.asarray(nav["gnss_id"]) == "gps"
+        cached = _nav_cache[str(nav_path)] = (nav, toe, np.asarray(nav["sv_id"]), gps)
+    return cached
+
+
+def satellite_positions_at(nav_path, gps_s, prns) -> np.ndarray:
+    """ECEF positions [m] (N x 3) of satellite prns[i] at gps_s[i], each from its broadcast
+    ephemeris with the nearest toe (gnss_lib_py's IS-GPS-200 implementation, one call for all:
+    it takes a time per column); NaN rows where the file has no GPS ephemeris for it. The
+    measurement layer uses them for elevation and azimuth only: the filter computes its own
+    from the same ephemerides."""
+    from gnss_lib_py.utils.sv_models import find_sv_states  # noqa: PLC0415
+
+    nav, toe_ms, sv_id, is_gps = _nav_records(nav_path)
+    t_ms = np.asarray(gps_s, dtype=float) * 1e3
+    out = np.full((len(t_ms), 3), np.nan)
+    rows, cols = [], []
+    for i, (t, prn) in enumerate(zip(t_ms, prns, strict=True)):
+        k = np.where((sv_id == prn) & is_gps)[0]
         if len(k):
-            cols.append(int(k[np.argmin(np.abs(toe_ms[k] - t_ms))]))
-    if not cols:
-        return {}
-    st = find_sv_states(t_ms, nav.copy(cols=cols))
-    return {
-        int(sv): np.array([np.atleast_1d(st[f"{a}_sv_m"])[j] for a in "xyz"])
-        for j, sv in enumerate(np.atleast_1d(st["sv_id"]))
-    }
+            rows.append(i)
+            cols.append(int(k[np.argmin(np.abs(toe_ms[k] - t))]))
+    if cols:
+        st = find_sv_states(t_ms[rows], nav.copy(cols=cols))
+        out[rows] = np.column_stack([np.atleast_1d(st[f"{a}_sv_m"]) for a in "xyz"])
+    return out
+
+
+def satellite_positions(nav_path, gps_s: float, prns: list) -> dict:
+    """{prn: ECEF position [m]} of the given satellites at gps_s (satellite_positions_at)."""
+    pos = satellite_positions_at(nav_path, [gps_s] * len(prns), prns)
+    return {int(p): pos[i] for i, p in enumerate(prns) if np.all(np.isfinite(pos[i]))}
 
 
 def satellite_velocities(nav_path, gps_s: float, prns: list) -> dict:
-    """(position [m], velocity [m/s]) ECEF of the given satellites (as satellite_positions)."""
-    pos0 = satellite_positions(nav_path, gps_s - 0.5, prns)
-    pos1 = satellite_positions(nav_path, gps_s + 0.5, prns)
-    return {sv: ((pos0[sv] + pos1[sv]) / 2.0, pos1[sv] - pos0[sv]) for sv in pos0 if sv in pos1}
+    """(position [m], velocity [m/s]) ECEF of the given satellites (as satellite_positions):
+    the central difference over 1 s."""
+    n = len(prns)
+    pos = satellite_positions_at(nav_path, [gps_s - 0.5] * n + [gps_s + 0.5] * n, list(prns) * 2)
+    return {
+        int(p): ((pos[i] + pos[n + i]) / 2.0, pos[n + i] - pos[i])
+        for i, p in enumerate(prns)
+        if np.all(np.isfinite(pos[i])) and np.all(np.isfinite(pos[n + i]))
+    }
 
 
 _nav_cache: dict = {}
@@ -164,21 +185,27 @@ def corrected_epochs(obs, nav, rx_ecef=None, mask_deg: float = MASK_DEG) -> tupl
     rate = instantaneous_range_rates(obs)
     have_eph = {e["prn"] for e in nav.ephemerides}
     drops = dict.fromkeys(DROP_REASONS, 0)
-    out = []
-    for k, t in enumerate(obs.gps_s):
-        week, tow = int(t // 604800.0), float(t % 604800.0)
+    seen_at = []  # per epoch: (column, PRN) of the satellites with a pseudo-range and a set
+    for k in range(len(obs.gps_s)):
         tracked = _tracked(obs, k)
         drops["no_pseudorange"] += int(np.sum(tracked & ~np.isfinite(obs.pr[k])))
         seen = [(j, sv) for j, sv in enumerate(obs.sv) if np.isfinite(obs.pr[k, j])]
         drops["no_ephemeris"] += sum(1 for _, sv in seen if sv not in have_eph)
-        seen = [(j, sv) for j, sv in seen if sv in have_eph]
-        pos = satellite_positions(nav.path, float(t) - 0.075, [sv for _, sv in seen])
+        seen_at.append([(j, sv) for j, sv in seen if sv in have_eph])
+    # one orbit evaluation for the whole file, at each epoch's time less 75 ms (a light time)
+    times = [float(t) - 0.075 for t, seen in zip(obs.gps_s, seen_at, strict=True) for _ in seen]
+    all_pos = satellite_positions_at(nav.path, times, [sv for seen in seen_at for _, sv in seen])
+    out, row = [], 0
+    for k, t in enumerate(obs.gps_s):
+        week, tow = int(t // 604800.0), float(t % 604800.0)
         chans = []
-        for j, sv in seen:
-            if sv not in pos or not np.all(np.isfinite(pos[sv])):
+        for j, sv in seen_at[k]:
+            p = all_pos[row]
+            row += 1
+            if not np.all(np.isfinite(p)):
                 drops["satellite_position"] += 1
                 continue
-            az, el = az_el(rx, pos[sv])
+            az, el = az_el(rx, p)
             if not math.degrees(el) >= mask_deg:
                 drops["below_mask"] += 1
                 continue

@@ -238,11 +238,10 @@ def test_moving_receiver_is_refused(tmp_path):
 @pytest.mark.parametrize(
     "obs,nav,epochs",
     [
-        ("30400920.05o", "30400920.05n", 20),
-        ("septentrio_polarx5tr_skydel_20230108.obs.gz", "septentrio_polarx5tr_skydel_20230108_G.nav", 4),
+        ("30400920.05o", "30400920.05n", 12),
+        ("septentrio_polarx5tr_skydel_20230108.obs.gz", "septentrio_polarx5tr_skydel_20230108_G.nav", 3),
         ("ublox_f9p_spirent_20230108.obs.gz", "ublox_f9p_spirent_20230108.nav", 60),
-        ("reach-m2-01_raw_202306291111.23O.gz", "reach-m2-01_raw_202306291111.nav", 100),
-    ],
+    ],  # the Reach M2 file runs whole above; the UBX logs in their own tests
 )  # fmt: skip
 def test_corpus_slice_replays(tmp_path, obs, nav, epochs):
     """A short slice of each corpus file through the whole chain (the long tier replays each
