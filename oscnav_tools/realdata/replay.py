@@ -224,7 +224,8 @@ def input_text(info: dict) -> str:
         + (f"; records dropped: {len(cut)} ("
            + "; ".join(f"line {d['line']}, {d['time']}: {d['reason']}" for d in cut) + ")"
            if cut else "")
-        + (f"; GPS channels dropped: {drops}" if drops else "; no GPS channel dropped")
+        + ("; GPS channels dropped: " + ", ".join(f"{v} {k.replace('_', ' ')}" for k, v in drops.items())
+           if drops else "; no GPS channel dropped")
         + f"; channels without a range rate: {info['gps_channels_without_range_rate']}"
         + (f"; epochs used: {info['epochs_used']} (one per {info['epoch_interval_s']:g} s, "
            f"{skipped} skipped)" if skipped else "; every epoch used")
@@ -344,8 +345,11 @@ def figures(res: dict, rtk: dict | None, out: Path, name: str) -> list:
             ax.plot(np.array(rtk["t_s"]) / 60.0, np.array(rtk["neu_m"])[:, i], ".", color="tab:red", ms=3,
                     label="RTKLIB single point")  # fmt: skip
         ax.set_ylabel(f"{lab} error [m]")
+        late = t > min(
+            2.0, 0.1 * float(t[-1])
+        )  # past the first fix (2 min, or a tenth of a short file)
         lim = max(
-            3.0, 1.3 * float(np.percentile(np.abs(neu[t > 2, i]), 99)) if np.any(t > 2) else 3.0
+            3.0, 1.3 * float(np.percentile(np.abs(neu[late, i]), 99)) if np.any(late) else 3.0
         )
         ax.set_ylim(-lim, lim)
         ax.grid(alpha=0.3)
@@ -437,6 +441,16 @@ def verdict(r: dict, rtk: dict | None) -> str:
         word = "at or below" if ratio <= 1.0 else "above"
         parts.append(f"{ax} RMS {s[k]:.2f} m is {word} RTKLIB's {q[k]:.2f} m (x{ratio:.2f})")
     text = "; ".join(parts) + "."
+    mo = np.mean(np.array(r["neu_m"]), axis=0) if r.get("neu_m") else np.zeros(3)
+    mr = np.mean(np.array(rtk["neu_m"]), axis=0) if rtk.get("neu_m") else np.zeros(3)
+    if np.linalg.norm(mo) > 3.0 and np.linalg.norm(mo - mr) < 0.5 * np.linalg.norm(mo):
+        text += (  # both solutions share the offset: it is the reference's
+            f" Both solutions sit about ({mo[0]:.1f}, {mo[1]:.1f}, {mo[2]:.1f}) m (north, east, "
+            "up) from the reference, RTKLIB's mean within "
+            f"{np.linalg.norm(mo - mr):.1f} m of oscnav's: the reference (the header's APPROX "
+            "POSITION, often the receiver's own rough fix) is that far off; compare the "
+            "solutions' scatter, or give REF= a surveyed position."
+        )
     if s["horizontal_rms_m"] > q["horizontal_rms_m"] or s["vertical_rms_m"] > q["vertical_rms_m"]:
         text += (
             " What the filter does not model: the ionosphere the broadcast model leaves is "

@@ -229,6 +229,11 @@ def load_navigation(path) -> Navigation:
     path = Path(path)
     if not path.is_file():
         raise RinexError(f"{path}: no such file")
+    first = rinex_scan.read_text(path).split("\n", 1)[0]
+    if "RINEX VERSION / TYPE" not in first:
+        raise RinexError(f"{path}:1: not a RINEX file (no RINEX VERSION / TYPE line)")
+    if first[20:21] not in ("N", "n"):
+        raise RinexError(f"{path}:1: not a navigation file (type {first[20:21]!r}): give NAV=")
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")

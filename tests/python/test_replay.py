@@ -86,6 +86,7 @@ def test_replay_refuses_bad_inputs_and_writes_nothing(tmp_path):
     out = tmp_path / "out"
     cases = [
         (["--obs", cut, "--nav", NAV], 1, "no END OF HEADER"),
+        (["--obs", OBS, "--nav", OBS], 1, "not a navigation file"),
         (["--obs", OBS], 2, "OBS= needs its navigation file"),
         (["--obs", OBS, "--nav", NAV, "--ubx", OBS], 2, "not both"),
         (["--ubx", OBS], 1, "not a u-blox UBX log"),

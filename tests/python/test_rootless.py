@@ -118,12 +118,22 @@ def test_e2e_sil_test_as_an_unprivileged_user(home):
 # The long tier (make test-long): the replay runs the same chain (sil.chain.run_scenario) that
 # the two tests above run as a normal user in make test; this one costs a full replay (35 s).
 @pytest.mark.long
-def test_make_replay_as_an_unprivileged_user(home):
-    """The real-data replay (issue 14) is a user-facing command too: same chain, same rules."""
-    out = home / "out_replay"
-    res = _as_unprivileged(f"id -u; make -C {ROOT} replay OUT={out}", home)
+@pytest.mark.parametrize(
+    "args,page",
+    [
+        ("", "07590920_05o"),
+        ("OBS=data/real/reach-m2-01_raw_202306291111.23O.gz NAV=data/real/reach-m2-01_raw_202306291111.nav"
+         " RECEIVER=ublox_tcxo", "reach-m2-01_raw_202306291111_23O_gz"),
+        ("UBX=data/real/ubx_20080526.ubx.gz RECEIVER=ublox_tcxo", "ubx_20080526_ubx_gz"),
+    ],
+)  # fmt: skip
+def test_make_replay_as_an_unprivileged_user(home, args, page):
+    """The real-data replay (issues 14, 26) is a user-facing command too: same chain, same
+    rules, with a RINEX 2 file, a mixed 10 Hz RINEX 3 file and a u-blox log."""
+    out = home / f"out_replay_{page}"
+    res = _as_unprivileged(f"id -u; cd {ROOT} && make replay {args} OUT={out}", home)
     print(res.stdout[-2000:], res.stderr[-2000:])
     assert res.returncode == 0, res.stderr[-3000:]
     assert int(res.stdout.split()[0]) != 0, "the command ran as root"
     assert "RTKLIB single point" in res.stdout and "inside 3 sigma" in res.stdout
-    assert (out / "07590920_05o" / "index.html").exists()
+    assert (out / page / "index.html").exists()
