@@ -25,7 +25,7 @@ on_status on_filter_adapt_frequency(on_filter* f, const int32_t* sel, int32_t nu
   for (int i = 0; i < 3; ++i) u_mean[i] /= (double)m;
   z_mean /= (double)m;
   /* the mean row: the velocity part is the mean line of sight, the clock part is shared */
-  on_model_h_prr(&f->cfg, f->n, u_mean, &f->scratch_h);
+  on_model_h_prr(&f->cfg, f->n, u_mean, f->f_body, &f->scratch_h);
   const on_real nu = (on_real)z_mean - on_sparse_dot(&f->scratch_h, f->x);
   const on_real r2 = f->cfg.r_prr * f->cfg.r_prr / (on_real)m;
   const on_real sv =

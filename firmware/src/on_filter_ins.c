@@ -107,10 +107,13 @@ static on_status propagate_output(on_filter* f, const on_ins_sample* s, double d
   int32_t steps = (int32_t)ceil(dt / ON_OUT_STEP_MAX_S);
   if (steps < 1) steps = 1;
   if (steps > 4000) steps = 4000; /* dt <= max_coast_s <= 3600 s */
-  const on_model_context ctx = {s->lat,
-                                s->h,
-                                {s->v_ned[0], s->v_ned[1], s->v_ned[2]},
-                                {s->f_ned[0], s->f_ned[1], s->f_ned[2]}};
+  on_model_context ctx = {s->lat,
+                          s->h,
+                          {s->v_ned[0], s->v_ned[1], s->v_ned[2]},
+                          {s->f_ned[0], s->f_ned[1], s->f_ned[2]},
+                          {0.0, 0.0, 0.0}};
+  if (on_config_gsens_state(&f->cfg) >= 0)
+    on_filter_body_from_platform(s->attitude, s->f_ned, ctx.f_body);
   on_f_rows* fr = &f->work.model.f; /* epoch scratch, not live between calls */
   if (on_model_f_build(&f->cfg, &ctx, fr) != ON_OK) return ON_ERR_NUMERIC; /* F row overflow */
   const on_real h = (on_real)(dt / (double)steps);

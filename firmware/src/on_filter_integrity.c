@@ -24,7 +24,7 @@ int32_t on_filter_integrity_prefit(on_filter* f, const int32_t* sel, int32_t num
     q->q = ON_R(0.0);
     q->w_rate = (on_real)NAN;
     if (g->flags & ON_CH_PRR_VALID) {
-      on_model_h_prr(&f->cfg, f->n, g->u_ned, &f->scratch_h);
+      on_model_h_prr(&f->cfg, f->n, g->u_ned, f->f_body, &f->scratch_h);
       const on_real rr = f->cfg.r_prr;
       const on_real nur = (on_real)g->z_prr - on_sparse_dot(&f->scratch_h, f->x);
       const on_real sr = on_ud_innovation_variance(&f->ud, f->n, &f->scratch_h, rr * rr,

@@ -29,6 +29,12 @@ static void euler_from_dcm(const double c[9], double rpy[3]) {
   rpy[2] = atan2(c[3], c[0]);
 }
 
+void on_filter_body_from_platform(const double rpy[3], const double v_p[3], double v_b[3]) {
+  double c[9];
+  dcm_from_euler(rpy, c);
+  for (int i = 0; i < 3; ++i) v_b[i] = c[i] * v_p[0] + c[3 + i] * v_p[1] + c[6 + i] * v_p[2];
+}
+
 /* Clock phase and total drift sigma from the clock block's output covariance (which follows
  * x_out between epochs: on_clock_output.h). */
 void on_filter_clock_sigma(on_filter* f) {
@@ -105,6 +111,12 @@ void on_filter_update_solution(on_filter* f) {
   const int32_t nd = on_drift_terms(f->cfg.kind, on_config_doppler_state(&f->cfg), 1, idx);
   double drift = 0.0;
   for (int32_t i = 0; i < nd; ++i) drift += (double)x[idx[i]];
+  const int32_t gs = on_config_gsens_state(&f->cfg);
+  if (gs >= 0) { /* the g-induced frequency at this sample, from the current estimate */
+    double fb[3];
+    on_filter_body_from_platform(s->attitude, s->f_ned, fb);
+    for (int k = 0; k < 3; ++k) drift += fb[k] * (double)x[gs + k];
+  }
   o->clock_drift = drift;
   o->num_states = f->n;
   for (int32_t i = 0; i < f->n; ++i) o->state[i] = x[i];

@@ -39,7 +39,8 @@ void on_filter_reanchor(on_filter* f, const int32_t* sel, int32_t num_sel) {
   for (int32_t l = 0; l < f->reanchor_level && l < ON_REANCHOR_MAX_LEVEL; ++l) scale *= 4.0;
   on_real sigma[ON_MAX_STATES];
   for (int32_t i = 0; i < f->n; ++i) {
-    if (i >= f->nb) { /* ionosphere, range biases: their prior (slots keep their satellites) */
+    if (i >= f->nb) { /* g-sensitivity, ionosphere, range biases: their prior (slots keep their
+                         satellites) */
       sigma[i] = on_config_initial_sigma(&f->cfg, i);
       f->x[i] = ON_R(0.0);
       continue;

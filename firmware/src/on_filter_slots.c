@@ -66,7 +66,7 @@ on_status on_range_bias_follow(on_filter* f, const int32_t* prns, int32_t num) {
 /* The range-bias slots follow the epoch's selected set (out of line: its PRN list is not on
  * the epoch's stack frame). */
 on_status on_filter_follow_selection(on_filter* f, const int32_t* sel, int32_t num_sel) {
-  if (f->n == f->nb) return ON_OK;
+  if (f->n == f->rb0) return ON_OK;
   int32_t prns[ON_MAX_CHANNELS];
   for (int32_t k = 0; k < num_sel; ++k) prns[k] = f->geo[sel[k]].prn;
   return on_range_bias_follow(f, prns, num_sel);

@@ -144,10 +144,10 @@ void on_ss_update(on_filter* f, const int32_t* sel, int32_t num_sel) {
       if (!valid) continue;
       if (type == 0) {
         const int32_t bias_col = on_range_bias_state(f, g->prn);
-        if (f->n > f->nb && bias_col < 0) continue;
+        if (f->n > f->rb0 && bias_col < 0) continue;
         on_model_h_pr(&f->cfg, f->n, g->u_ned, bias_col, &f->scratch_h);
       } else {
-        on_model_h_prr(&f->cfg, f->n, g->u_ned, &f->scratch_h);
+        on_model_h_prr(&f->cfg, f->n, g->u_ned, f->f_body, &f->scratch_h);
       }
       const on_real r2 =
           type == 0 ? on_pr_variance(&f->cfg, g->u_ned) : f->cfg.r_prr * f->cfg.r_prr;

@@ -30,6 +30,12 @@ on_status on_propagate(on_filter* f) {
   for (int i = 0; i < 3; ++i) {
     ctx.v_ned[i] = f->ins.v_ned[i];
     ctx.f_ned[i] = f->f_count > 0 ? f->f_sum[i] / (double)f->f_count : f->ins.f_ned[i];
+    ctx.f_body[i] = 0.0;
+    f->f_body[i] = 0.0;
+  }
+  if (on_config_gsens_state(&f->cfg) >= 0) { /* the interval's mean, and the epoch's own */
+    on_filter_body_from_platform(f->ins.attitude, ctx.f_ned, ctx.f_body);
+    on_filter_body_from_platform(f->ins.attitude, f->ins.f_ned, f->f_body);
   }
   /* Intervals longer than one discretisation step (a GNSS outage, a bridged gap) go in equal
    * sub-steps, so the truncated series of Phi stays accurate. */
@@ -65,11 +71,11 @@ static on_status update_scalar_row(on_filter* f, int32_t prn, int32_t type, cons
     return on_filter_reject(f, ON_REJ_NONFINITE, ON_ERR_NONFINITE);
   if (type == ON_MEAS_PR) {
     const int32_t bias_col = on_range_bias_state(f, prn);
-    if (f->n > f->nb && bias_col < 0) /* every pseudo-range needs its satellite's slot */
+    if (f->n > f->rb0 && bias_col < 0) /* every pseudo-range needs its satellite's slot */
       return on_filter_reject(f, ON_REJ_CONFIG, ON_ERR_CONFIG);
     on_model_h_pr(&f->cfg, f->n, u_ned, bias_col, &f->scratch_h);
   } else {
-    on_model_h_prr(&f->cfg, f->n, u_ned, &f->scratch_h);
+    on_model_h_prr(&f->cfg, f->n, u_ned, f->f_body, &f->scratch_h);
   }
   const on_real r2 =
       type == ON_MEAS_PR ? on_pr_variance(&f->cfg, u_ned) : f->cfg.r_prr * f->cfg.r_prr;

@@ -307,6 +307,22 @@ static void clock_phi_rows(const on_clock_cache* cache, int nc, on_sparse_row* p
   }
 }
 
+/* g-sensitivity: b' = ... + G . f_b with G constant, so over dt (f_b the interval's mean) the
+ * clock phase row gains dt f_b at the three G columns (later columns than every clock state:
+ * the row stays ascending and the transition upper triangular); G's own rows are identity,
+ * without process noise (random constants). */
+static void gsens_phi_rows(int32_t gs, const double f_body[3], double dt, on_sparse_row* phi) {
+  on_sparse_row* b = &phi[ON_S_B];
+  for (int32_t k = 0; k < 3; ++k) {
+    b->col[b->nnz] = (uint8_t)(gs + k);
+    b->val[b->nnz++] = (on_real)(dt * f_body[k]);
+    on_sparse_row* g = &phi[gs + k];
+    g->nnz = 1;
+    g->col[0] = (uint8_t)(gs + k);
+    g->val[0] = ON_R(1.0);
+  }
+}
+
 on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_context* ctx,
                               double dt, on_clock_cache* cache, on_model_scratch* scratch,
                               on_model_discrete* out) {
@@ -352,7 +368,9 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
     col->dq = cache->dq[j];
   }
   const int32_t dop = n > nb ? on_config_doppler_state(cfg) : -1;
-  for (int32_t i = nb; i < n; ++i) { /* ionosphere and range biases: diagonal Phi, unit noise */
+  const int32_t gs = n > nb ? on_config_gsens_state(cfg) : -1;
+  if (gs >= 0) gsens_phi_rows(gs, ctx->f_body, dt, out->phi);
+  for (int32_t i = gs >= 0 ? gs + 3 : nb; i < n; ++i) { /* ionosphere, range biases */
     on_sparse_row* row = &out->phi[i];
     row->nnz = 1;
     row->col[0] = (uint8_t)i;
@@ -367,6 +385,7 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
 on_status on_model_f_build(const on_config* cfg, const on_model_context* ctx, on_f_rows* f) {
   if (!cfg || !ctx || !f) return ON_ERR_NULL;
   ins_block_f(cfg, ctx, f);
+  for (int k = 0; k < 3; ++k) f->f_body[k] = ctx->f_body[k];
   return f->overflow ? ON_ERR_NUMERIC : ON_OK;
 }
 
@@ -386,8 +405,18 @@ void on_model_f_apply(const on_config* cfg, int32_t n, const on_f_rows* f, const
     for (int j = 0; j < nc; ++j) acc += a[i][j] * (double)x[ON_S_B + j];
     xd[ON_S_B + i] = (on_real)acc;
   }
+  const int32_t gs = n > nb ? on_config_gsens_state(cfg) : -1;
+  if (gs >= 0) { /* g-sensitivity: the phase gains G . f_b, G constant */
+    double acc = (double)xd[ON_S_B];
+    for (int k = 0; k < 3; ++k) {
+      acc += f->f_body[k] * (double)x[gs + k];
+      xd[gs + k] = ON_R(0.0);
+    }
+    xd[ON_S_B] = (on_real)acc;
+  }
   const int32_t iono = on_config_iono_state(cfg), dop = on_config_doppler_state(cfg);
-  for (int32_t i = nb; i < n; ++i) /* ionosphere, range biases (the Doppler state: constant) */
+  for (int32_t i = gs >= 0 ? gs + 3 : nb; i < n; ++i) /* ionosphere, range biases (the Doppler
+                                                           state: constant) */
     xd[i] =
         i == dop
             ? ON_R(0.0)
@@ -424,7 +453,8 @@ void on_model_h_pr(const on_config* cfg, int32_t n, const double u[3], int32_t b
   }
 }
 
-void on_model_h_prr(const on_config* cfg, int32_t n, const double u[3], on_sparse_row* h) {
+void on_model_h_prr(const on_config* cfg, int32_t n, const double u[3], const double f_body[3],
+                    on_sparse_row* h) {
   /* z_prr = u . x_v + (the clock frequency: d + x1f (+ w) (+ the count's common clock noise)) */
   for (int32_t q = 0; q < 3; ++q) {
     h->col[q] = (uint8_t)(ON_S_VN + q);
@@ -433,9 +463,22 @@ void on_model_h_prr(const on_config* cfg, int32_t n, const double u[3], on_spars
   int32_t idx[ON_DRIFT_TERMS_MAX];
   const int32_t dop = on_config_doppler_state(cfg);
   const int32_t nd = on_drift_terms(cfg->kind, dop > ON_S_WARMUP && dop < n ? dop : -1, 1, idx);
-  for (int32_t q = 0; q < nd; ++q) {
-    h->col[3 + q] = (uint8_t)idx[q];
-    h->val[3 + q] = ON_R(1.0);
+  /* the g-sensitivity states sit after the paper's (d, x1f, w) and before the Doppler state:
+   * inserted in between, the row stays ascending */
+  const int32_t gs = on_config_gsens_state(cfg);
+  int32_t pending = gs >= 0 && gs + 3 <= n && f_body != 0;
+  int32_t m = 3;
+  for (int32_t q = 0; q <= nd; ++q) {
+    if (pending && (q == nd || idx[q] > gs)) {
+      for (int32_t k = 0; k < 3; ++k) {
+        h->col[m] = (uint8_t)(gs + k);
+        h->val[m++] = (on_real)f_body[k];
+      }
+      pending = 0;
+    }
+    if (q == nd) break;
+    h->col[m] = (uint8_t)idx[q];
+    h->val[m++] = ON_R(1.0);
   }
-  h->nnz = 3 + nd;
+  h->nnz = m;
 }

@@ -125,7 +125,14 @@ McResult run_monte_carlo(const char* kind, int runs) {
 class MatchedModel : public ::testing::TestWithParam<const char*> {};
 
 TEST_P(MatchedModel, AverageNeesAndNisInside95PercentBounds) {
-  const McResult m = run_monte_carlo(GetParam(), 50);
+  // The g-sensitivity receiver on 200 runs: its three states are random constants, two of them
+  // barely observable on the baseline (coordinated flight keeps f_b near the body z axis), so
+  // each run's time-averaged NEES carries one fixed draw of theirs and the grand mean converges
+  // by runs only; on 50 runs (seeds 1000..1049) it sits at the bound's 2-sigma edge (24.95 of
+  // 24.92), on 200 at 23.52 in [22.07, 23.95] with e^2/sigma^2 of the three states 1.01, 1.01,
+  // 0.93 (a check of the model itself: the same INS states lead the excess in every kind).
+  const bool gsens = std::string(GetParam()) == "gsens";
+  const McResult m = run_monte_carlo(GetParam(), gsens ? 200 : 50);
   EXPECT_GE(m.nees_mean, m.nees_lo);
   EXPECT_LE(m.nees_mean, m.nees_hi);
   EXPECT_GE(m.nis_mean, m.nis_lo);
@@ -137,4 +144,4 @@ TEST_P(MatchedModel, AverageNeesAndNisInside95PercentBounds) {
 
 INSTANTIATE_TEST_SUITE_P(Configurations, MatchedModel,
                          ::testing::Values("paper", "modified", "consistent",
-                                           "consistent_all_in_view"));
+                                           "consistent_all_in_view", "gsens"));

@@ -186,6 +186,19 @@ TEST(Receiver, ConfigurationValidationNamesTheReason) {
   delete e;
 }
 
+TEST(Receiver, GsensFileCarriesThreeStatesAtItsPrior) {
+  const on_config g = sil::load_receiver(kReceivers + "gsens.toml").config;
+  EXPECT_EQ(g.gsens_states, 3);
+  EXPECT_EQ(on_config_num_states(&g), 23);
+  EXPECT_EQ(on_config_gsens_state(&g), 20);
+  EXPECT_NEAR(static_cast<double>(on_config_initial_sigma(&g, 22)), ON_GSENS_PER_PPB_PER_G,
+              1e-6 * ON_GSENS_PER_PPB_PER_G);
+  const on_config p = sil::load_receiver(kReceivers + "paper.toml").config;
+  EXPECT_EQ(p.gsens_states, 0);
+  EXPECT_EQ(on_config_gsens_state(&p), -1);
+  EXPECT_EQ(on_config_num_states(&p), 20);
+}
+
 TEST(Receiver, BadFilesNameFileLineAndKey) {
   const std::string unknown = load_error("[clock]\nh00 = 1.0\n");
   EXPECT_NE(unknown.find("unknown key 'clock.h00'"), std::string::npos) << unknown;
@@ -208,6 +221,19 @@ TEST(Receiver, BadFilesNameFileLineAndKey) {
   EXPECT_NE(neg.find("range_bias.tau_s'"), std::string::npos) << neg;
   const std::string many = load_error("[range_bias]\nslots = 13\n");
   EXPECT_NE(many.find("range_bias.slots': value 13 out of range"), std::string::npos) << many;
+  // g-sensitivity options (issue 24): more than three axes, a count that is not one per axis,
+  // a negative or zero prior, too many states with all twelve range-bias slots
+  const std::string axes = load_error("[g_sensitivity]\nstates = 4\n");
+  EXPECT_NE(axes.find("g_sensitivity.states': value 4 out of range"), std::string::npos) << axes;
+  const std::string two = load_error("[g_sensitivity]\nstates = 2\n");
+  EXPECT_NE(two.find("must be 0 or 3 (one state per body axis"), std::string::npos) << two;
+  const std::string prior = load_error("[g_sensitivity]\nstates = 3\nsigma_ppb_per_g = -1.0\n");
+  EXPECT_NE(prior.find("g_sensitivity.sigma_ppb_per_g': value -1 out of range"), std::string::npos)
+      << prior;
+  const std::string full = load_error(
+      "[filter]\nnum_select = 12\n[range_bias]\nslots = 12\ndoppler_count_s = 1.0\n"
+      "[g_sensitivity]\nstates = 3\n");
+  EXPECT_NE(full.find("more than ON_MAX_STATES"), std::string::npos) << full;
   // a detector threshold out of range
   const std::string thr = load_error("[adaptive]\nthreshold = 0.1\n");
   EXPECT_NE(thr.find("adaptive.threshold': value 0.1 out of range"), std::string::npos) << thr;

@@ -67,7 +67,7 @@ class ReferenceFilter {
     if (type == 0)
       on_model_h_pr(&cfg_, n_, u, bias_col, &hr);
     else
-      on_model_h_prr(&cfg_, n_, u, &hr);
+      on_model_h_prr(&cfg_, n_, u, nullptr, &hr);  // no g-sensitivity states here
     const Eigen::RowVectorXd h = dense_row(hr, n_);
     const double r = type == 0 ? pr_sigma(u) : cfg_.r_prr;
     const double nu = z - h.dot(x_);

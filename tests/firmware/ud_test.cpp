@@ -398,13 +398,21 @@ TEST(Cusum, AlarmsWhereTheSumCrossesTheThresholdAndRestarts) {
   EXPECT_EQ(static_cast<double>(on_cusum_value(&c)), 0.0);
 }
 
+// The configurations the model tests run: the paper's, the modified, and the paper's with the
+// g-sensitivity states (issue 24: the clock phase row gains dt f_b at three later columns).
+on_config model_config(int which) {
+  on_config cfg;
+  EXPECT_EQ(on_config_default(&cfg, which == 1 ? ON_FILTER_MODIFIED : ON_FILTER_PAPER), ON_OK);
+  if (which == 2) cfg.gsens_states = 3;
+  return cfg;
+}
+
 TEST(Model, TransitionHasTheBlockStructureTheTimeUpdateNeeds) {
-  for (const auto kind : {ON_FILTER_PAPER, ON_FILTER_MODIFIED}) {
-    on_config cfg;
-    ASSERT_EQ(on_config_default(&cfg, kind), ON_OK);
-    const int n = kind == ON_FILTER_PAPER ? 20 : 21;
+  for (const int which : {0, 1, 2}) {
+    const on_config cfg = model_config(which);
+    const int n = on_config_num_states(&cfg);
     for (const double lat : {-1.2, 0.1, 0.7, 1.3}) {
-      on_model_context ctx{lat, 500.0, {60.0, -20.0, 3.0}, {2.0, -1.5, -9.9}};
+      on_model_context ctx{lat, 500.0, {60.0, -20.0, 3.0}, {2.0, -1.5, -9.9}, {1.1, -0.4, -9.7}};
       on_clock_cache cache{};
       cache.dt = -1.0;
       on_model_scratch scratch{};
@@ -422,8 +430,37 @@ TEST(Model, TransitionHasTheBlockStructureTheTimeUpdateNeeds) {
         EXPECT_GT(phi[i][i], 0.0);
         for (int j = 0; j < i; ++j) EXPECT_EQ(phi[i][j], 0.0) << "row " << i << " col " << j;
       }
+      if (which == 2)  // b gains dt f_b . G (the interval's mean specific force, body axes)
+        for (int k = 0; k < 3; ++k)
+          EXPECT_NEAR(phi[ON_S_B][20 + k], 10.0 * ctx.f_body[k], 1e-5) << k;
     }
   }
+}
+
+TEST(Model, RangeRateRowCarriesTheBodySpecificForceAtTheGStates) {
+  on_config cfg = model_config(2);
+  const double u[3] = {0.6, -0.48, -0.64}, fb[3] = {1.1, -0.4, -9.7};
+  on_sparse_row h{};
+  on_model_h_prr(&cfg, on_config_num_states(&cfg), u, fb, &h);
+  ASSERT_EQ(h.nnz, 8);  // u . v, d, x1f, then G . f_b
+  for (int k = 0; k < 3; ++k) {
+    EXPECT_EQ(h.col[5 + k], 20 + k);
+    EXPECT_NEAR(h.val[5 + k], fb[k], 1e-6);
+  }
+  on_model_h_prr(&cfg, on_config_num_states(&cfg), u, nullptr, &h);
+  EXPECT_EQ(h.nnz, 5);  // no specific force given: the row of a filter without the states
+  // with consistent ranging's Doppler state (after G): G's columns come before it, ascending
+  cfg.range_bias_slots = 4;
+  cfg.doppler_count_s = 1.0;
+  const int n = on_config_num_states(&cfg);
+  on_model_h_prr(&cfg, n, u, fb, &h);
+  ASSERT_EQ(h.nnz, 9);
+  for (int q = 1; q < h.nnz; ++q) EXPECT_LT(h.col[q - 1], h.col[q]);
+  EXPECT_EQ(h.col[8], on_config_doppler_state(&cfg));
+  EXPECT_EQ(on_config_iono_state(&cfg), 23);  // after the three G states
+  const on_config paper = model_config(0);
+  on_model_h_prr(&paper, 20, u, fb, &h);
+  EXPECT_EQ(h.nnz, 5);  // the paper's receiver ignores f_b
 }
 
 // The output state's propagation uses the model's own F. Phi's INS block is I + F h + F^2 h^2/2
@@ -431,11 +468,10 @@ TEST(Model, TransitionHasTheBlockStructureTheTimeUpdateNeeds) {
 // 2h is F exactly in the INS block and to O(h^2) in the clock block: on_model_f_apply must
 // give the same F as the discretised model, entry by entry.
 TEST(Model, ContinuousRateIsTheDerivativeOfTheTransition) {
-  for (const auto kind : {ON_FILTER_PAPER, ON_FILTER_MODIFIED}) {
-    on_config cfg;
-    ASSERT_EQ(on_config_default(&cfg, kind), ON_OK);
-    const int n = kind == ON_FILTER_PAPER ? 20 : 21;
-    on_model_context ctx{0.7, 500.0, {60.0, -20.0, 3.0}, {2.0, -1.5, -9.9}};
+  for (const int which : {0, 1, 2}) {
+    const on_config cfg = model_config(which);
+    const int n = on_config_num_states(&cfg);
+    on_model_context ctx{0.7, 500.0, {60.0, -20.0, 3.0}, {2.0, -1.5, -9.9}, {1.1, -0.4, -9.7}};
     on_f_rows f{};
     ASSERT_EQ(on_model_f_build(&cfg, &ctx, &f), ON_OK);
     // Clock block: O(h^2 |A|^3), ~4e-9 at h = 1 ms and |A| < 0.2 1/s; round-off ~eps / h. The

@@ -95,6 +95,13 @@ typedef struct {
   on_real iono_tau;         /* [s] its correlation time */
   on_real doppler_count_s;  /* [s] the receiver's Doppler count interval T: a common range-rate
                                state of sigma sqrt(q_b / T) = c sqrt(h0 / (2 T)), 0 = none */
+  /* g-sensitivity states (issue 24): the oscillator's acceleration sensitivity as three random
+   * constants G = c Gamma in the body axes [s = (m/s of range rate) per (m/s^2) of specific
+   * force], so the clock frequency the filter composes gains G . f_b (f_b the INS's specific
+   * force in body axes): b' = d + x1f (+ w) + G . f_b, and the range rate sees the same. */
+  int32_t gsens_states; /* [-] 0: none (paper); 3: one per body axis (x, y, z) */
+  on_real gsens_sigma;  /* [s] prior 1-sigma of each (c x the datasheet's Gamma per axis:
+                           1 ppb/g = 0.0306 s) */
   /* Adaptive frequency noise (on_adaptive.h): the CUSUM on the common-mode range-rate
    * innovation; on an alarm the frequency state's variance is raised by the squared
    * common-mode innovation, so the epoch's updates can follow a step or excess noise. */
@@ -151,7 +158,8 @@ on_status on_config_validate(const on_config* cfg);
  * string naming the first offending field and its rule (e.g. "range_bias_tau: must be > 0"). */
 const char* on_config_problem(const on_config* cfg);
 
-/* Number of states for a configuration: 20 or 21, plus range_bias_slots. */
+/* Number of states for a configuration: 20 or 21, plus the g-sensitivity states, the
+ * consistent-ranging ones and range_bias_slots. */
 int32_t on_config_num_states(const on_config* cfg);
 
 /* Initial 1-sigma of state i (filter order): p0_sigma[i], range_bias_sigma for a range bias. */
@@ -181,6 +189,13 @@ static inline int32_t on_drift_terms(on_filter_kind kind, int32_t doppler_state,
   if (with_doppler && doppler_state >= 0) idx[m++] = doppler_state;
   return m;
 }
+
+/* Index of the first of the three g-sensitivity states (x, y, z body axes), -1 without them:
+ * right after the paper's states, before the consistent-ranging ones. */
+int32_t on_config_gsens_state(const on_config* cfg);
+
+/* [s] c x 1 ppb/g: the g-sensitivity state of a part with Gamma = 1e-9 per g (9.80665 m/s^2) */
+#define ON_GSENS_PER_PPB_PER_G (299792458.0 * 1e-9 / 9.80665)
 
 /* Index of the first range-bias slot (= the number of states without the slots). */
 int32_t on_config_first_slot(const on_config* cfg);

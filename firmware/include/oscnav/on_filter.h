@@ -170,6 +170,8 @@ typedef struct {
   on_ins_sample ins;   /* last accepted INS sample */
   int64_t epoch_utime; /* [us] time of the last epoch (covariance time) */
   double f_sum[3];     /* [m/s^2 * samples] specific force accumulated since epoch */
+  double f_body[3];    /* [m/s^2] specific force in body axes at the epoch's INS sample (the
+                          g-sensitivity states' range-rate coefficients; 0 without them) */
   int32_t f_count;
   on_sparse_row scratch_h; /* measurement row of the current scalar update */
   on_real scratch_f[ON_MAX_STATES], scratch_v[ON_MAX_STATES], scratch_k[ON_MAX_STATES];

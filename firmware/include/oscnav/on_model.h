@@ -2,6 +2,7 @@
  * the baro-damped vertical channel (Benson 1975; Titterton & Weston 12.2), baro Markov error,
  * gyro drift random walk, accelerometer bias, and the clock: b' = d + x1f (+ w) + w_b,
  * d' = w_d, the two-state flicker filter, (modified filter) the warm-up state w' = -w/tau,
+ * (g-sensitivity) b' gains G . f_b with G' = 0 (three random constants, body axes),
  * and (consistent ranging) the range biases beta_k' = -beta_k / tau_r + w_k.
  * Discretisation over an interval dt: INS block Phi = I + F dt + F^2 dt^2 / 2 with the mean
  * specific force of the interval; clock block exact (Van Loan, series with scaling and
@@ -30,9 +31,10 @@ extern "C" {
 #define ON_F_ROW_MAX 8 /* [-] non-zero terms per row of the INS-block F (at most 7 used) */
 
 typedef struct {
-  double lat, h;   /* [rad, m] INS indicated position */
-  double v_ned[3]; /* [m/s] INS indicated velocity */
-  double f_ned[3]; /* [m/s^2] mean specific force over the interval (platform axes) */
+  double lat, h;    /* [rad, m] INS indicated position */
+  double v_ned[3];  /* [m/s] INS indicated velocity */
+  double f_ned[3];  /* [m/s^2] mean specific force over the interval (platform axes) */
+  double f_body[3]; /* [m/s^2] the same in body axes (the g-sensitivity states' drive) */
 } on_model_context;
 
 typedef struct {
@@ -61,10 +63,11 @@ typedef struct {
 } on_clock_scratch;
 
 typedef struct {
-  int32_t n[ON_S_B];                            /* [-] terms per row */
-  int32_t col[ON_S_B][ON_F_ROW_MAX];            /* [-] column of each term */
-  on_real val[ON_S_B][ON_F_ROW_MAX];            /* [1/s, m/s^2 per rad, ...] F entry */
-  int32_t overflow;                             /* [-] a row needed more than ON_F_ROW_MAX terms */
+  int32_t n[ON_S_B];                 /* [-] terms per row */
+  int32_t col[ON_S_B][ON_F_ROW_MAX]; /* [-] column of each term */
+  on_real val[ON_S_B][ON_F_ROW_MAX]; /* [1/s, m/s^2 per rad, ...] F entry */
+  int32_t overflow;                  /* [-] a row needed more than ON_F_ROW_MAX terms */
+  double f_body[3]; /* [m/s^2] the context's body-axis specific force (g-sensitivity rows) */
   on_real phi_dyn[ON_MODEL_DYN_STATES][ON_S_B]; /* [-] dynamic rows of Phi, dense accumulator */
 } on_f_rows;
 
@@ -108,7 +111,10 @@ void on_model_phi_dense(const on_model_discrete* m, int32_t n, on_real phi[][ON_
  * configuration has one) and a 1 at bias_col, the satellite's range-bias state (-1: none). */
 void on_model_h_pr(const on_config* cfg, int32_t n, const double u_ned[3], int32_t bias_col,
                    on_sparse_row* h);
-void on_model_h_prr(const on_config* cfg, int32_t n, const double u_ned[3], on_sparse_row* h);
+/* f_body [m/s^2]: the specific force in body axes at the measurement (the g-sensitivity
+ * states' coefficients; ignored without them, may then be NULL). */
+void on_model_h_prr(const on_config* cfg, int32_t n, const double u_ned[3], const double f_body[3],
+                    on_sparse_row* h);
 
 #ifdef __cplusplus
 }

@@ -109,6 +109,17 @@ void read_range_bias(const Reader& root, on_config& c) {
     b.fail_key("slots", "must be 0 or >= [filter] num_select (one slot per selected satellite)");
 }
 
+// g-sensitivity states (issue 24, on_config.h): three random constants c Gamma in body axes,
+// the prior from the part's datasheet figure in ppb/g per axis.
+void read_g_sensitivity(const Reader& root, on_config& c) {
+  const Reader g = root.table("g_sensitivity");
+  c.gsens_states = static_cast<int32_t>(g.integer("states", 0, 3));
+  if (c.gsens_states != 0 && c.gsens_states != 3)
+    g.fail_key("states", "must be 0 or 3 (one state per body axis x, y, z)");
+  const double sigma = g.number("sigma_ppb_per_g", 1e-3, 100.0);
+  c.gsens_sigma = static_cast<on_real>(sigma * ON_GSENS_PER_PPB_PER_G);
+}
+
 // Adaptive frequency noise (on_adaptive.h).
 void read_adaptive(const Reader& root, on_config& c) {
   const Reader a = root.table("adaptive");
@@ -182,6 +193,7 @@ Receiver load_receiver(const std::string& path) {
   c.warmup_tau = static_cast<on_real>(warmup_tau);
   read_ins(root, c);
   read_range_bias(root, c);
+  read_g_sensitivity(root, c);
   read_adaptive(root, c);
   const double p_x1f = static_cast<double>(c.p0_sigma[ON_S_X1F]);
   const double p_x2f = static_cast<double>(c.p0_sigma[ON_S_X2F]);

@@ -92,7 +92,7 @@ class MatchedTruth {
     if (type == ON_MEAS_PR)
       on_model_h_pr(&cfg_, n_, u, on_range_bias_state(&f, prn), &h);
     else
-      on_model_h_prr(&cfg_, n_, u, &h);
+      on_model_h_prr(&cfg_, n_, u, f.f_body, &h);  // the filter's own row at its epoch
     double hx = 0.0;
     for (int q = 0; q < h.nnz; ++q) hx += static_cast<double>(h.val[q]) * x_(h.col[q]);
     const double r = static_cast<double>(type == ON_MEAS_PR ? cfg_.r_pr : cfg_.r_prr);
