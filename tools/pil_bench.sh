@@ -10,7 +10,7 @@ source tools/m7_qemu.sh
 mkdir -p out/bench
 rm -f out/bench/m7_cost.json  # written afresh below (the reference: tests/data/m7_cost.json)
 for sc in baseline modified_benign baseline:all_in_view baseline:consistent \
-  baseline:consistent_all_in_view shock:adaptive; do
+  baseline:consistent_all_in_view shock:adaptive baseline:gsens; do
   d=$(m7_run_scenario build/firmware/m7/oscnav_pil.elf "$sc" out/bench/pil)
   echo "-- $sc"
   grep "PIL bench" "$d/console.txt" | sed 's/^PIL bench: /  M7 /'

@@ -14,10 +14,6 @@ static int32_t slots_of(const on_config* cfg) {
   return slots > 0 && slots <= ON_MAX_RANGE_BIAS ? slots : 0;
 }
 
-int32_t on_config_gsens_state(const on_config* cfg) {
-  return cfg->gsens_states == 3 ? on_config_num_base_states(cfg) : -1;
-}
-
 /* The paper's states and the g-sensitivity states: where consistent ranging's begin. */
 static int32_t after_gsens(const on_config* cfg) {
   return on_config_num_base_states(cfg) + (on_config_gsens_state(cfg) >= 0 ? 3 : 0);

@@ -68,8 +68,11 @@ FEW_SATELLITES = ROOT / "scenarios" / "faults" / "few_satellites.toml"
         # the adaptive filter (21 states: the warm-up state) on the shock: its CUSUM alarm
         # (one, at 360 s on this seed) and noise addition on the M7
         (ROOT / "scenarios" / "shock.toml", "adaptive", 21),
+        # the g-sensitivity states (issue 24): the specific force in body axes drives the clock
+        # phase and the range rate on the M7 as on the host
+        (BASELINE, "gsens", 23),
     ],
-    ids=["paper", "consistent", "consistent_all_in_view", "adaptive"],
+    ids=["paper", "consistent", "consistent_all_in_view", "adaptive", "gsens"],
 )
 def test_cortex_m7_build_matches_host_build(tmp_path, scenario, receiver, states):
     res, host, pil = run_pil(tmp_path, scenario, receiver=receiver)

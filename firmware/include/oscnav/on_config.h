@@ -191,8 +191,12 @@ static inline int32_t on_drift_terms(on_filter_kind kind, int32_t doppler_state,
 }
 
 /* Index of the first of the three g-sensitivity states (x, y, z body axes), -1 without them:
- * right after the paper's states, before the consistent-ranging ones. */
-int32_t on_config_gsens_state(const on_config* cfg);
+ * right after the paper's states (20, or 21 with the warm-up state), before the
+ * consistent-ranging ones. Inline: the output asks at every INS sample. */
+static inline int32_t on_config_gsens_state(const on_config* cfg) {
+  if (cfg->gsens_states != 3) return -1;
+  return cfg->kind == ON_FILTER_MODIFIED ? ON_S_WARMUP + 1 : ON_S_WARMUP;
+}
 
 /* [s] c x 1 ppb/g: the g-sensitivity state of a part with Gamma = 1e-9 per g (9.80665 m/s^2) */
 #define ON_GSENS_PER_PPB_PER_G (299792458.0 * 1e-9 / 9.80665)
