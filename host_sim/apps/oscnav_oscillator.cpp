@@ -6,6 +6,7 @@
 //   oscnav_oscillator --scenario S.toml    the oscillator a scenario simulates (its part with the
 //                                          scenario's overrides), the same fields
 // Exit codes: 0 ok, 2 bad arguments or a refused file (the message names file:line: key).
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -53,7 +54,9 @@ void print_points(const Part& p) {
   std::printf("%s],\n", p.points.empty() ? "" : "\n  ");
 }
 
-void print(const Part& p, const std::string& scenario) {
+// gamma_body: with --scenario, the sensitivity vector the simulator applies in body axes
+// [1/g] (M' Gamma for the vector model with mounting M; zero without it), else NULL.
+void print(const Part& p, const std::string& scenario, const std::array<double, 3>* gamma_body) {
   std::printf("{\n  \"file\": %s,\n  \"scenario\": %s,\n", quoted(p.file).c_str(),
               scenario.empty() ? "null" : quoted(scenario).c_str());
   std::printf("  \"name\": %s,\n  \"class\": %s,\n  \"part\": %s,\n  \"description\": %s,\n",
@@ -84,9 +87,24 @@ void print(const Part& p, const std::string& scenario) {
       "  \"k_tv_per_degc\": %.17g,\n  \"tau_tv_s\": %.17g,\n  \"warmup_sigma2\": %.17g,\n"
       "  \"warmup_tau_s\": %.17g,\n  \"k_v_per_g\": %.17g,\n  \"k_g_per_g\": %.17g,\n"
       "  \"gamma_per_g\": [%.17g, %.17g, %.17g],\n  \"shock_df\": %.17g,\n"
-      "  \"aging_sigma_per_s\": %.17g\n}\n",
+      "  \"aging_sigma_per_s\": %.17g",
       p.k_tv_per_degc, p.tau_tv_s, p.warmup_sigma2, p.warmup_tau_s, p.k_v_per_g, p.k_g_per_g,
       p.gamma_per_g[0], p.gamma_per_g[1], p.gamma_per_g[2], p.shock_df, p.aging_sigma_per_s);
+  if (gamma_body)
+    std::printf(",\n  \"gamma_body_per_g\": [%.17g, %.17g, %.17g]", (*gamma_body)[0],
+                (*gamma_body)[1], (*gamma_body)[2]);
+  std::printf("\n}\n");
+}
+
+// What the simulator applies in body axes: Gamma . (M f_b) = (M' Gamma) . f_b.
+std::array<double, 3> gamma_in_body_axes(const std::string& path) {
+  const oscnav::sim::Scenario s = oscnav::sim::load_scenario(path);
+  const oscnav::sim::OscillatorParams& o = s.oscillator;
+  std::array<double, 3> g{{0.0, 0.0, 0.0}};
+  if (!o.acceleration_enabled || !o.accel_vector_model) return g;
+  for (int j = 0; j < 3; ++j)
+    for (int i = 0; i < 3; ++i) g[j] += o.mounting[3 * i + j] * o.gamma_per_g[i];
+  return g;
 }
 
 // The part a scenario simulates: its oscillator file with the scenario's overrides applied.
@@ -110,9 +128,10 @@ int main(int argc, char** argv) {
   const std::string usage = "usage: oscnav_oscillator PART.toml | --scenario SCENARIO.toml\n";
   try {
     if (argc == 2 && std::string(argv[1]) != "--scenario") {
-      print(oscnav::oscillator_file::load<CliError>(argv[1]), "");
+      print(oscnav::oscillator_file::load<CliError>(argv[1]), "", nullptr);
     } else if (argc == 3 && std::string(argv[1]) == "--scenario") {
-      print(scenario_part(argv[2]), argv[2]);
+      const std::array<double, 3> gb = gamma_in_body_axes(argv[2]);
+      print(scenario_part(argv[2]), argv[2], &gb);
     } else {
       std::fputs(usage.c_str(), stderr);
       return 2;

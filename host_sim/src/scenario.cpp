@@ -50,6 +50,10 @@ void read_trajectory(const Reader& root, Scenario& s) {
     g.accel_mps2 = seg.number("accel_mps2", -5.0, 5.0);
     g.turn_rate_rad_s = seg.number("turn_rate_dps", -30.0, 30.0) * kDegToRad;
     g.climb_rate_mps = seg.number("climb_rate_mps", -10.0, 10.0);
+    const std::string att = seg.string_or("attitude", "coordinated");
+    if (att != "coordinated" && att != "level")
+      seg.fail_key("attitude", "expected coordinated or level; got '" + att + "'");
+    g.level_attitude = att == "level";
     tp.segments.push_back(g);
   }
 }

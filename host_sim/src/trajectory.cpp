@@ -86,11 +86,15 @@ void Trajectory::evaluate(double t, TrajectorySample& s) const {
   s.a_ned = {s.along_accel * c - s.speed * s.turn_rate * sn,
              s.along_accel * sn + s.speed * s.turn_rate * c, -climb_.rate(t)};
   const double g = normal_gravity(s.pos.lat, s.pos.h);
-  s.attitude = {std::atan2(s.speed * s.turn_rate, g), -std::atan2(s.along_accel, g), s.heading};
   const size_t k = static_cast<size_t>(std::upper_bound(seg_start_.begin(), seg_start_.end(), t) -
                                        seg_start_.begin());
-  s.phase = (k == 0) ? p_.segments.front().phase
-                     : p_.segments[std::min(k - 1, p_.segments.size() - 1)].phase;
+  const TrajectorySegment& seg =
+      (k == 0) ? p_.segments.front() : p_.segments[std::min(k - 1, p_.segments.size() - 1)];
+  s.phase = seg.phase;
+  if (seg.level_attitude)  // held level: the specific force leaves the body z axis
+    s.attitude = {0.0, 0.0, s.heading};
+  else  // coordinated: bank for the turn, pitch for the acceleration
+    s.attitude = {std::atan2(s.speed * s.turn_rate, g), -std::atan2(s.along_accel, g), s.heading};
 }
 
 const TrajectorySample& Trajectory::advance_to(double t) {

@@ -27,6 +27,10 @@ struct TrajectorySegment {
   double turn_rate_rad_s =
       0.0;  // [rad/s] commanded heading rate, positive right (clockwise from above)
   double climb_rate_mps = 0.0;  // [m/s] commanded climb rate, positive up
+  // Attitude through the segment: coordinated (bank atan(V omega / g), pitch -atan(a / g): the
+  // specific force stays on the body z axis) or level (roll and pitch 0: a level-attitude
+  // acceleration puts it on x, a flat, side-slipping turn on y; issue 24's all-axes excitation)
+  bool level_attitude = false;
 };
 
 struct TrajectoryParams {
