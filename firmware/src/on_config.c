@@ -37,7 +37,7 @@ on_real on_config_initial_sigma(const on_config* cfg, int32_t i) {
   if (i < 0 || i >= ON_MAX_STATES) return ON_R(0.0);
   if (i < on_config_num_base_states(cfg)) return cfg->p0_sigma[i];
   const int32_t gs = on_config_gsens_state(cfg);
-  if (gs >= 0 && i >= gs && i < gs + 3) return cfg->gsens_sigma;
+  if (gs >= 0 && i >= gs && i < gs + 3) return cfg->gsens_sigma[i - gs];
   if (i == on_config_iono_state(cfg)) return cfg->iono_sigma;
   if (i == on_config_doppler_state(cfg)) /* white FM over the count: q_b / T */
     return (on_real)sqrt((double)cfg->q_b / (double)cfg->doppler_count_s);
@@ -140,10 +140,11 @@ on_status on_config_default(on_config* cfg, on_filter_kind kind) {
   cfg->iono_tau = (on_real)1800.0;       /* [assumed] */
   cfg->doppler_count_s = (on_real)0.0;   /* [paper] range-rate noise independent per channel */
   cfg->gsens_states = 0;                 /* [paper] g-sensitivity not estimated */
-  cfg->gsens_sigma = (on_real)ON_GSENS_PER_PPB_PER_G; /* [assumed] 1 ppb/g per axis */
-  cfg->adapt_freq = 0;                                /* [paper] no adaptation */
-  cfg->adapt_threshold = (on_real)4.0;                /* [assumed] see docs/firmware.md */
-  cfg->adapt_drift = (on_real)0.5;                    /* [assumed] tuned for a 1-sigma shift */
+  for (int k = 0; k < 3; ++k)            /* [assumed] 1 ppb/g per axis */
+    cfg->gsens_sigma[k] = (on_real)ON_GSENS_PER_PPB_PER_G;
+  cfg->adapt_freq = 0;                 /* [paper] no adaptation */
+  cfg->adapt_threshold = (on_real)4.0; /* [assumed] see docs/firmware.md */
+  cfg->adapt_drift = (on_real)0.5;     /* [assumed] tuned for a 1-sigma shift */
   cfg->max_ins_gap = (on_real)0.5;
   cfg->max_epoch_lag = (on_real)0.05;
   cfg->max_ins_backstep = (on_real)1.0;
@@ -198,10 +199,10 @@ static const char* filter_problem(const on_config* cfg) {
   }
   ON_REQUIRE(cfg->gsens_states == 0 || cfg->gsens_states == 3,
              "gsens_states: must be 0 or 3 (one per body axis)");
-  ON_REQUIRE(
-      cfg->gsens_states == 0 || (positive(cfg->gsens_sigma) &&
-                                 cfg->gsens_sigma <= (on_real)(100.0 * ON_GSENS_PER_PPB_PER_G)),
-      "gsens_sigma: must be finite, > 0 and <= 100 ppb/g");
+  for (int k = 0; k < 3 && cfg->gsens_states == 3; ++k)
+    ON_REQUIRE(positive(cfg->gsens_sigma[k]) &&
+                   cfg->gsens_sigma[k] <= (on_real)(100.0 * ON_GSENS_PER_PPB_PER_G),
+               "gsens_sigma: each must be finite, > 0 and <= 100 ppb/g");
   ON_REQUIRE(on_config_num_states(cfg) <= ON_MAX_STATES,
              "range_bias_slots: with the g-sensitivity states more than ON_MAX_STATES (35)");
   const int32_t n = on_config_num_base_states(cfg);

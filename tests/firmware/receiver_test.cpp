@@ -193,6 +193,11 @@ TEST(Receiver, GsensFileCarriesThreeStatesAtItsPrior) {
   EXPECT_EQ(on_config_gsens_state(&g), 20);
   EXPECT_NEAR(static_cast<double>(on_config_initial_sigma(&g, 22)), ON_GSENS_PER_PPB_PER_G,
               1e-6 * ON_GSENS_PER_PPB_PER_G);
+  // the prior from the part's datasheet: crystal_gamma_1ppb gives 1 ppb/g per axis
+  const on_config d = sil::load_receiver(kReceivers + "gsens_from_part.toml").config;
+  for (int k = 0; k < 3; ++k)
+    EXPECT_NEAR(static_cast<double>(d.gsens_sigma[k]), ON_GSENS_PER_PPB_PER_G,
+                1e-6 * ON_GSENS_PER_PPB_PER_G);
   const on_config p = sil::load_receiver(kReceivers + "paper.toml").config;
   EXPECT_EQ(p.gsens_states, 0);
   EXPECT_EQ(on_config_gsens_state(&p), -1);
@@ -230,6 +235,23 @@ TEST(Receiver, BadFilesNameFileLineAndKey) {
   const std::string prior = load_error("[g_sensitivity]\nstates = 3\nsigma_ppb_per_g = -1.0\n");
   EXPECT_NE(prior.find("g_sensitivity.sigma_ppb_per_g': value -1 out of range"), std::string::npos)
       << prior;
+  const std::string nopart =
+      load_error("[g_sensitivity]\nstates = 3\nprior_from_oscillator = true\n");
+  EXPECT_NE(nopart.find("needs [clock] oscillator"), std::string::npos) << nopart;
+  // a part without a g-sensitivity figure (the paper's crystal with k_g 0), in a temporary
+  // directory: the catalogue's own directory is read by other tests meanwhile
+  const fs::path part =
+      fs::temp_directory_path() / ("oscnav_test_nog_" + std::to_string(::getpid()) + ".toml");
+  {
+    std::ofstream f(part);
+    f << "[oscillator]\nbase = \"" << OSCNAV_SOURCE_DIR << "/oscillators/paper_crystal.toml\"\n"
+      << "name = \"nog\"\n[acceleration]\nk_g_per_g = 0.0          # [assumed] none\n";
+  }
+  const std::string nog =
+      load_error("[clock]\noscillator = \"" + part.string() +
+                 "\"\n[g_sensitivity]\nstates = 3\nprior_from_oscillator = true\n");
+  fs::remove(part);
+  EXPECT_NE(nog.find("ppb/g on axis x"), std::string::npos) << nog;
   const std::string full = load_error(
       "[filter]\nnum_select = 12\n[range_bias]\nslots = 12\ndoppler_count_s = 1.0\n"
       "[g_sensitivity]\nstates = 3\n");

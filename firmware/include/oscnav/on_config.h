@@ -99,9 +99,9 @@ typedef struct {
    * constants G = c Gamma in the body axes [s = (m/s of range rate) per (m/s^2) of specific
    * force], so the clock frequency the filter composes gains G . f_b (f_b the INS's specific
    * force in body axes): b' = d + x1f (+ w) + G . f_b, and the range rate sees the same. */
-  int32_t gsens_states; /* [-] 0: none (paper); 3: one per body axis (x, y, z) */
-  on_real gsens_sigma;  /* [s] prior 1-sigma of each (c x the datasheet's Gamma per axis:
-                           1 ppb/g = 0.0306 s) */
+  int32_t gsens_states;   /* [-] 0: none (paper); 3: one per body axis (x, y, z) */
+  on_real gsens_sigma[3]; /* [s] prior 1-sigma of each, body x, y, z (c x the datasheet's
+                             Gamma per axis: 1 ppb/g = ON_GSENS_PER_PPB_PER_G) */
   /* Adaptive frequency noise (on_adaptive.h): the CUSUM on the common-mode range-rate
    * innovation; on an alarm the frequency state's variance is raised by the squared
    * common-mode innovation, so the epoch's updates can follow a step or excess noise. */

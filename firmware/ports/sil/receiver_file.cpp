@@ -110,14 +110,29 @@ void read_range_bias(const Reader& root, on_config& c) {
 }
 
 // g-sensitivity states (issue 24, on_config.h): three random constants c Gamma in body axes,
-// the prior from the part's datasheet figure in ppb/g per axis.
-void read_g_sensitivity(const Reader& root, on_config& c) {
+// the prior from a datasheet figure in ppb/g for every axis, or (prior_from_oscillator) from the
+// receiver's [clock] oscillator part: its Gamma per axis, or its scalar k_g on every axis.
+void read_g_sensitivity(const Reader& root, on_config& c, const ClockPart& cp) {
   const Reader g = root.table("g_sensitivity");
   c.gsens_states = static_cast<int32_t>(g.integer("states", 0, 3));
   if (c.gsens_states != 0 && c.gsens_states != 3)
     g.fail_key("states", "must be 0 or 3 (one state per body axis x, y, z)");
   const double sigma = g.number("sigma_ppb_per_g", 1e-3, 100.0);
-  c.gsens_sigma = static_cast<on_real>(sigma * ON_GSENS_PER_PPB_PER_G);
+  double per_axis[3] = {sigma, sigma, sigma};
+  if (g.boolean("prior_from_oscillator")) {
+    if (!cp.given) g.fail_key("prior_from_oscillator", "needs [clock] oscillator = a part's file");
+    const auto& v = cp.part.gamma_per_g;
+    const bool vector = v[0] != 0.0 || v[1] != 0.0 || v[2] != 0.0;
+    for (int k = 0; k < 3; ++k) {
+      per_axis[k] = 1e9 * std::fabs(vector ? v[k] : cp.part.k_g_per_g);  // [ppb/g]
+      if (!(per_axis[k] >= 1e-3 && per_axis[k] <= 100.0))
+        g.fail_key("prior_from_oscillator", "the part " + cp.part.file + " gives " +
+                                                std::to_string(per_axis[k]) + " ppb/g on axis " +
+                                                "xyz"[k] + " (need 0.001 .. 100 ppb/g)");
+    }
+  }
+  for (int k = 0; k < 3; ++k)
+    c.gsens_sigma[k] = static_cast<on_real>(per_axis[k] * ON_GSENS_PER_PPB_PER_G);
 }
 
 // Adaptive frequency noise (on_adaptive.h).
@@ -193,7 +208,7 @@ Receiver load_receiver(const std::string& path) {
   c.warmup_tau = static_cast<on_real>(warmup_tau);
   read_ins(root, c);
   read_range_bias(root, c);
-  read_g_sensitivity(root, c);
+  read_g_sensitivity(root, c, cp);
   read_adaptive(root, c);
   const double p_x1f = static_cast<double>(c.p0_sigma[ON_S_X1F]);
   const double p_x2f = static_cast<double>(c.p0_sigma[ON_S_X2F]);
