@@ -80,11 +80,26 @@ def _can_chrt() -> bool:
     )
 
 
+_spy_pid_before: list = []  # the live run this one's pid file replaced (restored at its end)
+
+
+def _alive(pid: str) -> bool:
+    try:
+        os.kill(int(pid), 0)
+    except (OSError, ValueError):
+        return False
+    return True
+
+
 def _write_spy_pid() -> bool:
     """Tells `make spy` where the live run is (this process's pid: its network namespace is
-    the run's). A checkout the user cannot write (a shared, read-only tree) only loses that."""
+    the run's). A checkout the user cannot write (a shared, read-only tree) only loses that.
+    Runs of one checkout may overlap (two terminals, the test suite's workers): the pid this
+    file held before is kept and put back when this run ends while that run still lives."""
     try:
         SPY_PID.parent.mkdir(parents=True, exist_ok=True)
+        before = SPY_PID.read_text().strip() if SPY_PID.exists() else ""
+        _spy_pid_before[:] = [before] if before and before != str(os.getpid()) else []
         SPY_PID.write_text(str(os.getpid()))
     except OSError as e:
         print(
@@ -100,7 +115,10 @@ def _remove_spy_pid() -> None:
     """Removes the pid file if it is still this run's (a later run may have replaced it)."""
     try:
         if SPY_PID.read_text().strip() == str(os.getpid()):
-            SPY_PID.unlink()
+            if _spy_pid_before and _alive(_spy_pid_before[0]):  # an overlapping run still lives
+                SPY_PID.write_text(_spy_pid_before[0])
+            else:
+                SPY_PID.unlink()
     except OSError:
         pass
 
