@@ -115,6 +115,12 @@ def test_cut_last_record_is_dropped_and_named(tmp_path, src):
     assert len(dropped) == 1 and dropped[0]["reason"].startswith("cut:"), dropped
     assert prep["input"]["epochs_in_file"] == n_full - 1
     assert f"line {dropped[0]['line']}" in replay.input_text(prep["input"])
+    if src == "reach":  # and through the chain: the complete epochs reach the firmware
+        s = replay.run(
+            cut, nav, out_root=tmp_path / "run", with_rtklib=False, progress=lambda *_: None
+        )
+        assert s["input"]["epochs_used"] == n_full - 1 and "records dropped: 1" in s["input_text"]
+        assert s["oscnav"]["counters"]["epochs"] == n_full - 1
     res = subprocess.run(  # the command line says it too, and goes on
         [sys.executable, "-m", "oscnav_tools.realdata.rinex_scan", str(cut)],
         capture_output=True, text=True, check=False,
