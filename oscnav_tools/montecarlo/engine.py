@@ -257,6 +257,11 @@ def read_pair(root: Path, scenario: str, receiver: str, kind: str = "samples"):
 def _client(args):
     from dask.distributed import Client, LocalCluster  # noqa: PLC0415
 
+    # A Ctrl-C can land inside distributed's sync() before its future exists; the cancel
+    # callback then raises NameError on the event loop thread, which tornado logs as a
+    # traceback (seen once in CI): the event loop's own error log stays quiet too.
+    for name in ("tornado.application", "asyncio"):
+        logging.getLogger(name).setLevel(logging.CRITICAL)
     address = args.scheduler or os.environ.get("DASK_SCHEDULER_ADDRESS")
     if address:
         try:
