@@ -38,3 +38,17 @@ print(f"  M7 load at 50 Hz INS + 0.1 Hz GNSS: {per_s:.0f} instructions/s = "
       f"{100 * per_s / 400e6:.4f} % of a 400 MHz Cortex-M7 at 1 instruction/cycle (target <= 1 %)")
 PY
 done
+# What the g-sensitivity states cost against the same paper receiver without them (issue 24's
+# targets: filter epoch <= +15 %, INS sample <= +20 %).
+.venv/bin/python - out/bench/m7_cost.json <<'PY'
+import json
+import sys
+c = json.load(open(sys.argv[1]))
+base, gs = c["baseline"], c["baseline:gsens"]
+for key, what, target in (("filter_epoch", "filter epoch", 15.0),
+                          ("ins_sample_median", "INS sample", 20.0)):
+    rise = 100.0 * (gs[key] / base[key] - 1.0)
+    print(f"-- g-sensitivity states (baseline:gsens vs baseline): {what} {base[key]} -> "
+          f"{gs[key]} instructions, {rise:+.1f} % (target <= +{target:.0f} %)"
+          f"{'' if rise <= target else '  OVER TARGET'}")
+PY

@@ -113,7 +113,7 @@ static on_status propagate_output(on_filter* f, const on_ins_sample* s, double d
                           {s->f_ned[0], s->f_ned[1], s->f_ned[2]},
                           {0.0, 0.0, 0.0}};
   if (on_config_gsens_state(&f->cfg) >= 0)
-    on_filter_body_from_platform(s->attitude, s->f_ned, ctx.f_body);
+    on_filter_body_from_platform(on_filter_body_dcm(f, s->attitude), s->f_ned, ctx.f_body);
   on_f_rows* fr = &f->work.model.f; /* epoch scratch, not live between calls */
   if (on_model_f_build(&f->cfg, &ctx, fr) != ON_OK) return ON_ERR_NUMERIC; /* F row overflow */
   const on_real h = (on_real)(dt / (double)steps);

@@ -95,9 +95,13 @@ void on_filter_clock_sigma(on_filter* f);       /* clock sigma from the clock ou
 void on_filter_update_sigma(on_filter* f);      /* every sigma, after an epoch's updates */
 void on_filter_new_doppler_count(on_filter* f); /* between epochs: the Doppler state's prior */
 void on_filter_update_solution(on_filter* f);   /* corrected navigation, flags and health */
-/* A platform-axes vector v_p in body axes: v_b = C_bp' v_p, C_bp from the INS's roll, pitch,
- * yaw rpy [rad] (3-2-1 Euler; the g-sensitivity states' specific force). */
-void on_filter_body_from_platform(const double rpy[3], const double v_p[3], double v_b[3]);
+/* C_bp [-] (row-major, platform from body) of the INS's roll, pitch, yaw rpy [rad] (3-2-1
+ * Euler), from f's cache when rpy is the attitude last asked for (bitwise), else computed and
+ * kept. */
+const double* on_filter_body_dcm(on_filter* f, const double rpy[3]);
+/* A platform-axes vector v_p in body axes: v_b = C_bp' v_p (the g-sensitivity states'
+ * specific force). */
+void on_filter_body_from_platform(const double c_bp[9], const double v_p[3], double v_b[3]);
 
 /* on_filter_measure.c: the epoch's checks and measurement model. */
 on_status on_filter_validate_epoch(const on_filter* f, const on_gnss_epoch* e,

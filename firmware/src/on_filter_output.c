@@ -29,9 +29,18 @@ static void euler_from_dcm(const double c[9], double rpy[3]) {
   rpy[2] = atan2(c[3], c[0]);
 }
 
-void on_filter_body_from_platform(const double rpy[3], const double v_p[3], double v_b[3]) {
-  double c[9];
-  dcm_from_euler(rpy, c);
+const double* on_filter_body_dcm(on_filter* f, const double rpy[3]) {
+  on_body_dcm* k = &f->body_dcm;
+  if (!k->valid || k->rpy[0] != rpy[0] || k->rpy[1] != rpy[1] || k->rpy[2] != rpy[2]) {
+    for (int i = 0; i < 3; ++i) k->rpy[i] = rpy[i];
+    dcm_from_euler(rpy, k->c);
+    k->valid = 1;
+  }
+  return k->c;
+}
+
+void on_filter_body_from_platform(const double c_bp[9], const double v_p[3], double v_b[3]) {
+  const double* c = c_bp;
   for (int i = 0; i < 3; ++i) v_b[i] = c[i] * v_p[0] + c[3 + i] * v_p[1] + c[6 + i] * v_p[2];
 }
 
@@ -97,8 +106,8 @@ void on_filter_update_solution(on_filter* f) {
   /* Platform-to-true-NED angle phi = psi + dtheta; C_bn = (I + [phi x]) C_bp. */
   const double phi[3] = {(double)x[ON_S_PSIN] + dlon * le.cos_lat, (double)x[ON_S_PSIE] - dlat,
                          (double)x[ON_S_PSID] - dlon * le.sin_lat};
-  double cbp[9], cbn[9];
-  dcm_from_euler(s->attitude, cbp);
+  double cbn[9];
+  const double* cbp = on_filter_body_dcm(f, s->attitude);
   const double sk[9] = {1.0, -phi[2], phi[1], phi[2], 1.0, -phi[0], -phi[1], phi[0], 1.0};
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
@@ -114,7 +123,7 @@ void on_filter_update_solution(on_filter* f) {
   const int32_t gs = on_config_gsens_state(&f->cfg);
   if (gs >= 0) { /* the g-induced frequency at this sample, from the current estimate */
     double fb[3];
-    on_filter_body_from_platform(s->attitude, s->f_ned, fb);
+    on_filter_body_from_platform(on_filter_body_dcm(f, s->attitude), s->f_ned, fb);
     for (int k = 0; k < 3; ++k) drift += fb[k] * (double)x[gs + k];
   }
   o->clock_drift = drift;

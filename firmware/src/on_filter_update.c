@@ -34,8 +34,9 @@ on_status on_propagate(on_filter* f) {
     f->f_body[i] = 0.0;
   }
   if (on_config_gsens_state(&f->cfg) >= 0) { /* the interval's mean, and the epoch's own */
-    on_filter_body_from_platform(f->ins.attitude, ctx.f_ned, ctx.f_body);
-    on_filter_body_from_platform(f->ins.attitude, f->ins.f_ned, f->f_body);
+    const double* c_bp = on_filter_body_dcm(f, f->ins.attitude);
+    on_filter_body_from_platform(c_bp, ctx.f_ned, ctx.f_body);
+    on_filter_body_from_platform(c_bp, f->ins.f_ned, f->f_body);
   }
   /* Intervals longer than one discretisation step (a GNSS outage, a bridged gap) go in equal
    * sub-steps, so the truncated series of Phi stays accurate. */

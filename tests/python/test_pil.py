@@ -107,6 +107,13 @@ def test_cortex_m7_build_matches_host_build(tmp_path, scenario, receiver, states
         assert set(now) == set(reference[key]), (now, reference[key])
         bad = cost_regressions(now, reference[key])
         assert not bad, f"{key}: M7 cost regression beyond 3 %: " + "; ".join(bad)
+    if receiver == "gsens":  # issue 24: what three states cost against the same receiver without
+        base = reference["baseline"]
+        rise_epoch = now["filter_epoch"] / base["filter_epoch"] - 1.0
+        rise_ins = now["ins_sample_median"] / base["ins_sample_median"] - 1.0
+        print(f"g-sensitivity states: filter epoch {rise_epoch:+.1%}, INS sample {rise_ins:+.1%}")
+        assert rise_epoch <= 0.15, f"filter epoch {rise_epoch:+.1%} against the paper receiver"
+        assert rise_ins <= 0.20, f"INS sample {rise_ins:+.1%} against the paper receiver"
 
 
 def test_pil_detects_a_truncated_tape(tmp_path):

@@ -132,6 +132,14 @@ typedef struct {
   double lat, lon, h; /* [rad, rad, m] */
 } on_ins_fix;
 
+/* The body-to-platform DCM of one attitude, kept so that an INS sample's output, its drift
+ * and the epoch's propagation share one set of sin/cos (on_filter_body_dcm). */
+typedef struct {
+  double rpy[3]; /* [rad] roll, pitch, yaw (3-2-1 Euler) c was computed from */
+  double c[9];   /* [-] C_bp row-major: platform (NED) components from body components */
+  int32_t valid; /* [-] 1 once c holds the DCM of rpy */
+} on_body_dcm;
+
 /* Leave-one-out sub-filter of the solution-separation protection level (on_filter_ss.c):
  * the filter's own model and measurement stream without one satellite, since that satellite
  * was first used (its estimate starts as a copy of the filter's prior at that epoch). */
@@ -167,11 +175,12 @@ typedef struct {
     double los[ON_MAX_CHANNELS][3];   /* usable channels' lines of sight (selection input) */
     on_fde_meas fde[ON_MAX_CHANNELS]; /* pre-fit tests of the used set (after propagation) */
   } work;
-  on_ins_sample ins;   /* last accepted INS sample */
-  int64_t epoch_utime; /* [us] time of the last epoch (covariance time) */
-  double f_sum[3];     /* [m/s^2 * samples] specific force accumulated since epoch */
-  double f_body[3];    /* [m/s^2] specific force in body axes at the epoch's INS sample (the
-                          g-sensitivity states' range-rate coefficients; 0 without them) */
+  on_ins_sample ins;    /* last accepted INS sample */
+  on_body_dcm body_dcm; /* C_bp of the last attitude rotated (one sin/cos set per attitude) */
+  int64_t epoch_utime;  /* [us] time of the last epoch (covariance time) */
+  double f_sum[3];      /* [m/s^2 * samples] specific force accumulated since epoch */
+  double f_body[3];     /* [m/s^2] specific force in body axes at the epoch's INS sample (the
+                           g-sensitivity states' range-rate coefficients; 0 without them) */
   int32_t f_count;
   on_sparse_row scratch_h; /* measurement row of the current scalar update */
   on_real scratch_f[ON_MAX_STATES], scratch_v[ON_MAX_STATES], scratch_k[ON_MAX_STATES];
