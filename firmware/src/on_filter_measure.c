@@ -53,25 +53,42 @@ on_status on_filter_validate_epoch(const on_filter* f, const on_gnss_epoch* e,
  *   z_pr  = pr  - (rho(r^) - c dt_sv)      + u . x_r     (x_r: NED position error, down = -h)
  *   z_prr = prr - (rate(r^, v^) - c dt_sv') + u . x_v,
  * which equal pr - rho(r_ins) + ... to first order and are exact at r^ = r_true. */
-/* Kept out of line (ON_OUT_OF_LINE): its locals live only while a channel is computed. */
+/* The receiver's side of every channel's geometry at the epoch, from the INS output
+ * corrected by the current error estimate: computed once per epoch (its sin/cos are the same
+ * for every satellite). */
+typedef struct {
+  double xr[3], xv[3]; /* [m], [m/s] NED position error (down = -h) and velocity error */
+  double ru[3], vu[3]; /* [m], [m/s] ECEF position and velocity */
+  double cen[9];       /* [-] ECEF-to-NED rotation at the corrected position */
+} receiver_geometry;
 
-static ON_OUT_OF_LINE on_status channel_geometry(const on_filter* f, const on_gnss_epoch* e,
-                                                 const on_channel* c, on_geometry* out) {
-  const on_ephemeris* eph = &f->eph->eph[c->prn];
+static ON_OUT_OF_LINE void receiver_at_epoch(const on_filter* f, receiver_geometry* r) {
   const on_ins_sample* s = &f->ins;
   on_local_earth le;
   on_local_earth_at(s->lat, s->h, &le);
-  const double xr[3] = {(double)f->x[ON_S_RN], (double)f->x[ON_S_RE], -(double)f->x[ON_S_H]};
-  const double xv[3] = {(double)f->x[ON_S_VN], (double)f->x[ON_S_VE], (double)f->x[ON_S_VD]};
-  const double lat = s->lat - xr[0] / le.rm;
-  const double lon = on_wrap_lon(s->lon - xr[1] / (le.rn * le.cos_lat));
-  double ru[3], cen[9];
-  on_geodetic_to_ecef(lat, lon, s->h + xr[2], ru);
-  on_ecef_to_ned(lat, lon, cen);
-  double vu[3];
+  for (int i = 0; i < 2; ++i) r->xr[i] = (double)f->x[ON_S_RN + i];
+  r->xr[2] = -(double)f->x[ON_S_H];
+  for (int i = 0; i < 3; ++i) r->xv[i] = (double)f->x[ON_S_VN + i];
+  const double lat = s->lat - r->xr[0] / le.rm;
+  const double lon = on_wrap_lon(s->lon - r->xr[1] / (le.rn * le.cos_lat));
+  on_geodetic_to_ecef(lat, lon, s->h + r->xr[2], r->ru);
+  on_ecef_to_ned(lat, lon, r->cen);
+  const double* cen = r->cen;
   for (int i = 0; i < 3; ++i)
-    vu[i] = cen[i] * (s->v_ned[0] - xv[0]) + cen[3 + i] * (s->v_ned[1] - xv[1]) +
-            cen[6 + i] * (s->v_ned[2] - xv[2]);
+    r->vu[i] = cen[i] * (s->v_ned[0] - r->xv[0]) + cen[3 + i] * (s->v_ned[1] - r->xv[1]) +
+               cen[6 + i] * (s->v_ned[2] - r->xv[2]);
+}
+
+/* Kept out of line (ON_OUT_OF_LINE): its locals live only while a channel is computed. */
+static ON_OUT_OF_LINE on_status channel_geometry(const on_filter* f, const on_gnss_epoch* e,
+                                                 const on_channel* c, const receiver_geometry* r,
+                                                 on_geometry* out) {
+  const on_ephemeris* eph = &f->eph->eph[c->prn];
+  const double* xr = r->xr;
+  const double* xv = r->xv;
+  const double* ru = r->ru;
+  const double* vu = r->vu;
+  const double* cen = r->cen;
   on_sat_state sat;
   double t_tx = e->rx_tow - c->pr / ON_C;
   for (int it = 0; it < 2; ++it) { /* transmit time corrected by the SV clock */
@@ -122,6 +139,8 @@ int32_t on_filter_usable_channels(on_filter* f, const on_gnss_epoch* e) {
   on_geometry* geo = f->geo;   /* per-epoch scratch lives in the filter (keeps the stack small) */
   double(*u)[3] = f->work.los; /* selection input: dead once the propagation starts */
   int32_t m = 0;
+  receiver_geometry r;
+  if (e->num_channels > 0) receiver_at_epoch(f, &r);
   for (int32_t i = 0; i < e->num_channels; ++i) {
     const on_channel* c = &e->ch[i];
     if (!f->eph->valid[c->prn]) {
@@ -137,7 +156,7 @@ int32_t on_filter_usable_channels(on_filter* f, const on_gnss_epoch* e) {
       f->diag.excluded_unhealthy++;
       continue;
     }
-    const on_status gst = channel_geometry(f, e, c, &geo[m]);
+    const on_status gst = channel_geometry(f, e, c, &r, &geo[m]);
     if (gst != ON_OK) {
       f->diag.rejected[gst == ON_ERR_EPHEMERIS_STALE ? ON_REJ_EPHEMERIS_STALE : ON_REJ_GEOMETRY]++;
       continue;

@@ -53,6 +53,81 @@ double on_gdop(const double u[][3], const int32_t* idx, int32_t k) {
   return gdop_of_normal(a);
 }
 
+/* The best-GDOP four (k = 4, the paper's receiver): exactly the subset the exhaustive search
+ * in lexicographic order picks (the first with the smallest GDOP from on_gdop), with on_gdop
+ * evaluated only for the few subsets two screens leave. For a square G with rows [u, 1]:
+ * - trace((G'G)^-1) = ||G^-1||_F^2 = ||adj G||_F^2 / det(G)^2. Row r of adj G comes from the
+ *   other three satellites a, b, c: its LOS minors are the components of
+ *   n = (u_b - u_a) x (u_c - u_a), its ones-column minor is t = n . u_a, so ||adj G||_F^2 is
+ *   the sum over the subset's four triples of w = |n|^2 + t^2 (screen 2, exact up to rounding);
+ * - det G = n_ijk . (u_l - u_i), and AM-GM on the eigenvalues of G'G (whose determinant is
+ * det(G)^2): trace >= 4 det(G'G)^(-1/4), i.e. GDOP^4 >= 16 / |det G| (screen 1: three multiply-adds
+ * a subset). Both compare with the best GDOP so far times (1 + 1e-5) (far above their rounding), so
+ * a subset screened out has a GDOP above the final best and can be neither the first minimum nor
+ * one of its ties. */
+#define ON_SCREEN_MARGIN 1e-5 /* [-] relative, on GDOP^2 */
+
+/* n = p x q; returns |n|^2 + (n . a)^2 (w of the triple a, a + p, a + q). */
+static double triple_weight(const double p[3], const double q[3], const double a[3], double n[3]) {
+  n[0] = p[1] * q[2] - p[2] * q[1];
+  n[1] = p[2] * q[0] - p[0] * q[2];
+  n[2] = p[0] * q[1] - p[1] * q[0];
+  const double t = n[0] * a[0] + n[1] * a[1] + n[2] * a[2];
+  return n[0] * n[0] + n[1] * n[1] + n[2] * n[2] + t * t;
+}
+
+/* The running best: GDOP [-] (< 0: none yet), its subset, and the two screens' thresholds. */
+typedef struct {
+  double g;
+  double g2; /* [-] GDOP^2 (1 + margin) */
+  double g4; /* [-] GDOP^4 (1 + margin)^2 */
+  int32_t* sel;
+} best_so_far;
+
+/* Screen 2 and on_gdop for the subset (i, j, k, l); d[x] = u_x - u_i, w_ijk its triple's w. */
+static void try_four(const double u[][3], const double d[][3], const int32_t idx[4], double w_ijk,
+                     double det, best_so_far* b) {
+  if (b->g > 0.0) {
+    const int32_t j = idx[1], k = idx[2], l = idx[3];
+    double n[3];
+    const double pk[3] = {u[k][0] - u[j][0], u[k][1] - u[j][1], u[k][2] - u[j][2]};
+    const double pl[3] = {u[l][0] - u[j][0], u[l][1] - u[j][1], u[l][2] - u[j][2]};
+    const double adj2 = w_ijk + triple_weight(d[j], d[l], u[idx[0]], n) +
+                        triple_weight(d[k], d[l], u[idx[0]], n) + triple_weight(pk, pl, u[j], n);
+    if (adj2 > b->g2 * det * det) return; /* GDOP^2 = adj2 / det^2 */
+  }
+  const double g = on_gdop(u, idx, 4);
+  if (g > 0.0 && (b->g < 0.0 || g < b->g)) {
+    b->g = g;
+    b->g2 = g * g * (1.0 + ON_SCREEN_MARGIN);
+    b->g4 = b->g2 * b->g2;
+    for (int32_t q = 0; q < 4; ++q) b->sel[q] = idx[q];
+  }
+}
+
+static on_status best_four(const double u[][3], int32_t m, int32_t* sel, double* gdop) {
+  best_so_far b = {-1.0, 0.0, 0.0, sel};
+  double d[ON_MAX_CHANNELS][3]; /* u_x - u_i */
+  for (int32_t i = 0; i < m - 3; ++i) {
+    for (int32_t x = i + 1; x < m; ++x)
+      for (int32_t t = 0; t < 3; ++t) d[x][t] = u[x][t] - u[i][t];
+    for (int32_t j = i + 1; j < m - 2; ++j)
+      for (int32_t k = j + 1; k < m - 1; ++k) {
+        double n[3];
+        const double w_ijk = triple_weight(d[j], d[k], u[i], n);
+        for (int32_t l = k + 1; l < m; ++l) {
+          const double det = n[0] * d[l][0] + n[1] * d[l][1] + n[2] * d[l][2];
+          if (b.g > 0.0 && fabs(det) * b.g4 < 16.0) continue; /* screen 1 */
+          const int32_t idx[4] = {i, j, k, l};
+          try_four(u, (const double(*)[3])d, idx, w_ijk, det, &b);
+        }
+      }
+  }
+  if (b.g < 0.0) return ON_ERR_NUMERIC;
+  *gdop = b.g;
+  return ON_OK;
+}
+
 on_status on_select_best_gdop(const double u[][3], int32_t m, int32_t k, int32_t* sel,
                               int32_t* num_sel, double* gdop) {
   if (!u || !sel || !num_sel || !gdop) return ON_ERR_NULL;
@@ -62,6 +137,11 @@ on_status on_select_best_gdop(const double u[][3], int32_t m, int32_t k, int32_t
     *num_sel = m;
     *gdop = on_gdop(u, sel, m);
     return *gdop > 0.0 ? ON_OK : ON_ERR_NUMERIC;
+  }
+  if (k == 4) {
+    const on_status st = best_four(u, m, sel, gdop);
+    if (st == ON_OK) *num_sel = 4;
+    return st;
   }
   int32_t idx[ON_MAX_CHANNELS];
   for (int32_t i = 0; i < k; ++i) idx[i] = i;

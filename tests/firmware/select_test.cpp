@@ -106,26 +106,56 @@ TEST(Select, EdgeCases) {
 
 }  // namespace
 
-// The paper's best four (the incremental normal matrices of on_select_best_gdop) against
-// on_gdop of every subset from scratch: the same GDOP, 300 skies of 5..12 satellites.
+// The paper's best four (on_select_best_gdop's screened search, on_select.c) against on_gdop
+// of every subset from scratch in lexicographic order: the same GDOP bit for bit and the same
+// subset (the first of the smallest), on 300 random skies of 5..12 satellites and on 200 skies
+// where some satellites repeat another's line of sight exactly (exact ties between subsets)
+// or sit nearly on one cone (nearly singular subsets).
 TEST(Select, BestFourIsTheBruteForceBest) {
   std::mt19937_64 rng(4);
-  for (int trial = 0; trial < 300; ++trial) {
+  int ties = 0;
+  for (int trial = 0; trial < 500; ++trial) {
     const int m = 5 + static_cast<int>(rng() % 8);
-    const auto u = random_sky(rng, m);
+    auto u = random_sky(rng, m);
+    if (trial >= 300) {  // repeated lines of sight, and some on a cone of 30 deg elevation
+      for (int r = 0; r < 1 + static_cast<int>(rng() % 3); ++r) u[rng() % m] = u[rng() % m];
+      if (trial % 2) {
+        const double e = 30.0 * M_PI / 180.0;
+        for (int r = 0; r < 3; ++r) {
+          const double a = 0.1 * static_cast<double>(rng() % 63);
+          u[rng() % m] = {std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), -std::sin(e)};
+        }
+      }
+    }
     const auto* uu = reinterpret_cast<const double(*)[3]>(u.data());
     int32_t sel[12], num = 0;
     double gdop = 0.0;
-    ASSERT_EQ(on_select_best_gdop(uu, m, 4, sel, &num, &gdop), ON_OK);
-    double best = 1e300;
-    int32_t idx[4];
+    const on_status st = on_select_best_gdop(uu, m, 4, sel, &num, &gdop);
+    double best = -1.0;
+    int32_t first[4] = {-1, -1, -1, -1}, idx[4];
+    int equal = 0;
     for (idx[0] = 0; idx[0] < m; ++idx[0])
       for (idx[1] = idx[0] + 1; idx[1] < m; ++idx[1])
         for (idx[2] = idx[1] + 1; idx[2] < m; ++idx[2])
           for (idx[3] = idx[2] + 1; idx[3] < m; ++idx[3]) {
             const double g = on_gdop(uu, idx, 4);
-            if (g > 0.0) best = std::min(best, g);
+            if (g > 0.0 && g == best) ++equal;
+            if (g > 0.0 && (best < 0.0 || g < best)) {
+              best = g;
+              equal = 0;
+              std::copy(idx, idx + 4, first);
+            }
           }
+    ties += equal > 0;
+    if (best < 0.0) {  // every subset singular
+      EXPECT_EQ(st, ON_ERR_NUMERIC) << "trial " << trial;
+      continue;
+    }
+    ASSERT_EQ(st, ON_OK) << "trial " << trial;
+    EXPECT_EQ(num, 4);
     EXPECT_EQ(gdop, best) << "trial " << trial << " m " << m;  // bit-identical sums
+    for (int q = 0; q < 4; ++q) EXPECT_EQ(sel[q], first[q]) << "trial " << trial << " m " << m;
   }
+  std::printf("skies with an exact tie for the best four: %d of 500\n", ties);
+  EXPECT_GT(ties, 10);  // the tie-breaking was exercised
 }
