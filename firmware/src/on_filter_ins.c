@@ -4,6 +4,7 @@
 
 #include "on_filter_internal.h"
 #include "oscnav/on_geodesy.h"
+#include "oscnav/on_profile.h"
 
 /* How an INS sample relates in time to the last accepted one. */
 typedef enum {
@@ -36,19 +37,18 @@ static on_status check_ins_values(const on_ins_sample* s, on_reject_reason* why)
 
 /* Horizontal and vertical distance [m] between two INS positions (flat-Earth, enough to tell
  * a discontinuity from motion). */
-static double ins_distance(const on_ins_fix* a, const on_ins_sample* b) {
-  on_local_earth le;
-  on_local_earth_at(a->lat, a->h, &le);
-  const double dn = (b->lat - a->lat) * le.rm;
-  const double de = on_wrap_lon(b->lon - a->lon) * le.rn * le.cos_lat;
+static double ins_distance(const on_ins_fix* a, const on_local_earth* le, const on_ins_sample* b) {
+  const double dn = (b->lat - a->lat) * le->rm;
+  const double de = on_wrap_lon(b->lon - a->lon) * le->rn * le->cos_lat;
   const double dh = b->h - a->h;
   return sqrt(dn * dn + de * de + dh * dh);
 }
 
-/* 1 if b is reachable from a in dt [s] at the configured INS speed limit (+ the slack). */
-static int ins_continuous(const on_filter* f, const on_ins_fix* a, const on_ins_sample* b,
-                          double dt) {
-  return ins_distance(a, b) <= (double)f->cfg.max_ins_speed * dt + ON_INS_TRACK_SLACK_M;
+/* 1 if b is reachable from a (le: the local Earth at a) in dt [s] at the configured INS
+ * speed limit (+ the slack). */
+static int ins_continuous(const on_filter* f, const on_ins_fix* a, const on_local_earth* le,
+                          const on_ins_sample* b, double dt) {
+  return ins_distance(a, le, b) <= (double)f->cfg.max_ins_speed * dt + ON_INS_TRACK_SLACK_M;
 }
 
 #define ON_JUMP_CONFIRM 3 /* [-] consecutive consistent samples that confirm a discontinuity */
@@ -74,14 +74,18 @@ static on_status validate_ins(on_filter* f, const on_ins_sample* s, on_reject_re
   if (!time_jump) {
     if (dt > (double)f->cfg.max_ins_gap) *timing = ON_INS_GAP;
     const on_ins_fix last = {f->ins.utime, f->ins.lat, f->ins.lon, f->ins.h};
-    if (ins_continuous(f, &last, s, dt)) {
+    if (ins_continuous(f, &last, on_filter_local_earth(f, last.lat, last.h), s, dt)) {
       f->jump_count = 0;
       return ON_OK;
     }
   }
   const double dt_c = (double)on_time_diff_us(s->utime, f->jump_candidate.utime) * 1e-6;
-  const int confirms = f->jump_count > 0 && dt_c > 0.0 && dt_c <= (double)f->cfg.max_ins_gap &&
-                       ins_continuous(f, &f->jump_candidate, s, dt_c);
+  int confirms = f->jump_count > 0 && dt_c > 0.0 && dt_c <= (double)f->cfg.max_ins_gap;
+  if (confirms) { /* the candidate's own local Earth (not the filter's cache: rare) */
+    on_local_earth le;
+    on_local_earth_at(f->jump_candidate.lat, f->jump_candidate.h, &le);
+    confirms = ins_continuous(f, &f->jump_candidate, &le, s, dt_c);
+  }
   f->jump_count = confirms ? f->jump_count + 1 : 1;
   f->jump_candidate.utime = s->utime;
   f->jump_candidate.lat = s->lat;
@@ -111,7 +115,8 @@ static on_status propagate_output(on_filter* f, const on_ins_sample* s, double d
                           s->h,
                           {s->v_ned[0], s->v_ned[1], s->v_ned[2]},
                           {s->f_ned[0], s->f_ned[1], s->f_ned[2]},
-                          {0.0, 0.0, 0.0}};
+                          {0.0, 0.0, 0.0},
+                          on_filter_local_earth(f, s->lat, s->h)};
   if (on_config_gsens_state(&f->cfg) >= 0)
     on_filter_body_from_platform(on_filter_body_dcm(f, s->attitude), s->f_ned, ctx.f_body);
   on_f_rows* fr = &f->work.model.f; /* epoch scratch, not live between calls */
@@ -139,6 +144,7 @@ static void restart_time(on_filter* f, const on_ins_sample* s) {
 on_status on_ins_sample_in(on_filter* f, const on_ins_sample* s) {
   if (!f || !s) return ON_ERR_NULL;
   if (!f->initialized) return ON_ERR_NOT_INIT;
+  ON_PROFILE_MARK(ON_PROF_INS_CHECK);
   on_reject_reason why = ON_REJ_RANGE;
   on_ins_timing timing = ON_INS_NEXT;
   const on_status st = validate_ins(f, s, &why, &timing);
@@ -154,8 +160,10 @@ on_status on_ins_sample_in(on_filter* f, const on_ins_sample* s) {
     restart_time(f, &in);
   } else {
     const double dt = (double)on_time_diff_us(in.utime, f->ins.utime) * 1e-6;
+    ON_PROFILE_MARK(ON_PROF_INS_STATE);
     if (propagate_output(f, &in, dt) != ON_OK)
       return on_filter_reject(f, ON_REJ_NUMERIC, ON_ERR_NUMERIC);
+    ON_PROFILE_MARK(ON_PROF_INS_CLOCK);
     if (on_clock_output_propagate(&f->clock_out, &f->cfg, dt, &f->work.model.clock) != ON_OK)
       return on_filter_reject(f, ON_REJ_NUMERIC, ON_ERR_NUMERIC);
     on_filter_clock_sigma(f);
@@ -170,6 +178,7 @@ on_status on_ins_sample_in(on_filter* f, const on_ins_sample* s) {
   f->ins = in;
   f->have_ins = 1;
   f->diag.ins_samples++;
+  ON_PROFILE_MARK(ON_PROF_INS_OUTPUT);
   on_filter_update_solution(f);
   f->sol.status = ON_OK;
   return ON_OK;

@@ -99,6 +99,9 @@ void on_filter_update_solution(on_filter* f);   /* corrected navigation, flags a
  * Euler), from f's cache when rpy is the attitude last asked for (bitwise), else computed and
  * kept. */
 const double* on_filter_body_dcm(on_filter* f, const double rpy[3]);
+/* The local Earth at (lat [rad], h [m]), from f's cache when it is the position last asked for
+ * (bitwise), else computed (on_local_earth_at) and kept. */
+const on_local_earth* on_filter_local_earth(on_filter* f, double lat, double h);
 /* A platform-axes vector v_p in body axes: v_b = C_bp' v_p (the g-sensitivity states'
  * specific force). */
 void on_filter_body_from_platform(const double c_bp[9], const double v_p[3], double v_b[3]);

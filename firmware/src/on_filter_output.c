@@ -39,6 +39,17 @@ const double* on_filter_body_dcm(on_filter* f, const double rpy[3]) {
   return k->c;
 }
 
+const on_local_earth* on_filter_local_earth(on_filter* f, double lat, double h) {
+  on_local_earth_cache* k = &f->local_earth;
+  if (!k->valid || k->lat != lat || k->h != h) {
+    k->lat = lat;
+    k->h = h;
+    on_local_earth_at(lat, h, &k->le);
+    k->valid = 1;
+  }
+  return &k->le;
+}
+
 void on_filter_body_from_platform(const double c_bp[9], const double v_p[3], double v_b[3]) {
   const double* c = c_bp;
   for (int i = 0; i < 3; ++i) v_b[i] = c[i] * v_p[0] + c[3 + i] * v_p[1] + c[6 + i] * v_p[2];
@@ -94,18 +105,17 @@ void on_filter_update_solution(on_filter* f) {
   const on_ins_sample* s = &f->ins;
   const on_real* x = f->x_out;
   on_solution* o = &f->sol;
-  on_local_earth le;
-  on_local_earth_at(s->lat, s->h, &le);
-  const double dlat = (double)x[ON_S_RN] / le.rm;
-  const double dlon = (double)x[ON_S_RE] / (le.rn * le.cos_lat);
+  const on_local_earth* le = on_filter_local_earth(f, s->lat, s->h);
+  const double dlat = (double)x[ON_S_RN] / le->rm;
+  const double dlon = (double)x[ON_S_RE] / (le->rn * le->cos_lat);
   o->utime = s->utime;
   o->lat = s->lat - dlat;
   o->lon = on_wrap_lon(s->lon - dlon);
   o->h = s->h - (double)x[ON_S_H];
   for (int i = 0; i < 3; ++i) o->v_ned[i] = s->v_ned[i] - (double)x[ON_S_VN + i];
   /* Platform-to-true-NED angle phi = psi + dtheta; C_bn = (I + [phi x]) C_bp. */
-  const double phi[3] = {(double)x[ON_S_PSIN] + dlon * le.cos_lat, (double)x[ON_S_PSIE] - dlat,
-                         (double)x[ON_S_PSID] - dlon * le.sin_lat};
+  const double phi[3] = {(double)x[ON_S_PSIN] + dlon * le->cos_lat, (double)x[ON_S_PSIE] - dlat,
+                         (double)x[ON_S_PSID] - dlon * le->sin_lat};
   double cbn[9];
   const double* cbp = on_filter_body_dcm(f, s->attitude);
   const double sk[9] = {1.0, -phi[2], phi[1], phi[2], 1.0, -phi[0], -phi[1], phi[0], 1.0};

@@ -27,6 +27,7 @@ on_status on_propagate(on_filter* f) {
   on_model_context ctx;
   ctx.lat = f->ins.lat;
   ctx.h = f->ins.h;
+  ctx.le = on_filter_local_earth(f, ctx.lat, ctx.h);
   for (int i = 0; i < 3; ++i) {
     ctx.v_ned[i] = f->ins.v_ned[i];
     ctx.f_ned[i] = f->f_count > 0 ? f->f_sum[i] / (double)f->f_count : f->ins.f_ned[i];

@@ -15,6 +15,29 @@ _Static_assert(3 + 3 + 1 + ON_CLOCK_STATES + 1 + ON_MAX_RANGE_BIAS <= ON_MAX_QCO
 _Static_assert(ON_S_B + ON_CLOCK_STATES == ON_MAX_BASE_STATES,
                "the clock block ends the paper's state vector");
 
+/* Every matrix of the Van Loan exponential (M, its powers, the partial sums, their squares)
+ * has the block form [[U, F], [0, L]]: U upper and L lower triangular 5 x 5 (-A dt and A' dt
+ * with A upper triangular, clock_continuous), F full. Entry (i, j) of a product of two such
+ * matrices sums l only where neither factor is structurally zero; the terms left out are exact
+ * zeros, and a sum that starts at +0 is unchanged by adding a zero of either sign, so the
+ * result is bit for bit the full 10 x 10 product's (220 of its 1,000 multiply-adds). */
+static int vl_structural_zero(int i, int j) {
+  return (i >= NC && j < NC) || (i < NC && j < NC && i > j) || (i >= NC && j >= NC && j > i);
+}
+
+static double vl_entry(const double x[NV][NV], const double y[NV][NV], int i, int j) {
+  double a = 0.0;
+  if (i < NC && j < NC) { /* U U */
+    for (int l = i; l <= j; ++l) a += x[i][l] * y[l][j];
+  } else if (i >= NC && j >= NC) { /* L L */
+    for (int l = j; l <= i; ++l) a += x[i][l] * y[l][j];
+  } else if (i < NC) { /* U F + F L */
+    for (int l = i; l < NC; ++l) a += x[i][l] * y[l][j];
+    for (int l = j; l < NV; ++l) a += x[i][l] * y[l][j];
+  }
+  return a;
+}
+
 /* expm of the 10 x 10 Van Loan matrix: Taylor series to order 16 after scaling by 2^-s so
  * that the norm is <= 0.5 (truncation < 1e-18), then s squarings. */
 static void expm10(on_clock_scratch* c) {
@@ -39,11 +62,8 @@ static void expm10(on_clock_scratch* c) {
   double tmp[NV];
   for (int k = 1; k <= 16; ++k) { /* t <- t m / k; e += t */
     for (int i = 0; i < NV; ++i) {
-      for (int j = 0; j < NV; ++j) {
-        double a = 0.0;
-        for (int l = 0; l < NV; ++l) a += c->t[i][l] * c->m[l][j];
-        tmp[j] = a / (double)k;
-      }
+      for (int j = 0; j < NV; ++j)
+        tmp[j] = vl_structural_zero(i, j) ? 0.0 : vl_entry(c->t, c->m, i, j) / (double)k;
       for (int j = 0; j < NV; ++j) {
         c->t[i][j] = tmp[j];
         c->e[i][j] += tmp[j];
@@ -52,11 +72,8 @@ static void expm10(on_clock_scratch* c) {
   }
   for (int q = 0; q < s; ++q) { /* e <- e e, row by row via t as scratch */
     for (int i = 0; i < NV; ++i)
-      for (int j = 0; j < NV; ++j) {
-        double a = 0.0;
-        for (int l = 0; l < NV; ++l) a += c->e[i][l] * c->e[l][j];
-        c->t[i][j] = a;
-      }
+      for (int j = 0; j < NV; ++j)
+        c->t[i][j] = vl_structural_zero(i, j) ? 0.0 : vl_entry(c->e, c->e, i, j);
     for (int i = 0; i < NV; ++i)
       for (int j = 0; j < NV; ++j) c->e[i][j] = c->t[i][j];
   }
@@ -211,11 +228,15 @@ static void f_add_cross(on_f_rows* o, int row, int col, const double w[3], doubl
 #endif
 ON_ALWAYS_INLINE void ins_block_f(const on_config* cfg, const on_model_context* ctx, on_f_rows* o) {
   f_clear(o);
-  on_local_earth le;
-  on_local_earth_at(ctx->lat, ctx->h, &le);
-  const double g = le.g, r = sqrt(le.rm * le.rn);
+  on_local_earth own;
+  const on_local_earth* le = ctx->le;
+  if (!le) {
+    on_local_earth_at(ctx->lat, ctx->h, &own);
+    le = &own;
+  }
+  const double g = le->g, r = sqrt(le->rm * le->rn);
   double w_ie[3], rho[3];
-  on_navigation_rates(&le, ctx->v_ned, w_ie, rho);
+  on_navigation_rates(le, ctx->v_ned, w_ie, rho);
   const double k1 = (double)cfg->baro_k1, k2 = (double)cfg->baro_k2;
   double w2[3], w1[3];
   for (int i = 0; i < 3; ++i) {

@@ -6,7 +6,9 @@
 // between epochs.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <string>
 
@@ -183,6 +185,90 @@ TEST(ClockOutput, ClockTransitionIsUpperTriangular) {
   EXPECT_EQ(on_model_clock_step(&c, 0.0, phi, qd, &scratch), ON_ERR_RANGE);
   EXPECT_EQ(on_model_clock_step(&c, NAN, phi, qd, &scratch), ON_ERR_RANGE);
   EXPECT_EQ(on_model_clock_step(nullptr, 1.0, phi, qd, &scratch), ON_ERR_NULL);
+}
+
+// The Van Loan exponential skips the products' structural zeros (on_model.c, vl_entry): Phi_c
+// and Qd_c must equal, bit for bit, the same Taylor series and squarings written out with full
+// 10 x 10 products, with A read back from the model's own continuous rate (on_model_f_apply on
+// unit vectors) and Qc = diag(q_b, q_d, q_x1f, q_x2f, 0) (Brown & Hwang 3.9).
+TEST(ClockOutput, VanLoanEqualsTheFullProductsBitForBit) {
+  constexpr int nc = ON_CLOCK_STATES, nv = 2 * ON_CLOCK_STATES;
+  for (const char* rx : {"paper", "modified"}) {
+    const on_config c = fwtest::receiver_config(rx);
+    const int32_t n = on_config_num_base_states(&c);
+    on_model_context ctx{0.7, 500.0, {0.0, 0.0, 0.0}, {0.0, 0.0, -9.8}, {0.0, 0.0, -9.8}, nullptr};
+    on_f_rows fr{};
+    ASSERT_EQ(on_model_f_build(&c, &ctx, &fr), ON_OK);
+    double a[nc][nc] = {};
+    for (int j = 0; j < nc && ON_S_B + j < n; ++j) {
+      on_real x[ON_MAX_STATES] = {}, xd[ON_MAX_STATES] = {};
+      x[ON_S_B + j] = (on_real)1.0;
+      on_model_f_apply(&c, n, &fr, x, xd);
+      for (int i = 0; i < nc && ON_S_B + i < n; ++i) a[i][j] = (double)xd[ON_S_B + i];
+    }
+    const double qc[nc] = {(double)c.q_b, (double)c.q_d, (double)c.q_x1f, (double)c.q_x2f, 0.0};
+    for (double dt : {0.02, 1.0, 10.0, 10.000001, (double)ON_CLOCK_STEP_MAX_S}) {
+      double m[nv][nv] = {}, e[nv][nv] = {}, t[nv][nv] = {};
+      for (int i = 0; i < nc; ++i) {
+        for (int j = 0; j < nc; ++j) {
+          m[i][j] = -a[i][j] * dt;
+          m[nc + i][nc + j] = a[j][i] * dt;
+        }
+        m[i][nc + i] = qc[i] * dt;
+      }
+      double norm = 0.0;
+      for (auto& row : m) {
+        double r = 0.0;
+        for (double v : row) r += std::fabs(v);
+        norm = std::max(norm, r);
+      }
+      int s = 0;
+      double scale = 1.0;
+      while (norm * scale > 0.5 && s < 40) scale *= 0.5, ++s;
+      for (int i = 0; i < nv; ++i)
+        for (int j = 0; j < nv; ++j) {
+          m[i][j] *= scale;
+          e[i][j] = t[i][j] = i == j ? 1.0 : 0.0;
+        }
+      for (int k = 1; k <= 16; ++k) {
+        double next[nv][nv];
+        for (int i = 0; i < nv; ++i)
+          for (int j = 0; j < nv; ++j) {
+            double acc = 0.0;
+            for (int l = 0; l < nv; ++l) acc += t[i][l] * m[l][j];
+            next[i][j] = acc / (double)k;
+          }
+        for (int i = 0; i < nv; ++i)
+          for (int j = 0; j < nv; ++j) t[i][j] = next[i][j], e[i][j] += next[i][j];
+      }
+      for (int q = 0; q < s; ++q) {
+        double sq[nv][nv];
+        for (int i = 0; i < nv; ++i)
+          for (int j = 0; j < nv; ++j) {
+            double acc = 0.0;
+            for (int l = 0; l < nv; ++l) acc += e[i][l] * e[l][j];
+            sq[i][j] = acc;
+          }
+        std::memcpy(e, sq, sizeof e);
+      }
+      on_real phi[nc][nc], qd[nc][nc];
+      static on_clock_scratch scratch;
+      ASSERT_EQ(on_model_clock_step(&c, dt, phi, qd, &scratch), ON_OK);
+      double q12[nc][nc];
+      for (int i = 0; i < nc; ++i)
+        for (int j = 0; j < nc; ++j) {
+          double acc = 0.0;
+          for (int k = 0; k < nc; ++k) acc += e[nc + k][nc + i] * e[k][nc + j];
+          q12[i][j] = acc;
+        }
+      for (int i = 0; i < nc; ++i)
+        for (int j = 0; j < nc; ++j) {
+          EXPECT_EQ(phi[i][j], (on_real)e[nc + j][nc + i]) << rx << " dt " << dt << " " << i << j;
+          EXPECT_EQ(qd[i][j], (on_real)(0.5 * (q12[i][j] + q12[j][i])))
+              << rx << " dt " << dt << " " << i << j;
+        }
+    }
+  }
 }
 
 // A bridged gap (one call of 600 s) goes in 12-s sub-steps: the same as 50 calls of 12 s, finite,

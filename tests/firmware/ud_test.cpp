@@ -412,7 +412,8 @@ TEST(Model, TransitionHasTheBlockStructureTheTimeUpdateNeeds) {
     const on_config cfg = model_config(which);
     const int n = on_config_num_states(&cfg);
     for (const double lat : {-1.2, 0.1, 0.7, 1.3}) {
-      on_model_context ctx{lat, 500.0, {60.0, -20.0, 3.0}, {2.0, -1.5, -9.9}, {1.1, -0.4, -9.7}};
+      on_model_context ctx{lat,    500.0, {60.0, -20.0, 3.0}, {2.0, -1.5, -9.9}, {1.1, -0.4, -9.7},
+                           nullptr};
       on_clock_cache cache{};
       cache.dt = -1.0;
       on_model_scratch scratch{};
@@ -471,7 +472,8 @@ TEST(Model, ContinuousRateIsTheDerivativeOfTheTransition) {
   for (const int which : {0, 1, 2}) {
     const on_config cfg = model_config(which);
     const int n = on_config_num_states(&cfg);
-    on_model_context ctx{0.7, 500.0, {60.0, -20.0, 3.0}, {2.0, -1.5, -9.9}, {1.1, -0.4, -9.7}};
+    on_model_context ctx{0.7,    500.0, {60.0, -20.0, 3.0}, {2.0, -1.5, -9.9}, {1.1, -0.4, -9.7},
+                         nullptr};
     on_f_rows f{};
     ASSERT_EQ(on_model_f_build(&cfg, &ctx, &f), ON_OK);
     // Clock block: O(h^2 |A|^3), ~4e-9 at h = 1 ms and |A| < 0.2 1/s; round-off ~eps / h. The

@@ -140,6 +140,15 @@ typedef struct {
   int32_t valid; /* [-] 1 once c holds the DCM of rpy */
 } on_body_dcm;
 
+/* The local Earth (radii, gravity, sin/cos of latitude) at one position, kept so that an INS
+ * sample's checks, its output step and its corrected solution, and the epoch's geometry and
+ * propagation, share one sin/cos/sqrt (on_filter_local_earth). */
+typedef struct {
+  double lat, h;     /* [rad, m] the position le was computed at */
+  on_local_earth le; /* its local Earth */
+  int32_t valid;     /* [-] 1 once le holds the values of (lat, h) */
+} on_local_earth_cache;
+
 /* Leave-one-out sub-filter of the solution-separation protection level (on_filter_ss.c):
  * the filter's own model and measurement stream without one satellite, since that satellite
  * was first used (its estimate starts as a copy of the filter's prior at that epoch). */
@@ -177,10 +186,11 @@ typedef struct {
   } work;
   on_ins_sample ins;    /* last accepted INS sample */
   on_body_dcm body_dcm; /* C_bp of the last attitude rotated (one sin/cos set per attitude) */
-  int64_t epoch_utime;  /* [us] time of the last epoch (covariance time) */
-  double f_sum[3];      /* [m/s^2 * samples] specific force accumulated since epoch */
-  double f_body[3];     /* [m/s^2] specific force in body axes at the epoch's INS sample (the
-                           g-sensitivity states' range-rate coefficients; 0 without them) */
+  on_local_earth_cache local_earth; /* the local Earth of the last position asked for */
+  int64_t epoch_utime;              /* [us] time of the last epoch (covariance time) */
+  double f_sum[3];                  /* [m/s^2 * samples] specific force accumulated since epoch */
+  double f_body[3]; /* [m/s^2] specific force in body axes at the epoch's INS sample (the
+                       g-sensitivity states' range-rate coefficients; 0 without them) */
   int32_t f_count;
   on_sparse_row scratch_h; /* measurement row of the current scalar update */
   on_real scratch_f[ON_MAX_STATES], scratch_v[ON_MAX_STATES], scratch_k[ON_MAX_STATES];

@@ -11,6 +11,7 @@
 #define OSCNAV_ON_MODEL_H
 
 #include "oscnav/on_config.h"
+#include "oscnav/on_geodesy.h"
 #include "oscnav/on_types.h"
 #include "oscnav/on_ud.h"
 
@@ -31,10 +32,12 @@ extern "C" {
 #define ON_F_ROW_MAX 8 /* [-] non-zero terms per row of the INS-block F (at most 7 used) */
 
 typedef struct {
-  double lat, h;    /* [rad, m] INS indicated position */
-  double v_ned[3];  /* [m/s] INS indicated velocity */
-  double f_ned[3];  /* [m/s^2] mean specific force over the interval (platform axes) */
-  double f_body[3]; /* [m/s^2] the same in body axes (the g-sensitivity states' drive) */
+  double lat, h;            /* [rad, m] INS indicated position */
+  double v_ned[3];          /* [m/s] INS indicated velocity */
+  double f_ned[3];          /* [m/s^2] mean specific force over the interval (platform axes) */
+  double f_body[3];         /* [m/s^2] the same in body axes (the g-sensitivity states' drive) */
+  const on_local_earth* le; /* the local Earth at (lat, h) when the caller has it; NULL: the
+                               model computes it */
 } on_model_context;
 
 typedef struct {

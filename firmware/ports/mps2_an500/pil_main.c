@@ -34,7 +34,8 @@ static void print_u32(const char* label, uint32_t v);
 
 #ifdef ON_PROFILE
 /* Trace-point sink (tools/profile_m7.sh): time between marks goes to the phase last entered,
- * counted only while prof_active (inside the main loop's on_gnss_epoch_in calls). */
+ * counted only while prof_active (inside the main loop's on_gnss_epoch_in and on_ins_sample_in
+ * calls; the INS phases add up the samples between two epochs). */
 static uint32_t prof_ticks[ON_PROF_NUM_PHASES];
 static uint32_t prof_last;
 static on_profile_phase prof_phase = ON_PROF_OTHER;
@@ -48,7 +49,8 @@ void on_profile_mark(on_profile_phase phase) {
 static const char* const prof_names[] = {
     "other",     "epoch check", "geometry",   "selection", "model clock", "model F",
     "model Phi", "model noise", "TU checks",  "TU Phi U",  "TU MWGS",     "TU bias rescale",
-    "TU copy",   "TU noise",    "state prop", "integrity", "updates",     "output"};
+    "TU copy",   "TU noise",    "state prop", "integrity", "updates",     "output",
+    "INS check", "INS state",   "INS clock",  "INS output"};
 _Static_assert(sizeof prof_names / sizeof prof_names[0] == ON_PROF_NUM_PHASES,
                "one name per profile phase");
 static void prof_epoch_begin(void) {
@@ -141,7 +143,7 @@ static void bench_filter_only(void) {
   const uint32_t t2 = ticks();
   /* Split of the propagation: the model discretisation alone (same interval and context). */
   bench_copy = filter;
-  on_model_context ctx;
+  on_model_context ctx = {0}; /* le NULL: the model computes the local Earth */
   ctx.lat = filter.ins.lat;
   ctx.h = filter.ins.h;
   for (int i = 0; i < 3; ++i) {
@@ -218,9 +220,11 @@ int main(void) {
     } else if (record.kind == PIL_EPHEMERIS) {
       (void)on_load_ephemeris(&filter, &record.u.ephemeris);
     } else if (record.kind == PIL_INS) {
+      prof_epoch_begin();
       const uint32_t t0 = ticks();
       (void)on_ins_sample_in(&filter, &record.u.ins);
       last_ins = elapsed(t0, ticks()) * instructions_per_tick;
+      prof_epoch_end();
     } else if (record.kind == PIL_EPOCH) {
       if (epochs == BENCH_EPOCH) bench_filter_only();
       prof_epoch_begin();
