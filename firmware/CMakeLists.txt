@@ -17,6 +17,7 @@ set(FW_SOURCES
   src/on_geodesy.c
   src/on_integrity.c
   src/on_model.c
+  src/on_model_clock.c
   src/on_select.c
   src/on_ud.c
   src/on_can.c)
