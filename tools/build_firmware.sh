@@ -9,7 +9,11 @@ OUT=${FW_OUT:-build/firmware/m7}
 read -r -a EXTRA <<< "${FW_EXTRA_CFLAGS:-}"
 mkdir -p "$OUT/obj"
 CC=arm-none-eabi-gcc
-CFLAGS=(-mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb -O2 -std=c11 -ffreestanding
+# -ffreestanding (no hosted library assumed) turns the math builtins off, so every sqrt, fabs
+# and ceil was a call into newlib; -fbuiltin puts them back as single instructions (vsqrt,
+# vabs, vrintp; correctly rounded, the same values), and -fno-tree-loop-distribute-patterns
+# keeps the short zeroing loops inline instead of calls to newlib's memset.
+CFLAGS=(-mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb -O2 -std=c11 -ffreestanding -fbuiltin -fno-tree-loop-distribute-patterns
         -ffunction-sections -fdata-sections -fstack-usage -fno-math-errno -ffp-contract=off
         -Wall -Wextra -Werror -Wshadow -Wvla -Ifirmware/include -Ifirmware/ports/pil -Ifirmware/ports/mps2_an500
         ${EXTRA[@]+"${EXTRA[@]}"})
