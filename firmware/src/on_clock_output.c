@@ -18,24 +18,39 @@ void on_clock_output_from_ud(on_clock_output* o, const on_ud* ud, int32_t n, int
     }
 }
 
-/* One step of the cached length: P <- Phi P Phi' + Qd. */
-static void clock_output_step(on_clock_output* o) {
-  /* Phi_c is upper triangular (the clock chain b <- d, x1f <- x2f, w: on_model.c
-   * clock_continuous; exp keeps the zeros exactly), so both products start at the diagonal. */
-  on_real a[NC][NC]; /* Phi P */
-  for (int i = 0; i < NC; ++i)
-    for (int j = 0; j < NC; ++j) {
+#if defined(__GNUC__)
+#define ON_ALWAYS_INLINE static inline __attribute__((always_inline))
+#else
+#define ON_ALWAYS_INLINE static inline
+#endif
+
+/* One step of the cached length over the first nc clock states (4 for the paper filter, whose
+ * warm-up row and column stay exactly zero; 5 with the warm-up state): P <- Phi P Phi' + Qd.
+ * Phi_c is upper triangular (the clock chain b <- d, x1f <- x2f, w: on_model_clock_continuous;
+ * exp keeps the zeros exactly), so both products start at the diagonal, and the upper triangle
+ * of the symmetric result needs only the upper triangle of Phi P. */
+ON_ALWAYS_INLINE void clock_output_step_n(on_clock_output* o, int nc) {
+  on_real a[NC][NC]; /* Phi P, upper triangle */
+  for (int i = 0; i < nc; ++i)
+    for (int j = i; j < nc; ++j) {
       on_real s = ON_R(0.0);
-      for (int k = i; k < NC; ++k) s += o->phi[i][k] * o->p[k][j];
+      for (int k = i; k < nc; ++k) s += o->phi[i][k] * o->p[k][j];
       a[i][j] = s;
     }
-  for (int i = 0; i < NC; ++i)
-    for (int j = i; j < NC; ++j) {
+  for (int i = 0; i < nc; ++i)
+    for (int j = i; j < nc; ++j) {
       on_real s = o->qd[i][j];
-      for (int k = j; k < NC; ++k) s += a[i][k] * o->phi[j][k];
+      for (int k = j; k < nc; ++k) s += a[i][k] * o->phi[j][k];
       o->p[i][j] = s;
       o->p[j][i] = s;
     }
+}
+
+static void clock_output_step(on_clock_output* o, int nc) {
+  if (nc == NC - 1)
+    clock_output_step_n(o, NC - 1);
+  else
+    clock_output_step_n(o, NC);
 }
 
 on_status on_clock_output_propagate(on_clock_output* o, const on_config* cfg, double dt,
@@ -53,7 +68,9 @@ on_status on_clock_output_propagate(on_clock_output* o, const on_config* cfg, do
     if (st != ON_OK) return st;
     o->step_dt = h;
   }
-  for (int32_t k = 0; k < steps; ++k) clock_output_step(o);
+  /* Without the warm-up state its row and column of P stay zero (on_clock_output_from_ud). */
+  const int nc = on_config_num_base_states(cfg) - ON_S_B;
+  for (int32_t k = 0; k < steps; ++k) clock_output_step(o, nc);
   return ON_OK;
 }
 

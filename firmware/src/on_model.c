@@ -21,14 +21,12 @@ static void f_clear(on_f_rows* o) {
   o->overflow = 0;
 }
 
+/* F[row][col] = v, kept only when v != 0. Each (row, col) of the INS block's F is set once
+ * (ins_block_f; the test Model.FRowsHoldEachColumnOnce holds it), so a term is appended
+ * without searching the row for its column. */
 static void f_add(on_f_rows* o, int row, int col, double v) {
   if (v == 0.0) return;
   int32_t* cnt = &o->n[row];
-  for (int32_t q = 0; q < *cnt; ++q)
-    if (o->col[row][q] == col) {
-      o->val[row][q] += (on_real)v;
-      return;
-    }
   if (*cnt >= ON_F_ROW_MAX) {
     o->overflow = 1;
     return;

@@ -509,3 +509,27 @@ TEST(Model, ContinuousRateIsTheDerivativeOfTheTransition) {
 }
 
 }  // namespace
+
+// ins_block_f appends each term of F without searching its row (on_model.c, f_add): no row may
+// hold a column twice, for any context (velocity, specific force and Earth rate components of
+// either sign or zero, the equator and high latitude), or the appended terms would be summed in
+// a different order than one merged entry.
+TEST(Model, FRowsHoldEachColumnOnce) {
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  for (int trial = 0; trial < 200; ++trial) {
+    const on_config cfg = model_config(trial % 3);
+    auto pick = [&](double scale) { return trial % 5 == 0 ? 0.0 : scale * u(rng); };
+    on_model_context ctx{trial % 7 == 0 ? 0.0 : 1.4 * u(rng),
+                         500.0 + 100.0 * u(rng),
+                         {pick(100.0), pick(100.0), pick(10.0)},
+                         {pick(5.0), pick(5.0), -9.8 + pick(2.0)},
+                         {0.0, 0.0, 0.0},
+                         nullptr};
+    on_f_rows f{};
+    ASSERT_EQ(on_model_f_build(&cfg, &ctx, &f), ON_OK);
+    for (int i = 0; i < ON_S_B; ++i)
+      for (int a = 0; a < f.n[i]; ++a)
+        for (int b = 0; b < a; ++b) ASSERT_NE(f.col[i][a], f.col[i][b]) << "row " << i;
+  }
+}
