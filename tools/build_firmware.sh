@@ -1,11 +1,26 @@
 #!/usr/bin/env bash
-# `make firmware`: cross-compiles the firmware core + the MPS2-AN500 PIL port for Cortex-M7
-# (double-precision FPU), producing ELF, map, size report and worst-case stack report under
-# build/firmware/m7/, and fails if the link contains malloc/free/realloc/calloc/sbrk.
+# `make firmware`: cross-compiles the firmware core + the MPS2 PIL harness for the Cortex-M7
+# (double-precision FPU, MPS2 AN500) and for the Cortex-M4F (single-precision FPU, MPS2 AN386,
+# the float build -DOSCNAV_USE_FLOAT), producing ELF, map, size report and worst-case stack
+# report under build/firmware/m7/ and build/firmware/m4f/, and fails if a link contains
+# malloc/free/realloc/calloc/sbrk.
+# FW_TARGET=m7|m4f builds one of them (default: both); FW_OUT / FW_EXTRA_CFLAGS select a variant
+# of one target (tools/profile_m7.sh: the M7 trace-point build).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-# FW_OUT / FW_EXTRA_CFLAGS select a variant (tools/profile_m7.sh: the trace-point build).
-OUT=${FW_OUT:-build/firmware/m7}
+if [ -z "${FW_TARGET:-}" ]; then
+  FW_TARGET=m7 bash "$0"
+  FW_TARGET=m4f bash "$0"
+  exit 0
+fi
+case "$FW_TARGET" in
+  m7) CPU=(-mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard) BOARD=mps2_an500 DEFS=()
+      LABEL="Cortex-M7 (fpv5-d16, -O2)" ;;
+  m4f) CPU=(-mcpu=cortex-m4 -mfpu=fpv4-sp-d16 -mfloat-abi=hard) BOARD=mps2_an386
+       DEFS=(-DOSCNAV_USE_FLOAT) LABEL="Cortex-M4F (fpv4-sp-d16, float build, -O2)" ;;
+  *) echo "build_firmware: FW_TARGET must be m7 or m4f, not '$FW_TARGET'" >&2; exit 2 ;;
+esac
+OUT=${FW_OUT:-build/firmware/$FW_TARGET}
 read -r -a EXTRA <<< "${FW_EXTRA_CFLAGS:-}"
 mkdir -p "$OUT/obj"
 CC=arm-none-eabi-gcc
@@ -13,19 +28,19 @@ CC=arm-none-eabi-gcc
 # and ceil was a call into newlib; -fbuiltin puts them back as single instructions (vsqrt,
 # vabs, vrintp; correctly rounded, the same values), and -fno-tree-loop-distribute-patterns
 # keeps the short zeroing loops inline instead of calls to newlib's memset.
-CFLAGS=(-mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb -O2 -std=c11 -ffreestanding -fbuiltin -fno-tree-loop-distribute-patterns
+CFLAGS=("${CPU[@]}" -mthumb -O2 -std=c11 -ffreestanding -fbuiltin -fno-tree-loop-distribute-patterns
         -ffunction-sections -fdata-sections -fstack-usage -fno-math-errno -ffp-contract=off
-        -Wall -Wextra -Werror -Wshadow -Wvla -Ifirmware/include -Ifirmware/ports/pil -Ifirmware/ports/mps2_an500
-        ${EXTRA[@]+"${EXTRA[@]}"})
-SOURCES=(firmware/src/*.c firmware/ports/mps2_an500/*.c)
+        -Wall -Wextra -Werror -Wshadow -Wvla -Ifirmware/include -Ifirmware/ports/pil -Ifirmware/ports/mps2
+        ${DEFS[@]+"${DEFS[@]}"} ${EXTRA[@]+"${EXTRA[@]}"})
+SOURCES=(firmware/src/*.c firmware/ports/mps2/*.c)
 objs=()
 for src in "${SOURCES[@]}"; do
   obj="$OUT/obj/$(basename "${src%.c}").o"
   "$CC" "${CFLAGS[@]}" -c "$src" -o "$obj"
   objs+=("$obj")
 done
-"$CC" -mcpu=cortex-m7 -mfpu=fpv5-d16 -mfloat-abi=hard -mthumb -nostartfiles \
-  -T firmware/ports/mps2_an500/mps2_an500.ld -Wl,--gc-sections -Wl,-Map="$OUT/oscnav_pil.map" \
+"$CC" "${CPU[@]}" -mthumb -nostartfiles \
+  -T "firmware/ports/$BOARD/$BOARD.ld" -Wl,--gc-sections -Wl,-Map="$OUT/oscnav_pil.map" \
   "${objs[@]}" -lm -lc -lgcc -o "$OUT/oscnav_pil.elf"
 
 # No heap: none of the allocator entry points may be linked.
@@ -39,7 +54,7 @@ arm-none-eabi-size -A "$OUT/oscnav_pil.elf" > "$OUT/size_sections.txt"
 core_objs=()
 for src in firmware/src/*.c; do core_objs+=("$OUT/obj/$(basename "${src%.c}").o"); done
 {
-  echo "Cortex-M7 (fpv5-d16, -O2) sizes in bytes"
+  echo "$LABEL sizes in bytes"
   echo "firmware core objects (text data bss):"
   arm-none-eabi-size -t "${core_objs[@]}" | tail -n 1
   echo "linked PIL image (incl. newlib libm, start-up, semihosting):"

@@ -19,7 +19,7 @@ if grep -nE '\boscnav_sim\b' firmware/CMakeLists.txt; then
   echo "check_firmware: firmware/CMakeLists.txt must not name oscnav_sim (above)" >&2
   exit 1
 fi
-for h in firmware/include/oscnav/*.h firmware/ports/pil/*.h firmware/ports/mps2_an500/*.h; do
+for h in firmware/include/oscnav/*.h firmware/ports/pil/*.h firmware/ports/mps2/*.h; do
   if ! grep -q 'extern "C"' "$h"; then
     echo "check_firmware: $h has no extern \"C\" guard (every firmware header is callable from C++)" >&2
     exit 1
@@ -27,7 +27,7 @@ for h in firmware/include/oscnav/*.h firmware/ports/pil/*.h firmware/ports/mps2_
 done
 CPPCHECK=(cppcheck --error-exitcode=1 --enable=warning,style,performance,portability --std=c11
           --inline-suppr --quiet -I firmware/include -I firmware/ports/pil)
-"${CPPCHECK[@]}" firmware/src firmware/ports/mps2_an500
-"${CPPCHECK[@]}" -DOSCNAV_USE_FLOAT firmware/src
-"${CPPCHECK[@]}" -DON_PROFILE firmware/src firmware/ports/mps2_an500
+"${CPPCHECK[@]}" firmware/src firmware/ports/mps2
+"${CPPCHECK[@]}" -DOSCNAV_USE_FLOAT firmware/src firmware/ports/mps2
+"${CPPCHECK[@]}" -DON_PROFILE firmware/src firmware/ports/mps2
 echo "check_firmware: core and port walls hold, cppcheck clean (double, float, trace-point build)"

@@ -4,24 +4,29 @@
 # Prints the filter-only epoch cost (propagation + 8 scalar updates) for 20 and 21 states and
 # the full on_gnss_epoch_in / INS-sample cost from every epoch of the mission; writes the
 # deterministic figures to out/bench/m7_cost.json (test_pil holds them to tests/data/m7_cost.json).
+# Then the same on the Cortex-M4F (MPS2 AN386, the float build: out/bench/m4f_cost.json, held to
+# tests/data/m4f_cost.json), the epoch-cost issue's targets for both, and the double-precision
+# library calls left on the M4F's per-epoch path.
 set -euo pipefail
 cd "$(dirname "$0")/.."
-source tools/m7_qemu.sh
+source tools/mps2_qemu.sh
 mkdir -p out/bench
-rm -f out/bench/m7_cost.json  # written afresh below (the reference: tests/data/m7_cost.json)
-for sc in baseline modified_benign baseline:all_in_view baseline:consistent \
-  baseline:consistent_all_in_view shock:adaptive baseline:gsens; do
-  d=$(m7_run_scenario build/firmware/m7/oscnav_pil.elf "$sc" out/bench/pil)
-  echo "-- $sc"
-  grep "PIL bench" "$d/console.txt" | sed 's/^PIL bench: /  M7 /'
-  .venv/bin/python - "$d/pil.out" "$d/console.txt" "$sc" out/bench/m7_cost.json <<'PY'
+rm -f out/bench/m7_cost.json out/bench/m4f_cost.json  # written afresh (references: tests/data/)
+# bench_run TARGET SCENARIO[:RECEIVER]: one PIL run, its figures printed and recorded.
+bench_run() {
+  local target=$1 sc=$2 label
+  label=$(echo "$target" | tr a-z A-Z)
+  d=$(mps2_run_scenario "$target" "build/firmware/$target/oscnav_pil.elf" "$sc" out/bench/pil)
+  echo "-- $label $sc"
+  grep "PIL bench" "$d/console.txt" | sed "s/^PIL bench: /  $label /"
+  .venv/bin/python - "$d/pil.out" "$d/console.txt" "$sc" "out/bench/${target}_cost.json" "$label" <<'PY'
 import json
 import sys
 from pathlib import Path
 import numpy as np
 from oscnav_tools.core.pil_format import cost_figures, read_outputs
 o = read_outputs(sys.argv[1])
-# the deterministic figures, one entry per scenario[:receiver], for tests/data/m7_cost.json
+# the deterministic figures, one entry per scenario[:receiver], for tests/data/<target>_cost.json
 cost = Path(sys.argv[4])
 figures = json.loads(cost.read_text()) if cost.exists() else {}
 figures[sys.argv[3]] = cost_figures(Path(sys.argv[2]).read_text(), o)
@@ -31,12 +36,24 @@ acc = o["accepted"][1:]
 print(f"  accepted scalar measurements per epoch: mean {np.mean(acc):.1f} (min {acc.min()}, max {acc.max()})")
 ins = o["ins_cycles"][1:]
 per_s = (np.median(full) + 50 * 10 * np.median(ins)) / 10.0  # 1 epoch + 500 INS samples per 10 s
-print(f"  M7 full on_gnss_epoch_in (geometry + selection + filter): median {np.median(full):.0f}, "
+label = sys.argv[5]
+print(f"  {label} full on_gnss_epoch_in (geometry + selection + filter): median {np.median(full):.0f}, "
       f"max {full.max():.0f} instructions")
-print(f"  M7 on_ins_sample_in: median {np.median(ins):.0f} instructions")
-print(f"  M7 load at 50 Hz INS + 0.1 Hz GNSS: {per_s:.0f} instructions/s = "
-      f"{100 * per_s / 400e6:.4f} % of a 400 MHz Cortex-M7 at 1 instruction/cycle (target <= 1 %)")
+print(f"  {label} on_ins_sample_in: median {np.median(ins):.0f} instructions")
+if label == "M7":
+    print(f"  M7 load at 50 Hz INS + 0.1 Hz GNSS: {per_s:.0f} instructions/s = "
+          f"{100 * per_s / 400e6:.4f} % of a 400 MHz Cortex-M7 at 1 instruction/cycle (target <= 1 %)")
+else:
+    print(f"  M4F at 168 MHz, 1 instruction/cycle: whole epoch median {np.median(full) / 168e3:.1f} ms, "
+          f"max {full.max() / 168e3:.1f} ms; INS sample {np.median(ins) / 168:.0f} us (period 20 ms)")
 PY
+}
+for sc in baseline modified_benign baseline:all_in_view baseline:consistent \
+  baseline:consistent_all_in_view shock:adaptive baseline:gsens; do
+  bench_run m7 "$sc"
+done
+for sc in baseline modified_benign baseline:all_in_view baseline:consistent; do
+  bench_run m4f "$sc"
 done
 # What the g-sensitivity states cost against the same paper receiver without them (issue 24's
 # targets: filter epoch <= +15 %, INS sample <= +20 %).
@@ -52,3 +69,25 @@ for key, what, target in (("filter_epoch", "filter epoch", 15.0),
           f"{gs[key]} instructions, {rise:+.1f} % (target <= +{target:.0f} %)"
           f"{'' if rise <= target else '  OVER TARGET'}")
 PY
+# The epoch-cost issue's targets (issue 25): M7 whole epoch (median and max) <= 100k for the
+# paper receiver, <= 160k all in view, <= 250k consistent all in view, worst <= 1.5 x median,
+# INS sample <= 5k; M4F worst-case whole epoch <= 1.7M, INS sample <= 5k.
+.venv/bin/python - out/bench/m7_cost.json out/bench/m4f_cost.json <<'PY'
+import json
+import sys
+m7, m4f = (json.load(open(p)) for p in sys.argv[1:3])
+rows = [("M7", m7, "baseline", "paper (best 4)", 100e3), ("M7", m7, "baseline:all_in_view", "all in view", 160e3),
+        ("M7", m7, "baseline:consistent_all_in_view", "consistent all in view", 250e3),
+        ("M4F", m4f, "baseline", "paper (best 4)", 1.7e6), ("M4F", m4f, "baseline:all_in_view", "all in view", 1.7e6)]
+for cpu, c, key, what, target in rows:
+    f = c[key]
+    worst, med = f["whole_epoch_max"], f["whole_epoch_median"]
+    ok = worst <= target and (cpu == "M4F" or worst <= 1.5 * med)
+    print(f"-- target {cpu} {what}: whole epoch median {med}, max {worst} (x{worst / med:.2f} the median; "
+          f"target <= {target:.0f}{', worst <= 1.5 x median' if cpu == 'M7' else ''}){'' if ok else '  OVER TARGET'}")
+for cpu, c in (("M7", m7), ("M4F", m4f)):
+    worst_ins = max(f["ins_sample_median"] for f in c.values())
+    print(f"-- target {cpu} INS sample: largest median over the receivers {worst_ins} (target <= 5000)"
+          f"{'' if worst_ins <= 5000 else '  OVER TARGET'}")
+PY
+.venv/bin/python tools/soft_double_report.py build/firmware/m4f/oscnav_pil.elf | sed 's/^/-- M4F /'

@@ -6,8 +6,8 @@
 # clock-block Van Loan exponential; the trace points themselves cost ~15 instructions each).
 set -euo pipefail
 cd "$(dirname "$0")/.."
-FW_OUT=build/firmware/m7-profile FW_EXTRA_CFLAGS=-DON_PROFILE bash tools/build_firmware.sh > /dev/null
-source tools/m7_qemu.sh
+FW_TARGET=m7 FW_OUT=build/firmware/m7-profile FW_EXTRA_CFLAGS=-DON_PROFILE bash tools/build_firmware.sh > /dev/null
+source tools/mps2_qemu.sh
 for sc in baseline modified_benign baseline:all_in_view baseline:gsens; do
   d=$(m7_run_scenario build/firmware/m7-profile/oscnav_pil.elf "$sc" out/bench/profile)
   echo "-- $sc ($(grep -o 'epochs = [0-9]*' "$d/console.txt"))"

@@ -22,6 +22,8 @@ static double vl_entry(const double x[NV][NV], const double y[NV][NV], int i, in
   if (i < NC && j < NC) { /* U U */
     for (int l = i; l <= j; ++l) a += x[i][l] * y[l][j];
   } else if (i >= NC && j >= NC) { /* L L */
+    /* i, j < NV: the callers' loops (cppcheck cannot see them). */
+    // cppcheck-suppress arrayIndexOutOfBoundsCond
     for (int l = j; l <= i; ++l) a += x[i][l] * y[l][j];
   } else if (i < NC) { /* U F + F L */
     for (int l = i; l < NC; ++l) a += x[i][l] * y[l][j];

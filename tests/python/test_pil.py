@@ -1,7 +1,8 @@
 """Processor in the loop: the Cortex-M7 build (make firmware) under qemu-system-arm
 (mps2-an500, semihosting, -icount shift=0) on a recorded truth-simulator input tape must
-reproduce the host build's outputs epoch by epoch. QEMU's exit code is not trusted alone:
-the console must say PIL_DONE with the epoch count, and every output is compared."""
+reproduce the host build's outputs epoch by epoch, and the Cortex-M4F float build (mps2-an386)
+the host float build's. QEMU's exit code is not trusted alone: the console must say PIL_DONE
+with the epoch count, and every output is compared."""
 
 import json
 import shutil
@@ -14,7 +15,9 @@ from conftest import BASELINE, BUILD, HOST_SIM, ROOT
 from oscnav_tools.core.pil_format import cost_figures, cost_regressions, read_outputs
 
 ELF = BUILD / "firmware" / "m7" / "oscnav_pil.elf"
+ELF_M4F = BUILD / "firmware" / "m4f" / "oscnav_pil.elf"
 COST_REFERENCE = ROOT / "tests" / "data" / "m7_cost.json"
+COST_REFERENCE_M4F = ROOT / "tests" / "data" / "m4f_cost.json"
 FW = BUILD / "tests" / "firmware"
 # Tolerances. The M7 build uses newlib's libm and the host glibc's: sin/cos/atan2 may differ
 # in the last ulp, which the filter carries forward; anything beyond 1e-6 sigma is a real
@@ -124,4 +127,64 @@ def test_pil_detects_a_truncated_tape(tmp_path):
     (tmp_path / "pil.out").unlink()
     res = run_qemu(tmp_path, 300)
     assert res.returncode != 0 and "PIL_DONE" not in res.stdout + res.stderr
-    assert (ROOT / "firmware" / "ports" / "mps2_an500" / "pil_main.c").exists()
+    assert (ROOT / "firmware" / "ports" / "mps2" / "pil_main.c").exists()
+
+
+QEMU_M4F = ["qemu-system-arm", "-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-monitor",
+            "none", "-serial", "none", "-semihosting-config", "enable=on,target=native", "-icount",
+            "shift=0", "-kernel", str(ELF_M4F)]  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    ("scenario", "receiver", "states"),
+    [(BASELINE, None, 20), (FEW_SATELLITES, "consistent", 26)],
+    ids=["paper", "consistent"],
+)
+def test_cortex_m4f_float_build_matches_host_float_build(tmp_path, scenario, receiver, states):
+    """The Cortex-M4F port (single-precision FPU; make firmware builds it with -DOSCNAV_USE_FLOAT
+    for the MPS2 AN386) against the host float build (fw_replay_float) on the same tape, with
+    the M7's tolerances. Both round every float operation to IEEE single (no contraction: the
+    builds use -ffp-contract=off) and the double parts are IEEE double on both (soft-float on
+    the M4F), so the agreement is limited by the two libms' sin/cos/atan2 only."""
+    if shutil.which("qemu-system-arm") is None:
+        pytest.fail("qemu-system-arm missing: `make deps` installs it")
+    assert ELF_M4F.exists(), "run `make firmware` first (make test does)"
+    log = tmp_path / "pil.lcmlog"
+    subprocess.run(
+        [str(HOST_SIM), "--scenario", str(scenario), "--log", str(log), "--quiet"], check=True
+    )
+    rx = [str(ROOT / "receivers" / f"{receiver}.toml")] if receiver else []
+    subprocess.run(
+        [str(FW / "fw_replay_float"), str(scenario), str(log), str(tmp_path / "run"), *rx],
+        check=True,
+        capture_output=True,
+    )
+    shutil.copy(tmp_path / "run.tape", tmp_path / "pil.tape")
+    res = subprocess.run(QEMU_M4F, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    console = res.stdout + res.stderr
+    print(console)
+    host = read_outputs(tmp_path / "run.host.bin")
+    assert res.returncode == 0, console
+    assert "PIL_DONE" in console and f"PIL: epochs = {len(host)}" in console
+    assert "instructions per SysTick tick = 40" in console
+    pil = read_outputs(tmp_path / "pil.out")
+    assert len(pil) == len(host) == 49
+    n = int(host["n"][0])
+    assert n == states
+    assert np.array_equal(pil["status"], host["status"])
+    assert np.array_equal(pil["accepted"], host["accepted"])
+    dx = np.abs(pil["state"][:, :n] - host["state"][:, :n]) / host["sigma"][:, :n]
+    ds = np.abs(pil["sigma"][:, :n] - host["sigma"][:, :n]) / host["sigma"][:, :n]
+    print(f"M4F vs host float: max |dx|/sigma {dx.max():.2e}, max |dsigma|/sigma {ds.max():.2e}")
+    assert dx.max() < STATE_TOL_SIGMA
+    assert ds.max() < SIGMA_TOL_REL
+    assert np.all(pil["min_d"] > 0)
+    key = str(scenario.relative_to(ROOT / "scenarios").with_suffix("")) + (
+        f":{receiver}" if receiver else ""
+    )
+    reference = json.loads(COST_REFERENCE_M4F.read_text())
+    if key in reference:  # the M4F's deterministic figures, held like the M7's
+        now = cost_figures(console, pil)
+        print(f"M4F cost {key}: {now}")
+        bad = cost_regressions(now, reference[key])
+        assert not bad, f"{key}: M4F cost regression beyond 3 %: " + "; ".join(bad)

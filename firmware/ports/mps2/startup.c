@@ -1,5 +1,6 @@
-/* Cortex-M7 start-up for the MPS2 AN500 image: vector table, .data/.bss initialisation,
- * FPU enable, then main(); the result is reported through semihosting SYS_EXIT. */
+/* Cortex-M start-up for the MPS2 images (AN500 Cortex-M7, AN386 Cortex-M4F): vector table,
+ * .data/.bss initialisation, FPU enable, then main(); the result is reported through
+ * semihosting SYS_EXIT. */
 #include <stdint.h>
 
 #include "semihost.h"
