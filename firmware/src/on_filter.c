@@ -66,7 +66,7 @@ static on_status select_satellites(const on_filter* f, int32_t m, int32_t* sel, 
     *num_sel = m;
     return ON_OK;
   }
-  return on_select_best_gdop((const double(*)[3])f->work.los, m, f->cfg.num_select, sel, num_sel,
+  return on_select_best_gdop((const on_real(*)[3])f->work.los, m, f->cfg.num_select, sel, num_sel,
                              gdop);
 }
 

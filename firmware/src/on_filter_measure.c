@@ -135,8 +135,8 @@ static ON_OUT_OF_LINE on_status channel_geometry(const on_filter* f, const on_gn
  * skipped). The store is caller-owned and may be written by other modules, so each entry is
  * checked again here, not only in on_load_ephemeris. */
 int32_t on_filter_usable_channels(on_filter* f, const on_gnss_epoch* e) {
-  on_geometry* geo = f->geo;   /* per-epoch scratch lives in the filter (keeps the stack small) */
-  double(*u)[3] = f->work.los; /* selection input: dead once the propagation starts */
+  on_geometry* geo = f->geo;    /* per-epoch scratch lives in the filter (keeps the stack small) */
+  on_real(*u)[3] = f->work.los; /* selection input: dead once the propagation starts */
   int32_t m = 0;
   receiver_geometry r;
   if (e->num_channels > 0) receiver_at_epoch(f, &r);
@@ -160,7 +160,7 @@ int32_t on_filter_usable_channels(on_filter* f, const on_gnss_epoch* e) {
       f->diag.rejected[gst == ON_ERR_EPHEMERIS_STALE ? ON_REJ_EPHEMERIS_STALE : ON_REJ_GEOMETRY]++;
       continue;
     }
-    for (int j = 0; j < 3; ++j) u[m][j] = geo[m].u_ned[j];
+    for (int j = 0; j < 3; ++j) u[m][j] = (on_real)geo[m].u_ned[j];
     ++m;
   }
   return m;

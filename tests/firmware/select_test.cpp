@@ -13,18 +13,22 @@ extern "C" {
 
 namespace {
 
+// The float build selects in single precision (on_real): its rounding eps is 6e-8, not 2.2e-16.
+constexpr bool kSingle = sizeof(on_real) == 4;
+
 // Random unit lines of sight (NED) above 5 deg elevation.
-std::vector<std::array<double, 3>> random_sky(std::mt19937_64& rng, int m) {
+std::vector<std::array<on_real, 3>> random_sky(std::mt19937_64& rng, int m) {
   std::uniform_real_distribution<double> az(0.0, 2.0 * M_PI), el(5.0 * M_PI / 180.0, M_PI / 2);
-  std::vector<std::array<double, 3>> u(m);
+  std::vector<std::array<on_real, 3>> u(m);
   for (auto& v : u) {
     const double a = az(rng), e = el(rng);
-    v = {std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), -std::sin(e)};
+    v = {(on_real)(std::cos(e) * std::cos(a)), (on_real)(std::cos(e) * std::sin(a)),
+         (on_real)(-std::sin(e))};
   }
   return u;
 }
 
-double eigen_gdop(const std::vector<std::array<double, 3>>& u, const std::vector<int>& idx) {
+double eigen_gdop(const std::vector<std::array<on_real, 3>>& u, const std::vector<int>& idx) {
   Eigen::MatrixXd h(idx.size(), 4);
   for (size_t r = 0; r < idx.size(); ++r) h.row(r) << u[idx[r]][0], u[idx[r]][1], u[idx[r]][2], 1;
   return std::sqrt((h.transpose() * h).inverse().trace());
@@ -39,16 +43,18 @@ TEST(Select, GdopMatchesTheDenseFormula) {
     std::vector<int> idx(k);
     for (int i = 0; i < k; ++i) idx[i] = i;
     const int32_t idx32[8] = {0, 1, 2, 3, 4, 5, 6, 7};
-    const double g = on_gdop(reinterpret_cast<const double(*)[3]>(u.data()), idx32, k);
+    const double g = on_gdop(reinterpret_cast<const on_real(*)[3]>(u.data()), idx32, k);
     const double e = eigen_gdop(u, idx);
-    if (e > 1e4) continue;  // nearly singular draw: not a fair comparison of two inversions
+    // nearly singular draws: not a fair comparison of two inversions (float: GDOP > 100)
+    if (e > (kSingle ? 1e2 : 1e4)) continue;
     ASSERT_GT(g, 0.0);
     worst = std::max(worst, std::abs(g - e) / e);
   }
   std::printf("on_gdop vs Eigen sqrt(trace((H'H)^-1)): worst relative difference %.2e\n", worst);
-  // Both invert H'H in double: the rounding bound is ~cond(H'H) eps <= (1e4)^2 * 2.2e-16 = 2e-8
-  // for the GDOP <= 1e4 draws kept; measured ~1e-11.
-  EXPECT_LT(worst, 2e-8);
+  // Eigen inverts H'H in double, on_gdop in on_real: the rounding bound is ~cond(H'H) eps <=
+  // GDOP_max^2 eps: (1e4)^2 * 2.2e-16 = 2e-8 for the double build (measured ~1e-11), (1e2)^2 *
+  // 6e-8 = 6e-4 for the float build, twice that for its Cholesky's own rounding (measured 5e-4).
+  EXPECT_LT(worst, kSingle ? 1.2e-3 : 2e-8);
 }
 
 TEST(Select, PicksTheBestSubsetOfEveryCombination) {
@@ -61,9 +67,9 @@ TEST(Select, PicksTheBestSubsetOfEveryCombination) {
     int32_t sel[12];
     int32_t num = 0;
     double gdop = 0.0;
-    ASSERT_EQ(
-        on_select_best_gdop(reinterpret_cast<const double(*)[3]>(u.data()), m, k, sel, &num, &gdop),
-        ON_OK);
+    ASSERT_EQ(on_select_best_gdop(reinterpret_cast<const on_real(*)[3]>(u.data()), m, k, sel, &num,
+                                  &gdop),
+              ON_OK);
     ASSERT_EQ(num, k);
     // Brute force over all C(m, k) subsets.
     std::vector<bool> pick(m, false);
@@ -75,9 +81,11 @@ TEST(Select, PicksTheBestSubsetOfEveryCombination) {
         if (pick[i]) idx.push_back(i);
       best = std::min(best, eigen_gdop(u, idx));
     } while (std::prev_permutation(pick.begin(), pick.end()));
-    EXPECT_NEAR(gdop, best, 1e-9 * best) << "m " << m << " k " << k;
+    // float: the best and the chosen subset may differ within the float GDOP's rounding
+    const double tol = kSingle ? 1e-3 : 1e-9;
+    EXPECT_NEAR(gdop, best, tol * best) << "m " << m << " k " << k;
     std::vector<int> chosen(sel, sel + k);
-    EXPECT_NEAR(eigen_gdop(u, chosen), best, 1e-9 * best);
+    EXPECT_NEAR(eigen_gdop(u, chosen), best, tol * best);
     for (int i = 1; i < k; ++i) EXPECT_LT(sel[i - 1], sel[i]);
   }
 }
@@ -85,7 +93,7 @@ TEST(Select, PicksTheBestSubsetOfEveryCombination) {
 TEST(Select, EdgeCases) {
   std::mt19937_64 rng(3);
   const auto u = random_sky(rng, 4);
-  const auto* uu = reinterpret_cast<const double(*)[3]>(u.data());
+  const auto* uu = reinterpret_cast<const on_real(*)[3]>(u.data());
   int32_t sel[12];
   int32_t num = 0;
   double gdop = 0.0;
@@ -96,9 +104,11 @@ TEST(Select, EdgeCases) {
   EXPECT_EQ(on_select_best_gdop(nullptr, 4, 4, sel, &num, &gdop), ON_ERR_NULL);
   // Every satellite at the same elevation: the down column is a multiple of the clock column,
   // H'H is singular for every subset.
-  std::vector<std::array<double, 3>> ring(6);
-  for (int i = 0; i < 6; ++i) ring[i] = {0.6 * std::cos(i * 1.0), 0.6 * std::sin(i * 1.0), -0.8};
-  const auto* rr = reinterpret_cast<const double(*)[3]>(ring.data());
+  std::vector<std::array<on_real, 3>> ring(6);
+  for (int i = 0; i < 6; ++i)
+    ring[i] = {(on_real)(0.6 * std::cos(i * 1.0)), (on_real)(0.6 * std::sin(i * 1.0)),
+               (on_real)-0.8};
+  const auto* rr = reinterpret_cast<const on_real(*)[3]>(ring.data());
   const int32_t idx[4] = {0, 1, 2, 3};
   EXPECT_LT(on_gdop(rr, idx, 4), 0.0);
   EXPECT_EQ(on_select_best_gdop(rr, 6, 4, sel, &num, &gdop), ON_ERR_NUMERIC);
@@ -123,11 +133,12 @@ TEST(Select, BestFourIsTheBruteForceBest) {
         const double e = 30.0 * M_PI / 180.0;
         for (int r = 0; r < 3; ++r) {
           const double a = 0.1 * static_cast<double>(rng() % 63);
-          u[rng() % m] = {std::cos(e) * std::cos(a), std::cos(e) * std::sin(a), -std::sin(e)};
+          u[rng() % m] = {(on_real)(std::cos(e) * std::cos(a)),
+                          (on_real)(std::cos(e) * std::sin(a)), (on_real)(-std::sin(e))};
         }
       }
     }
-    const auto* uu = reinterpret_cast<const double(*)[3]>(u.data());
+    const auto* uu = reinterpret_cast<const on_real(*)[3]>(u.data());
     int32_t sel[12], num = 0;
     double gdop = 0.0;
     const on_status st = on_select_best_gdop(uu, m, 4, sel, &num, &gdop);

@@ -181,7 +181,8 @@ typedef struct {
   union { /* epoch scratch: discretisation, then the UD time update, then the integrity tests */
     on_model_scratch model;
     on_ud_workspace ud;
-    double los[ON_MAX_CHANNELS][3];   /* usable channels' lines of sight (selection input) */
+    on_real los[ON_MAX_CHANNELS]
+               [3]; /* [-] usable channels' lines of sight, NED (selection input) */
     on_fde_meas fde[ON_MAX_CHANNELS]; /* pre-fit tests of the used set (after propagation) */
   } work;
   on_ins_sample ins;    /* last accepted INS sample */
