@@ -78,22 +78,30 @@ static void sin_cos_small(double d, double* s, double* c) {
 /* Kepler's equation M = E - e sin E (IS-GPS-200 Table 20-IV) for e < 0.05: the first Newton step
  * from E = M in closed form, then Newton steps that carry sin E and cos E along by angle addition
  * (no transcendental call after sin M, cos M); quadratic convergence, 1e-15 rad in <= 4 steps. */
-static void kepler(double mk, double e, double* se, double* ce) {
-  const double sm = sin(mk), cm = cos(mk);
-  double d = -e * sm / (1.0 - e * cm); /* E0 - M, |d| <= e / (1 - e) */
-  double s = 0.0, c = 0.0;
-  sin_cos_small(-d, &s, &c);
-  double sine = sm * c + cm * s, cose = cm * c - sm * s, e_k = mk - d;
+/* Newton steps on Kepler's equation from E = *e_k (with its sine and cosine), sin E and cos E
+ * carried by angle addition; stops below 1e-15 rad (at most 8 steps). */
+static void kepler_newton(double mk, double e, double* e_k, double* se, double* ce) {
+  double sine = *se, cose = *ce, ek = *e_k;
   for (int i = 0; i < 8; ++i) {
-    d = (e_k - e * sine - mk) / (1.0 - e * cose);
+    const double d = (ek - e * sine - mk) / (1.0 - e * cose);
+    double s = 0.0, c = 0.0;
     sin_cos_small(d, &s, &c); /* E - d: sin(E - d) = sin E cos d - cos E sin d */
     const double sn = sine * c - cose * s;
     cose = cose * c + sine * s;
     sine = sn;
-    e_k -= d;
+    ek -= d;
     if (fabs(d) < 1e-15) break;
   }
-  *se = sine, *ce = cose;
+  *e_k = ek, *se = sine, *ce = cose;
+}
+
+static void kepler(double mk, double e, double* e_k, double* se, double* ce) {
+  const double sm = sin(mk), cm = cos(mk);
+  const double d = -e * sm / (1.0 - e * cm); /* E0 - M, |d| <= e / (1 - e) */
+  double s = 0.0, c = 0.0;
+  sin_cos_small(-d, &s, &c);
+  *se = sm * c + cm * s, *ce = cm * c - sm * s, *e_k = mk - d;
+  kepler_newton(mk, e, e_k, se, ce);
 }
 
 /* The orbit at (week, tow): semi-major axis, mean motion, time from toe and from toc, and the
@@ -101,16 +109,23 @@ static void kepler(double mk, double e, double* se, double* ce) {
 typedef struct {
   double a, n;   /* [m], [rad/s] */
   double tk, tc; /* [s] from toe, from toc */
+  double ek;     /* [rad] eccentric anomaly E */
   double se, ce; /* [-] sin E, cos E */
 } orbit_time;
+
+static on_status orbit_times(const on_ephemeris* eph, int32_t week, double tow, orbit_time* o) {
+  o->tk = (double)(week - eph->week) * ON_SECONDS_PER_WEEK + (tow - eph->toe);
+  if (fabs(o->tk) > ON_EPH_MAX_AGE_S) return ON_ERR_EPHEMERIS_STALE;
+  o->tc = (double)(week - eph->week) * ON_SECONDS_PER_WEEK + (tow - eph->toc);
+  return ON_OK;
+}
 
 static on_status orbit_at(const on_ephemeris* eph, int32_t week, double tow, orbit_time* o) {
   o->a = eph->sqrt_a * eph->sqrt_a;
   o->n = sqrt(ON_GM / (o->a * o->a * o->a)) + eph->delta_n;
-  o->tk = (double)(week - eph->week) * ON_SECONDS_PER_WEEK + (tow - eph->toe);
-  if (fabs(o->tk) > ON_EPH_MAX_AGE_S) return ON_ERR_EPHEMERIS_STALE;
-  o->tc = (double)(week - eph->week) * ON_SECONDS_PER_WEEK + (tow - eph->toc);
-  kepler(eph->m0 + o->n * o->tk, eph->e, &o->se, &o->ce);
+  const on_status st = orbit_times(eph, week, tow, o);
+  if (st != ON_OK) return st;
+  kepler(eph->m0 + o->n * o->tk, eph->e, &o->ek, &o->se, &o->ce);
   return ON_OK;
 }
 
@@ -133,11 +148,8 @@ on_status on_sat_clock_at(const on_ephemeris* eph, int32_t week, double tow, dou
 /* ECEF position and velocity from the orbit plane (IS-GPS-200 Table 20-IV): the argument of
  * latitude's sine and cosine from sin/cos(nu) and sin/cos(omega) by angle addition, sin 2 phi and
  * cos 2 phi by the double-angle formulas, the harmonic correction du by the small-angle series. */
-on_status on_sat_state_at(const on_ephemeris* eph, int32_t week, double tow, on_sat_state* s) {
-  if (!eph || !s) return ON_ERR_NULL;
-  orbit_time o;
-  const on_status st = orbit_at(eph, week, tow, &o);
-  if (st != ON_OK) return st;
+static void state_from_orbit(const on_ephemeris* eph, const orbit_time* po, on_sat_state* s) {
+  const orbit_time o = *po;
   const double a = o.a, n = o.n, tk = o.tk, se = o.se, ce = o.ce;
   const double one_ece = 1.0 - eph->e * ce, root = sqrt(1.0 - eph->e * eph->e);
   const double ek_dot = n / one_ece;
@@ -167,6 +179,34 @@ on_status on_sat_state_at(const on_ephemeris* eph, int32_t week, double tow, on_
   s->vel[2] = yp_dot * si + yp * ci * i_dot;
   s->clock = sv_clock(eph, &o);
   s->clock_rate = eph->af1 + 2.0 * eph->af2 * o.tc + ON_REL_F * eph->e * eph->sqrt_a * ce * ek_dot;
+}
+
+on_status on_sat_state_at(const on_ephemeris* eph, int32_t week, double tow, on_sat_state* s) {
+  if (!eph || !s) return ON_ERR_NULL;
+  orbit_time o;
+  const on_status st = orbit_at(eph, week, tow, &o);
+  if (st != ON_OK) return st;
+  state_from_orbit(eph, &o, s);
+  return ON_OK;
+}
+
+/* One orbit evaluation for a received signal: Kepler's equation solved at t0 (the reception
+ * time less the signal's travel, pr / c), the SV clock there, then the orbit carried to the
+ * transmit time t0 - dt_sv by Newton steps from E(t0) (the step's mean anomaly is n dt_sv,
+ * below 1e-6 rad, so one or two steps of angle addition, no sin/cos call). The fixed point
+ * t_tx = t0 - dt_sv(t_tx) is taken after one step: dt_sv moves by af1 dt_sv plus the
+ * relativistic term's change, ~2e-14 s (6 um of range) for |dt_sv| <= 1 ms. */
+on_status on_sat_state_for_signal(const on_ephemeris* eph, int32_t week, double t0,
+                                  on_sat_state* s) {
+  if (!eph || !s) return ON_ERR_NULL;
+  orbit_time o;
+  on_status st = orbit_at(eph, week, t0, &o);
+  if (st != ON_OK) return st;
+  const double t_tx = t0 - sv_clock(eph, &o);
+  st = orbit_times(eph, week, t_tx, &o);
+  if (st != ON_OK) return st;
+  kepler_newton(eph->m0 + o.n * o.tk, eph->e, &o.ek, &o.se, &o.ce);
+  state_from_orbit(eph, &o, s);
   return ON_OK;
 }
 

@@ -88,15 +88,8 @@ static ON_OUT_OF_LINE on_status channel_geometry(const on_filter* f, const on_gn
   const double* ru = r->ru;
   const double* vu = r->vu;
   const double* cen = r->cen;
-  on_sat_state sat;
-  double t_tx = e->rx_tow - c->pr / ON_C;
-  for (int it = 0; it < 2; ++it) { /* transmit time corrected by the SV clock */
-    double clock_s = 0.0;
-    const on_status st = on_sat_clock_at(eph, e->rx_week, t_tx, &clock_s);
-    if (st != ON_OK) return st;
-    t_tx = e->rx_tow - c->pr / ON_C - clock_s;
-  }
-  const on_status st = on_sat_state_at(eph, e->rx_week, t_tx, &sat);
+  on_sat_state sat; /* at the transmit time: reception less pr / c, less the SV clock */
+  const on_status st = on_sat_state_for_signal(eph, e->rx_week, e->rx_tow - c->pr / ON_C, &sat);
   if (st != ON_OK) return st;
   double rho = 0.0, rs[3] = {0}, vs[3] = {0};
   double tau = 0.075;

@@ -90,3 +90,57 @@ TEST(Ephemeris, SatelliteStateAgreesWithTheDirectIsGps200FormulasToOneMillimetre
   EXPECT_LT(worst_vel, 1e-6);
   EXPECT_LT(worst_clk, 1e-15);
 }
+
+// The epoch's geometry takes one orbit evaluation per signal (on_sat_state_for_signal): against
+// the transmit-time iteration it replaced (the SV clock twice, then the state at
+// t0 - dt_sv(t0 - dt_sv(t0)), each with its own Kepler solution) within 1 mm in position,
+// 1 um/s in velocity and 1e-13 s in the clock (the one-step fixed point moves dt_sv by
+// ~2e-14 s for |dt_sv| <= 1 ms), over the same orbits and SV clock offsets up to 1 ms.
+TEST(Ephemeris, OneOrbitPerSignalAgreesWithTheTransmitTimeIteration) {
+  std::mt19937_64 rng(20261218);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  double worst_pos = 0.0, worst_vel = 0.0, worst_clk = 0.0;
+  for (int k = 0; k < 4000; ++k) {
+    on_ephemeris e{};
+    e.prn = 1, e.week = 2086, e.toe = e.toc = 504000.0;
+    e.sqrt_a = 5153.6 + 2.0 * (u01(rng) - 0.5);
+    e.e = 0.049 * u01(rng) * u01(rng);
+    e.i0 = 0.95 + 0.05 * u01(rng);
+    e.omega0 = 6.28 * u01(rng) - 3.14, e.omega = 6.28 * u01(rng) - 3.14;
+    e.m0 = 6.28 * u01(rng) - 3.14;
+    e.delta_n = 4.5e-9, e.idot = 2e-10, e.omega_dot = -8e-9;
+    e.cuc = 2e-6 * (u01(rng) - 0.5), e.cus = 1.6e-5 * (u01(rng) - 0.5);
+    e.cic = 2e-7 * (u01(rng) - 0.5), e.cis = 2e-7 * (u01(rng) - 0.5);
+    e.crc = 400.0 * (u01(rng) - 0.5), e.crs = 200.0 * (u01(rng) - 0.5);
+    e.af0 = 2e-3 * (u01(rng) - 0.5), e.af1 = 1e-11 * (2.0 * u01(rng) - 1.0), e.af2 = 0.0;
+    e.tgd = 5e-9;
+    const double t0 = e.toe + 4.0 * 3600.0 * (2.0 * u01(rng) - 1.0);
+    double t_tx = t0;
+    for (int it = 0; it < 2; ++it) {
+      double clock_s = 0.0;
+      ASSERT_EQ(on_sat_clock_at(&e, e.week, t_tx, &clock_s), ON_OK);
+      t_tx = t0 - clock_s;
+    }
+    on_sat_state ref, s;
+    ASSERT_EQ(on_sat_state_at(&e, e.week, t_tx, &ref), ON_OK);
+    ASSERT_EQ(on_sat_state_for_signal(&e, e.week, t0, &s), ON_OK);
+    for (int i = 0; i < 3; ++i) {
+      worst_pos = std::fmax(worst_pos, std::fabs(s.pos[i] - ref.pos[i]));
+      worst_vel = std::fmax(worst_vel, std::fabs(s.vel[i] - ref.vel[i]));
+    }
+    worst_clk = std::fmax(worst_clk, std::fabs(s.clock - ref.clock));
+  }
+  std::printf(
+      "one orbit per signal vs the iteration: |dpos| %.3g m, |dvel| %.3g m/s, |dclock| "
+      "%.3g s over 4000 signals\n",
+      worst_pos, worst_vel, worst_clk);
+  EXPECT_LT(worst_pos, 1e-3);
+  EXPECT_LT(worst_vel, 1e-6);
+  EXPECT_LT(worst_clk, 1e-13);
+  on_ephemeris stale{};
+  stale.week = 2086, stale.toe = stale.toc = 504000.0, stale.sqrt_a = 5153.6;
+  on_sat_state s;
+  EXPECT_EQ(on_sat_state_for_signal(&stale, 2086, 504000.0 + 5.0 * 86400.0, &s),
+            ON_ERR_EPHEMERIS_STALE);
+  EXPECT_EQ(on_sat_state_for_signal(nullptr, 2086, 504000.0, &s), ON_ERR_NULL);
+}

@@ -51,6 +51,11 @@ void on_ephemeris_store_clear(on_ephemeris_store* s);
 on_status on_ephemeris_check(const on_ephemeris* e);
 /* Satellite state at GPS time (week, tow) [s]; ON_ERR_EPHEMERIS_STALE beyond ON_EPH_MAX_AGE_S. */
 on_status on_sat_state_at(const on_ephemeris* e, int32_t week, double tow, on_sat_state* out);
+/* The satellite state at the transmit time of a signal: t0 [s] is the reception time less
+ * pr / c; the SV clock's offset is taken off by one fixed-point step (one Kepler solution per
+ * signal; within 2e-14 s of the fixed point for |dt_sv| <= 1 ms). */
+on_status on_sat_state_for_signal(const on_ephemeris* e, int32_t week, double t0,
+                                  on_sat_state* out);
 /* The SV clock offset alone [s] (the transmit-time iteration needs no position). */
 on_status on_sat_clock_at(const on_ephemeris* e, int32_t week, double tow, double* clock_s);
 
