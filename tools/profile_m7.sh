@@ -1,9 +1,11 @@
 #!/usr/bin/env bash
 # Where the Cortex-M7 instructions of a GNSS epoch go: the firmware built with its trace points
 # (-DON_PROFILE, firmware/include/oscnav/on_profile.h) under qemu-system-arm -icount shift=0 on
-# the baseline (20 states) and modified_benign (21 states) tapes. Prints the mean instructions
-# per on_gnss_epoch_in by phase over every epoch of the mission (the first epoch includes the
-# clock-block Van Loan exponential; the trace points themselves cost ~15 instructions each).
+# the baseline (20 states), modified_benign (21), all-in-view and g-sensitivity (23) tapes.
+# Prints the mean instructions per on_gnss_epoch_in by phase over every epoch of the mission
+# (the first epoch includes the clock-block Van Loan exponential; the trace points themselves
+# cost ~15 instructions each), and the INS phases ("INS ...") summed over the samples between
+# two epochs (500 at 50 Hz and 0.1 Hz: divide by 500 for one sample).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 FW_TARGET=m7 FW_OUT=build/firmware/m7-profile FW_EXTRA_CFLAGS=-DON_PROFILE bash tools/build_firmware.sh > /dev/null
