@@ -9,7 +9,7 @@ run `b` (same seed, the statement's cause the only difference) and, where one ex
 paired reference `ref` (for modified_all: the paper's filter flying the same world)."""
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 
 import numpy as np
 
@@ -188,8 +188,29 @@ STATEMENTS = [
 BY_SCENARIO = {s.scenario: s for s in STATEMENTS}
 
 
+def on_common_times(e, b):
+    """e and b restricted to the sample times both have (a statement compares them sample by
+    sample; two runs of one mission have the same times unless one lost samples)."""
+    if len(e.t) == len(b.t) and np.array_equal(e.t, b.t):
+        return e, b
+    common = np.intersect1d(e.t, b.t)
+    if common.size == 0:
+        raise ValueError("the run and its baseline share no sample time")
+
+    def keep(x):
+        m = np.isin(x.t, common)
+        return replace(x, **{f.name: getattr(x, f.name)[m] for f in fields(x)})
+
+    return keep(e), keep(b)
+
+
 def single_run(scenario: str, e, b, ref=None) -> tuple[dict, bool]:
-    """One run: (metrics, verdict), the verdict on the degenerate intervals [v, v]."""
+    """One run: (metrics, verdict), the verdict on the degenerate intervals [v, v]; the run,
+    its baseline and its reference paired on their common sample times."""
     st = BY_SCENARIO[scenario]
+    e, b = on_common_times(e, b)
+    if ref is not None:
+        e, ref = on_common_times(e, ref)
+        b, _ = on_common_times(b, e)
     values = st.measure(e, b, ref)
     return values, bool(st.holds({k: (v, v) for k, v in values.items()}))

@@ -162,6 +162,8 @@ def statements(errs: dict, sweep: list, accel_phase_budget=None, turn_sweep=()) 
         ref = errs.get(f"{st.scenario}__paper") if st.scenario == "modified_all" else None
         values, ok = paper_statements.single_run(st.scenario, e, b, ref)
         note = "paired seeds; " + st.rule
+        if len(e.t) != len(b.t):  # said, not hidden: one of the two runs lost samples
+            note += f"; compared on their common samples ({len(e.t)} in this run, {len(b.t)} in the baseline)"
         if st.scenario == "acceleration":
             note += _accel_note(values, ok, sweep, accel_phase_budget, turn_sweep)
         elif st.scenario == "warmup":

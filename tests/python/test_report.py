@@ -10,6 +10,7 @@
   figure is left. A screenshot is kept under out/report/ for review.
 """
 
+import dataclasses
 import json
 import os
 import shutil
@@ -17,6 +18,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 from netns import require_netns
 
@@ -69,6 +71,22 @@ def test_every_statement_is_judged_against_its_paired_reference(suite):
     for s in stmts:
         print(s["scenario"], "reproduces" if s["reproduces"] else "does not", s["measured"])
         assert s["values"], s["scenario"]
+
+
+def test_a_baseline_that_lost_samples_is_compared_on_the_common_times(suite):
+    """A run whose baseline lost samples (a SIL log cut short, a dropped message) is judged on
+    the times both have, with the same verdict, and the note says so; no IndexError."""
+    errs, _ = suite
+    b = errs["baseline"]
+    keep = np.ones(len(b.t), bool)
+    keep[100:124] = False  # 24 samples gone, as in the CI log that found this
+    short = dataclasses.replace(
+        b, **{f.name: getattr(b, f.name)[keep] for f in dataclasses.fields(b)}
+    )
+    full = _verdict(errs, "shock")
+    cut = _verdict({**errs, "baseline": short}, "shock")
+    assert cut["reproduces"] == full["reproduces"], (full, cut)
+    assert f"({len(b.t)} in this run, {len(short.t)} in the baseline)" in cut["note"], cut["note"]
 
 
 def test_effect_statements_flip_when_their_cause_is_switched_off(suite):
