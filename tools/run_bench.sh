@@ -9,6 +9,8 @@ echo "== firmware on the host: ns per epoch, firmware vs Eigen reference"
 build/tests/firmware/fw_bench
 echo "== firmware on Cortex-M7 (qemu mps2-an500; targets: <= 30000 instructions per filter epoch, <= 1 % load)"
 bash tools/pil_bench.sh
+echo "== the float build's INS output against the double build's over 3 h (issue 25; host builds)"
+.venv/bin/python -m oscnav_tools.analysis.float_output --hours 3 --at 480 3600
 echo "== Cortex-M7 instructions per on_gnss_epoch_in by phase (trace-point build, mission mean)"
 bash tools/profile_m7.sh
 echo "== firmware memory (targets: state <= 16 KiB RAM, core <= 64 KiB flash, stack <= 2 KiB)"

@@ -2,6 +2,8 @@
 
 #include <math.h>
 
+#include "on_real_math.h"
+
 #define NC ON_CLOCK_STATES
 
 void on_clock_output_from_ud(on_clock_output* o, const on_ud* ud, int32_t n, int32_t nb) {
@@ -20,8 +22,11 @@ void on_clock_output_from_ud(on_clock_output* o, const on_ud* ud, int32_t n, int
 
 #if defined(__GNUC__)
 #define ON_ALWAYS_INLINE static inline __attribute__((always_inline))
+/* the step's loops unrolled in full (nc is a constant at each call): at every INS sample */
+#define ON_UNROLL_CLOCK _Pragma("GCC unroll 5")
 #else
 #define ON_ALWAYS_INLINE static inline
+#define ON_UNROLL_CLOCK
 #endif
 
 /* One step of the cached length over the first nc clock states (4 for the paper filter, whose
@@ -31,19 +36,23 @@ void on_clock_output_from_ud(on_clock_output* o, const on_ud* ud, int32_t n, int
  * of the symmetric result needs only the upper triangle of Phi P. */
 ON_ALWAYS_INLINE void clock_output_step_n(on_clock_output* o, int nc) {
   on_real a[NC][NC]; /* Phi P, upper triangle */
-  for (int i = 0; i < nc; ++i)
-    for (int j = i; j < nc; ++j) {
-      on_real s = ON_R(0.0);
-      for (int k = i; k < nc; ++k) s += o->phi[i][k] * o->p[k][j];
-      a[i][j] = s;
-    }
-  for (int i = 0; i < nc; ++i)
-    for (int j = i; j < nc; ++j) {
-      on_real s = o->qd[i][j];
-      for (int k = j; k < nc; ++k) s += a[i][k] * o->phi[j][k];
-      o->p[i][j] = s;
-      o->p[j][i] = s;
-    }
+  ON_UNROLL_CLOCK
+  for (int i = 0; i < nc; ++i) ON_UNROLL_CLOCK
+  for (int j = i; j < nc; ++j) {
+    on_real s = ON_R(0.0);
+    ON_UNROLL_CLOCK
+    for (int k = i; k < nc; ++k) s += o->phi[i][k] * o->p[k][j];
+    a[i][j] = s;
+  }
+  ON_UNROLL_CLOCK
+  for (int i = 0; i < nc; ++i) ON_UNROLL_CLOCK
+  for (int j = i; j < nc; ++j) {
+    on_real s = o->qd[i][j];
+    ON_UNROLL_CLOCK
+    for (int k = j; k < nc; ++k) s += a[i][k] * o->phi[j][k];
+    o->p[i][j] = s;
+    o->p[j][i] = s;
+  }
 }
 
 static void clock_output_step(on_clock_output* o, int nc) {
@@ -56,14 +65,22 @@ static void clock_output_step(on_clock_output* o, int nc) {
 on_status on_clock_output_propagate(on_clock_output* o, const on_config* cfg, double dt,
                                     on_clock_scratch* c) {
   if (!o || !cfg || !c) return ON_ERR_NULL;
-  if (!(dt > 0.0) || !isfinite(dt)) return ON_ERR_RANGE;
   /* A bridged INS gap goes in equal sub-steps of at most ON_CLOCK_STEP_MAX_S, as the filter's
-   * own time update does: the Van Loan exponential of a long step loses the flicker poles. */
-  const double steps_d = ceil(dt / ON_CLOCK_STEP_MAX_S);
-  if (steps_d > (double)ON_CLOCK_SUBSTEPS_MAX) return ON_ERR_RANGE;
-  const int32_t steps = steps_d < 1.0 ? 1 : (int32_t)steps_d;
-  const double h = dt / (double)steps;
-  if (!(o->step_dt > 0.0) || fabs(h - o->step_dt) > ON_CLOCK_STEP_RTOL * o->step_dt) {
+   * own time update does: the Van Loan exponential of a long step loses the flicker poles. An
+   * INS interval (0 < dt <= the step) is one step of dt, told by an integer compare. */
+  int32_t steps = 1;
+  double h = dt;
+  if (!on_positive_at_most(dt, ON_CLOCK_STEP_MAX_S)) {
+    if (!(dt > 0.0) || !isfinite(dt)) return ON_ERR_RANGE;
+    const double steps_d = ceil(dt / ON_CLOCK_STEP_MAX_S);
+    if (steps_d > (double)ON_CLOCK_SUBSTEPS_MAX) return ON_ERR_RANGE;
+    steps = (int32_t)steps_d;
+    h = dt / (double)steps;
+  }
+  /* the cached step when h is bitwise the same (h > 0, so step_dt > 0 and |h - step_dt| = 0):
+   * an integer compare instead of three double operations at every INS sample */
+  if (on_double_bits(h) != on_double_bits(o->step_dt) &&
+      (!(o->step_dt > 0.0) || fabs(h - o->step_dt) > ON_CLOCK_STEP_RTOL * o->step_dt)) {
     const on_status st = on_model_clock_step(cfg, h, o->phi, o->qd, c);
     if (st != ON_OK) return st;
     o->step_dt = h;

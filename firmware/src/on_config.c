@@ -2,34 +2,12 @@
 
 #include <math.h>
 
+#include "on_real_math.h"
 #include "oscnav/on_geodesy.h"
 #include "oscnav/on_integrity.h"
 
-int32_t on_config_num_base_states(const on_config* cfg) {
-  return cfg->kind == ON_FILTER_MODIFIED ? ON_S_WARMUP + 1 : ON_S_WARMUP;
-}
-
-static int32_t slots_of(const on_config* cfg) {
-  const int32_t slots = cfg->range_bias_slots;
-  return slots > 0 && slots <= ON_MAX_RANGE_BIAS ? slots : 0;
-}
-
-/* The paper's states and the g-sensitivity states: where consistent ranging's begin. */
-static int32_t after_gsens(const on_config* cfg) {
-  return on_config_num_base_states(cfg) + (on_config_gsens_state(cfg) >= 0 ? 3 : 0);
-}
-
-int32_t on_config_iono_state(const on_config* cfg) {
-  return slots_of(cfg) > 0 && cfg->iono_sigma > ON_R(0.0) ? after_gsens(cfg) : -1;
-}
-
-int32_t on_config_doppler_state(const on_config* cfg) {
-  if (slots_of(cfg) == 0 || !(cfg->doppler_count_s > ON_R(0.0))) return -1;
-  return after_gsens(cfg) + (on_config_iono_state(cfg) >= 0 ? 1 : 0);
-}
-
 int32_t on_config_first_slot(const on_config* cfg) {
-  return after_gsens(cfg) + (on_config_iono_state(cfg) >= 0 ? 1 : 0) +
+  return on_config_after_gsens(cfg) + (on_config_iono_state(cfg) >= 0 ? 1 : 0) +
          (on_config_doppler_state(cfg) >= 0 ? 1 : 0);
 }
 
@@ -39,13 +17,13 @@ on_real on_config_initial_sigma(const on_config* cfg, int32_t i) {
   const int32_t gs = on_config_gsens_state(cfg);
   if (gs >= 0 && i >= gs && i < gs + 3) return cfg->gsens_sigma[i - gs];
   if (i == on_config_iono_state(cfg)) return cfg->iono_sigma;
-  if (i == on_config_doppler_state(cfg)) /* white FM over the count: q_b / T */
-    return (on_real)sqrt((double)cfg->q_b / (double)cfg->doppler_count_s);
+  if (i == on_config_doppler_state(cfg))               /* white FM over the count: q_b / T */
+    return on_sqrt_r(cfg->q_b / cfg->doppler_count_s); /* at every INS sample: on_real */
   return cfg->range_bias_sigma;
 }
 
 int32_t on_config_num_states(const on_config* cfg) {
-  return on_config_first_slot(cfg) + slots_of(cfg);
+  return on_config_first_slot(cfg) + on_config_slots(cfg);
 }
 
 double on_config_obliquity(const double u_ned[3]) {
@@ -168,8 +146,8 @@ on_status on_config_default(on_config* cfg, on_filter_kind kind) {
                          kind == ON_FILTER_MODIFIED ? ON_MODIFIED_EXTRA_Q_D : 0.0);
 }
 
-static int positive(on_real v) { return isfinite((double)v) && v > ON_R(0.0); }
-static int nonneg(on_real v) { return isfinite((double)v) && v >= ON_R(0.0); }
+static int positive(on_real v) { return on_finite_r(v) && v > ON_R(0.0); }
+static int nonneg(on_real v) { return on_finite_r(v) && v >= ON_R(0.0); }
 
 /* Each rule as (condition that must hold, the reason given when it does not). */
 #define ON_REQUIRE(ok, why) \

@@ -30,7 +30,7 @@ on_status on_filter_adapt_frequency(on_filter* f, const int32_t* sel, int32_t nu
   const on_real r2 = f->cfg.r_prr * f->cfg.r_prr / (on_real)m;
   const on_real sv =
       on_ud_innovation_variance(&f->ud, f->n, &f->scratch_h, r2, f->scratch_f, f->scratch_v);
-  if (!isfinite((double)nu) || !(sv > ON_R(0.0))) return ON_OK; /* no statistic this epoch */
+  if (!on_finite_r(nu) || !(sv > ON_R(0.0))) return ON_OK; /* no statistic this epoch */
   d->freq_test = nu / (on_real)sqrt((double)sv);
   d->freq_alarm =
       on_cusum_step(&f->freq_cusum, d->freq_test, f->cfg.adapt_drift, f->cfg.adapt_threshold);

@@ -3,6 +3,7 @@
 #include <math.h>
 
 #include "on_filter_internal.h"
+#include "on_real_math.h"
 #include "oscnav/on_geodesy.h"
 #include "oscnav/on_profile.h"
 
@@ -23,11 +24,13 @@ static on_status check_ins_values(const on_ins_sample* s, on_reject_reason* why)
     *why = ON_REJ_NONFINITE;
     return ON_ERR_NONFINITE;
   }
-  int ok = fabs(s->lat) < ON_LAT_LIMIT && fabs(s->lon) <= ON_LIM_LON_TURNS * 2.0 * ON_PI &&
-           s->h > ON_LIM_H_MIN_M && s->h < ON_LIM_H_MAX_M && fabs(s->baro_alt) < ON_LIM_H_MAX_M;
+  int ok = on_abs_below(s->lat, ON_LAT_LIMIT) &&
+           on_abs_at_most(s->lon, ON_LIM_LON_TURNS * 2.0 * ON_PI) && s->h > ON_LIM_H_MIN_M &&
+           s->h < ON_LIM_H_MAX_M && on_abs_below(s->baro_alt, ON_LIM_H_MAX_M);
   for (int i = 0; i < 3; ++i)
-    ok = ok && fabs(s->v_ned[i]) < ON_LIM_SPEED_MPS && fabs(s->f_ned[i]) < ON_LIM_FORCE_MPS2 &&
-         fabs(s->attitude[i]) <= ON_LIM_ANGLE_RAD;
+    ok = ok && on_abs_below(s->v_ned[i], ON_LIM_SPEED_MPS) &&
+         on_abs_below(s->f_ned[i], ON_LIM_FORCE_MPS2) &&
+         on_abs_at_most(s->attitude[i], ON_LIM_ANGLE_RAD);
   if (!ok) {
     *why = ON_REJ_RANGE;
     return ON_ERR_RANGE;
@@ -36,19 +39,22 @@ static on_status check_ins_values(const on_ins_sample* s, on_reject_reason* why)
 }
 
 /* Horizontal and vertical distance [m] between two INS positions (flat-Earth, enough to tell
- * a discontinuity from motion). */
-static double ins_distance(const on_ins_fix* a, const on_local_earth* le, const on_ins_sample* b) {
-  const double dn = (b->lat - a->lat) * le->rm;
-  const double de = on_wrap_lon(b->lon - a->lon) * le->rn * le->cos_lat;
-  const double dh = b->h - a->h;
-  return sqrt(dn * dn + de * de + dh * dh);
+ * a discontinuity from motion), in on_real: in float the latitude and height differences of the
+ * rounded coordinates are within 0.4 m and 8 mm (an ulp of 1.5 rad and of 100 km), far inside
+ * the test's ON_INS_TRACK_SLACK_M; the longitude difference is wrapped in double. */
+static on_real ins_distance(const on_ins_fix* a, const on_local_earth* le, const on_ins_sample* b) {
+  const on_real dn = ((on_real)b->lat - (on_real)a->lat) * le->rm;
+  const on_real de = (on_real)on_wrap_lon(b->lon - a->lon) * le->rn * le->cos_lat;
+  const on_real dh = (on_real)b->h - (on_real)a->h;
+  return on_sqrt_r(dn * dn + de * de + dh * dh);
 }
 
 /* 1 if b is reachable from a (le: the local Earth at a) in dt [s] at the configured INS
  * speed limit (+ the slack). */
 static int ins_continuous(const on_filter* f, const on_ins_fix* a, const on_local_earth* le,
                           const on_ins_sample* b, double dt) {
-  return ins_distance(a, le, b) <= (double)f->cfg.max_ins_speed * dt + ON_INS_TRACK_SLACK_M;
+  return ins_distance(a, le, b) <=
+         f->cfg.max_ins_speed * (on_real)dt + (on_real)ON_INS_TRACK_SLACK_M;
 }
 
 #define ON_JUMP_CONFIRM 3 /* [-] consecutive consistent samples that confirm a discontinuity */
@@ -70,9 +76,10 @@ static on_status validate_ins(on_filter* f, const on_ins_sample* s, on_reject_re
     *why = ON_REJ_TIME_BACKWARDS;
     return ON_ERR_TIME_BACKWARDS;
   }
-  const int time_jump = dt_us <= 0 || dt > (double)f->cfg.max_coast_s;
+  const on_real dt_r = (on_real)dt; /* against the limits in their own precision */
+  const int time_jump = dt_us <= 0 || dt_r > f->cfg.max_coast_s;
   if (!time_jump) {
-    if (dt > (double)f->cfg.max_ins_gap) *timing = ON_INS_GAP;
+    if (dt_r > f->cfg.max_ins_gap) *timing = ON_INS_GAP;
     const on_ins_fix last = {f->ins.utime, f->ins.lat, f->ins.lon, f->ins.h};
     if (ins_continuous(f, &last, on_filter_local_earth(f, last.lat, last.h), s, dt)) {
       f->jump_count = 0;
@@ -105,27 +112,41 @@ static on_status validate_ins(on_filter* f, const on_ins_sample* s, on_reject_re
   return ON_OK;
 }
 
+/* x_out += xd h. The integrating states, the position (north, east, height) and the clock
+ * phase, grow to hundreds of metres while a step adds millimetres: they are summed with their
+ * rounding carried (on_add_compensated: float build); the others stay within metres per
+ * second and milliradians, where float's plain sum loses micro-units per epoch. */
+static void euler_step(on_filter* f, const on_real* xd, on_real h) {
+  for (int32_t i = 0; i <= ON_S_H; ++i)
+    on_add_compensated(&f->x_out[i], &f->x_out_comp[i], xd[i] * h);
+  for (int32_t i = ON_S_H + 1; i < ON_S_B; ++i) f->x_out[i] += xd[i] * h;
+  on_add_compensated(&f->x_out[ON_S_B], &f->x_out_comp[ON_S_B], xd[ON_S_B] * h);
+  for (int32_t i = ON_S_B + 1; i < f->n; ++i) f->x_out[i] += xd[i] * h;
+}
+
 /* The output state across dt [s] by Euler steps (<= 1 s each) of the model's own continuous
  * error dynamics F (on_model_f_build / on_model_f_apply), frozen at sample s. */
 static on_status propagate_output(on_filter* f, const on_ins_sample* s, double dt) {
-  int32_t steps = (int32_t)ceil(dt / ON_OUT_STEP_MAX_S);
+  /* one step at the INS rate (ceil(dt / 1 s) = 1 for 0 < dt <= 1 s, without the division) */
+  int32_t steps =
+      on_positive_at_most(dt, ON_OUT_STEP_MAX_S) ? 1 : (int32_t)ceil(dt / ON_OUT_STEP_MAX_S);
   if (steps < 1) steps = 1;
   if (steps > 4000) steps = 4000; /* dt <= max_coast_s <= 3600 s */
   on_model_context ctx = {s->lat,
                           s->h,
-                          {s->v_ned[0], s->v_ned[1], s->v_ned[2]},
-                          {s->f_ned[0], s->f_ned[1], s->f_ned[2]},
-                          {0.0, 0.0, 0.0},
+                          {(on_real)s->v_ned[0], (on_real)s->v_ned[1], (on_real)s->v_ned[2]},
+                          {(on_real)s->f_ned[0], (on_real)s->f_ned[1], (on_real)s->f_ned[2]},
+                          {ON_R(0.0), ON_R(0.0), ON_R(0.0)},
                           on_filter_local_earth(f, s->lat, s->h)};
   if (on_config_gsens_state(&f->cfg) >= 0)
-    on_filter_body_from_platform(on_filter_body_dcm(f, s->attitude), s->f_ned, ctx.f_body);
+    on_filter_body_from_platform(on_filter_body_dcm(f, s->attitude), ctx.f_ned, ctx.f_body);
   on_f_rows* fr = &f->work.model.f; /* epoch scratch, not live between calls */
   if (on_model_f_build(&f->cfg, &ctx, fr) != ON_OK) return ON_ERR_NUMERIC; /* F row overflow */
-  const on_real h = (on_real)(dt / (double)steps);
+  const on_real h = steps == 1 ? (on_real)dt : (on_real)(dt / (double)steps);
   on_real xd[ON_MAX_STATES];
   for (int32_t k = 0; k < steps; ++k) {
     on_model_f_apply(&f->cfg, f->n, fr, f->x_out, xd);
-    for (int32_t i = 0; i < f->n; ++i) f->x_out[i] += xd[i] * h;
+    euler_step(f, xd, h);
   }
   return ON_OK;
 }
@@ -134,7 +155,7 @@ static on_status propagate_output(on_filter* f, const on_ins_sample* s, double d
  * there, the last epoch time is forgotten, and the states are re-anchored at the next epoch. */
 static void restart_time(on_filter* f, const on_ins_sample* s) {
   f->epoch_utime = s->utime;
-  for (int i = 0; i < 3; ++i) f->f_sum[i] = 0.0;
+  for (int i = 0; i < 3; ++i) f->f_sum[i] = ON_R(0.0);
   f->f_count = 0;
   f->have_epoch_time = 0;
   f->pending_reanchor = 1;
@@ -149,19 +170,17 @@ on_status on_ins_sample_in(on_filter* f, const on_ins_sample* s) {
   on_ins_timing timing = ON_INS_NEXT;
   const on_status st = validate_ins(f, s, &why, &timing);
   if (st != ON_OK) return on_filter_reject(f, why, st);
-  on_ins_sample in = *s;
-  in.lon = on_wrap_lon(s->lon);
   if (!f->have_ins) {
-    f->epoch_utime = in.utime; /* P0 holds at the first INS sample */
+    f->epoch_utime = s->utime; /* P0 holds at the first INS sample */
   } else if (timing == ON_INS_JUMP) {
-    const int64_t dt_us = on_time_diff_us(in.utime, f->ins.utime);
+    const int64_t dt_us = on_time_diff_us(s->utime, f->ins.utime);
     if (dt_us <= 0 || (double)dt_us * 1e-6 > (double)f->cfg.max_coast_s)
       f->diag.events[ON_EVT_TIME_JUMP]++;
-    restart_time(f, &in);
+    restart_time(f, s);
   } else {
-    const double dt = (double)on_time_diff_us(in.utime, f->ins.utime) * 1e-6;
+    const double dt = (double)on_time_diff_us(s->utime, f->ins.utime) * 1e-6;
     ON_PROFILE_MARK(ON_PROF_INS_STATE);
-    if (propagate_output(f, &in, dt) != ON_OK)
+    if (propagate_output(f, s, dt) != ON_OK)
       return on_filter_reject(f, ON_REJ_NUMERIC, ON_ERR_NUMERIC);
     ON_PROFILE_MARK(ON_PROF_INS_CLOCK);
     if (on_clock_output_propagate(&f->clock_out, &f->cfg, dt, &f->work.model.clock) != ON_OK)
@@ -173,9 +192,10 @@ on_status on_ins_sample_in(on_filter* f, const on_ins_sample* s) {
       f->recover_epochs = ON_RECOVER_EPOCHS;
     }
   }
-  for (int i = 0; i < 3; ++i) f->f_sum[i] += in.f_ned[i];
+  for (int i = 0; i < 3; ++i) f->f_sum[i] += (on_real)s->f_ned[i];
   f->f_count++;
-  f->ins = in;
+  f->ins = *s; /* the accepted sample, its longitude wrapped */
+  f->ins.lon = on_wrap_lon(s->lon);
   f->have_ins = 1;
   f->diag.ins_samples++;
   ON_PROFILE_MARK(ON_PROF_INS_OUTPUT);

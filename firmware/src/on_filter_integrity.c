@@ -16,7 +16,7 @@ int32_t on_filter_integrity_prefit(on_filter* f, const int32_t* sel, int32_t num
     const on_real nu = (on_real)g->z_pr - on_sparse_dot(&f->scratch_h, f->x);
     const on_real sv = on_ud_innovation_variance(
         &f->ud, f->n, &f->scratch_h, on_pr_variance(&f->cfg, g->u_ned), f->scratch_f, f->scratch_v);
-    if (!isfinite((double)nu) || !(sv > ON_R(0.0))) continue;
+    if (!on_finite_r(nu) || !(sv > ON_R(0.0))) continue;
     on_fde_meas* q = &f->work.fde[m++];
     q->prn = g->prn;
     q->s = sv;
@@ -29,7 +29,7 @@ int32_t on_filter_integrity_prefit(on_filter* f, const int32_t* sel, int32_t num
       const on_real nur = (on_real)g->z_prr - on_sparse_dot(&f->scratch_h, f->x);
       const on_real sr = on_ud_innovation_variance(&f->ud, f->n, &f->scratch_h, rr * rr,
                                                    f->scratch_f, f->scratch_v);
-      if (isfinite((double)nur) && sr > ON_R(0.0)) q->w_rate = nur / (on_real)sqrt((double)sr);
+      if (on_finite_r(nur) && sr > ON_R(0.0)) q->w_rate = nur / on_sqrt_r(sr);
     }
   }
   const on_fde_config fc = {f->cfg.fde_window, f->cfg.fde_threshold, f->cfg.fde_readmit,

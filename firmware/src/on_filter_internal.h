@@ -17,6 +17,7 @@
 
 #include <math.h>
 
+#include "on_real_math.h"
 #include "oscnav/on_filter.h"
 
 #ifdef __cplusplus
@@ -67,6 +68,7 @@ static inline int64_t on_time_diff_us(int64_t b, int64_t a) {
 
 /* Longitude into [-pi, pi) (the input is bounded, so one or two turns at most). */
 static inline double on_wrap_lon(double lon) {
+  if (on_abs_below(lon, ON_PI)) return lon; /* the usual case, without a double compare */
   for (int i = 0; i < 4 && lon >= ON_PI; ++i) lon -= 2.0 * ON_PI;
   for (int i = 0; i < 4 && lon < -ON_PI; ++i) lon += 2.0 * ON_PI;
   return lon;
@@ -75,7 +77,7 @@ static inline double on_wrap_lon(double lon) {
 /* 1 if all n values are finite. */
 static inline int on_finite_n(const double* v, int n) {
   for (int i = 0; i < n; ++i)
-    if (!isfinite(v[i])) return 0;
+    if (!on_finite_d(v[i])) return 0;
   return 1;
 }
 
@@ -83,11 +85,11 @@ static inline int on_finite_n(const double* v, int n) {
  * r_pr^2, or with elevation weighting r_pr^2 (1 + 1 / sin^2 el) / 2 (sin el = -u_down, kept
  * >= sin 2 deg so a satellite at the horizon stays finite). */
 static inline on_real on_pr_variance(const on_config* cfg, const double u_ned[3]) {
-  const double r2 = (double)cfg->r_pr * (double)cfg->r_pr;
-  if (!cfg->pr_elevation_weight) return (on_real)r2;
-  double se = -u_ned[2];
-  if (se < 0.0349) se = 0.0349;
-  return (on_real)(0.5 * r2 * (1.0 + 1.0 / (se * se)));
+  const on_real r2 = cfg->r_pr * cfg->r_pr;
+  if (!cfg->pr_elevation_weight) return r2;
+  on_real se = -(on_real)u_ned[2];
+  if (se < ON_R(0.0349)) se = ON_R(0.0349);
+  return ON_R(0.5) * r2 * (ON_R(1.0) + ON_R(1.0) / (se * se));
 }
 
 /* on_filter_output.c: the output (x_out propagated to the last INS sample). */
@@ -98,13 +100,13 @@ void on_filter_update_solution(on_filter* f);   /* corrected navigation, flags a
 /* C_bp [-] (row-major, platform from body) of the INS's roll, pitch, yaw rpy [rad] (3-2-1
  * Euler), from f's cache when rpy is the attitude last asked for (bitwise), else computed and
  * kept. */
-const double* on_filter_body_dcm(on_filter* f, const double rpy[3]);
+const on_real* on_filter_body_dcm(on_filter* f, const double rpy[3]);
 /* The local Earth at (lat [rad], h [m]), from f's cache when it is the position last asked for
  * (bitwise), else computed (on_local_earth_at) and kept. */
 const on_local_earth* on_filter_local_earth(on_filter* f, double lat, double h);
 /* A platform-axes vector v_p in body axes: v_b = C_bp' v_p (the g-sensitivity states'
  * specific force). */
-void on_filter_body_from_platform(const double c_bp[9], const double v_p[3], double v_b[3]);
+void on_filter_body_from_platform(const on_real c_bp[9], const on_real v_p[3], on_real v_b[3]);
 
 /* on_filter_measure.c: the epoch's checks and measurement model. */
 on_status on_filter_validate_epoch(const on_filter* f, const on_gnss_epoch* e,

@@ -68,8 +68,8 @@ static ON_OUT_OF_LINE void receiver_at_epoch(on_filter* f, receiver_geometry* r)
   for (int i = 0; i < 2; ++i) r->xr[i] = (double)f->x[ON_S_RN + i];
   r->xr[2] = -(double)f->x[ON_S_H];
   for (int i = 0; i < 3; ++i) r->xv[i] = (double)f->x[ON_S_VN + i];
-  const double lat = s->lat - r->xr[0] / le->rm;
-  const double lon = on_wrap_lon(s->lon - r->xr[1] / (le->rn * le->cos_lat));
+  const double lat = s->lat - r->xr[0] / (double)le->rm;
+  const double lon = on_wrap_lon(s->lon - r->xr[1] / (double)(le->rn * le->cos_lat));
   on_geodetic_to_ecef(lat, lon, s->h + r->xr[2], r->ru);
   on_ecef_to_ned(lat, lon, r->cen);
   const double* cen = r->cen;

@@ -3,12 +3,15 @@
 #include <math.h>
 
 #include "on_filter_internal.h"
+#include "on_real_math.h"
 #include "oscnav/on_geodesy.h"
 
-/* ---- small 3 x 3 helpers (row-major) ---- */
-static void dcm_from_euler(const double rpy[3], double c[9]) {
-  const double cr = cos(rpy[0]), sr = sin(rpy[0]), cp = cos(rpy[1]), sp = sin(rpy[1]);
-  const double cy = cos(rpy[2]), sy = sin(rpy[2]);
+/* ---- small 3 x 3 helpers (row-major), in the filter's precision: attitude corrections are
+ * small angles and the float's 6e-8 rad is far below any INS attitude error ---- */
+static void dcm_from_euler(const double rpy[3], on_real c[9]) {
+  const on_real r = (on_real)rpy[0], p = (on_real)rpy[1], y = (on_real)rpy[2];
+  const on_real cr = on_cos_r(r), sr = on_sin_r(r), cp = on_cos_r(p), sp = on_sin_r(p);
+  const on_real cy = on_cos_r(y), sy = on_sin_r(y);
   c[0] = cp * cy;
   c[1] = sr * sp * cy - cr * sy;
   c[2] = cr * sp * cy + sr * sy;
@@ -20,18 +23,22 @@ static void dcm_from_euler(const double rpy[3], double c[9]) {
   c[8] = cr * cp;
 }
 
-static void euler_from_dcm(const double c[9], double rpy[3]) {
-  double s = -c[6];
-  if (s > 1.0) s = 1.0;
-  if (s < -1.0) s = -1.0;
-  rpy[0] = atan2(c[7], c[8]);
-  rpy[1] = asin(s);
-  rpy[2] = atan2(c[3], c[0]);
+static void euler_from_dcm(const on_real c[9], double rpy[3]) {
+  /* cppcheck's cross-file check sizes c as a double[9] in the float build (false positive). */
+  // cppcheck-suppress ctuArrayIndex
+  on_real s = -c[6];
+  if (s > ON_R(1.0)) s = ON_R(1.0);
+  if (s < -ON_R(1.0)) s = -ON_R(1.0);
+  rpy[0] = (double)on_atan2_r(c[7], c[8]);
+  rpy[1] = (double)on_asin_r(s);
+  rpy[2] = (double)on_atan2_r(c[3], c[0]);
 }
 
-const double* on_filter_body_dcm(on_filter* f, const double rpy[3]) {
+const on_real* on_filter_body_dcm(on_filter* f, const double rpy[3]) {
   on_body_dcm* k = &f->body_dcm;
-  if (!k->valid || k->rpy[0] != rpy[0] || k->rpy[1] != rpy[1] || k->rpy[2] != rpy[2]) {
+  int same = k->valid;
+  for (int i = 0; i < 3; ++i) same = same && on_double_bits(k->rpy[i]) == on_double_bits(rpy[i]);
+  if (!same) {
     for (int i = 0; i < 3; ++i) k->rpy[i] = rpy[i];
     dcm_from_euler(rpy, k->c);
     k->valid = 1;
@@ -41,7 +48,8 @@ const double* on_filter_body_dcm(on_filter* f, const double rpy[3]) {
 
 const on_local_earth* on_filter_local_earth(on_filter* f, double lat, double h) {
   on_local_earth_cache* k = &f->local_earth;
-  if (!k->valid || k->lat != lat || k->h != h) {
+  if (!k->valid || on_double_bits(k->lat) != on_double_bits(lat) ||
+      on_double_bits(k->h) != on_double_bits(h)) {
     k->lat = lat;
     k->h = h;
     on_local_earth_at(lat, h, &k->le);
@@ -50,8 +58,8 @@ const on_local_earth* on_filter_local_earth(on_filter* f, double lat, double h) 
   return &k->le;
 }
 
-void on_filter_body_from_platform(const double c_bp[9], const double v_p[3], double v_b[3]) {
-  const double* c = c_bp;
+void on_filter_body_from_platform(const on_real c_bp[9], const on_real v_p[3], on_real v_b[3]) {
+  const on_real* c = c_bp;
   for (int i = 0; i < 3; ++i) v_b[i] = c[i] * v_p[0] + c[3 + i] * v_p[1] + c[6 + i] * v_p[2];
 }
 
@@ -61,15 +69,15 @@ void on_filter_clock_sigma(on_filter* f) {
   const on_clock_output* c = &f->clock_out;
   for (int32_t i = ON_S_B; i < f->nb && i < ON_S_B + ON_CLOCK_STATES; ++i) {
     const on_real p = c->p[i - ON_S_B][i - ON_S_B];
-    f->sol.sigma[i] = p > ON_R(0.0) ? (on_real)sqrt((double)p) : ON_R(0.0);
+    f->sol.sigma[i] = p > ON_R(0.0) ? on_sqrt_r(p) : ON_R(0.0);
   }
-  f->sol.sigma_clock_drift = sqrt((double)on_clock_output_drift_variance(c, &f->cfg));
+  f->sol.sigma_clock_drift = (double)on_sqrt_r(on_clock_output_drift_variance(c, &f->cfg));
 }
 
 void on_filter_update_sigma(on_filter* f) {
   for (int32_t i = 0; i < f->n; ++i) {
     const on_real p = on_ud_variance(&f->ud, f->n, i);
-    f->sol.sigma[i] = p > ON_R(0.0) ? (on_real)sqrt((double)p) : ON_R(0.0);
+    f->sol.sigma[i] = p > ON_R(0.0) ? on_sqrt_r(p) : ON_R(0.0);
   }
   for (int i = 0; i < 3; ++i) {
     f->sol.sigma_pos[i] = (double)f->sol.sigma[ON_S_RN + i];
@@ -106,19 +114,24 @@ void on_filter_update_solution(on_filter* f) {
   const on_real* x = f->x_out;
   on_solution* o = &f->sol;
   const on_local_earth* le = on_filter_local_earth(f, s->lat, s->h);
-  const double dlat = (double)x[ON_S_RN] / le->rm;
-  const double dlon = (double)x[ON_S_RE] / (le->rn * le->cos_lat);
+  /* the corrections in on_real (they are metres and radians, not coordinates); the corrected
+   * coordinates in double */
+  const on_real dlat = x[ON_S_RN] / le->rm;
+  const on_real dlon = x[ON_S_RE] / (le->rn * le->cos_lat);
   o->utime = s->utime;
-  o->lat = s->lat - dlat;
-  o->lon = on_wrap_lon(s->lon - dlon);
-  o->h = s->h - (double)x[ON_S_H];
-  for (int i = 0; i < 3; ++i) o->v_ned[i] = s->v_ned[i] - (double)x[ON_S_VN + i];
+  o->lat = s->lat - (double)dlat;
+  o->lon = on_wrap_lon(s->lon - (double)dlon);
+  /* height and velocity in on_real too: the float's 6e-8 is 6 mm at 100 km, 6e-5 m/s at
+   * 1,000 m/s (the input limits), far inside any INS error; latitude and longitude need double */
+  o->h = (double)((on_real)s->h - x[ON_S_H]);
+  for (int i = 0; i < 3; ++i) o->v_ned[i] = (double)((on_real)s->v_ned[i] - x[ON_S_VN + i]);
   /* Platform-to-true-NED angle phi = psi + dtheta; C_bn = (I + [phi x]) C_bp. */
-  const double phi[3] = {(double)x[ON_S_PSIN] + dlon * le->cos_lat, (double)x[ON_S_PSIE] - dlat,
-                         (double)x[ON_S_PSID] - dlon * le->sin_lat};
-  double cbn[9];
-  const double* cbp = on_filter_body_dcm(f, s->attitude);
-  const double sk[9] = {1.0, -phi[2], phi[1], phi[2], 1.0, -phi[0], -phi[1], phi[0], 1.0};
+  const on_real phi[3] = {x[ON_S_PSIN] + dlon * le->cos_lat, x[ON_S_PSIE] - dlat,
+                          x[ON_S_PSID] - dlon * le->sin_lat};
+  on_real cbn[9];
+  const on_real* cbp = on_filter_body_dcm(f, s->attitude);
+  const on_real sk[9] = {ON_R(1.0), -phi[2], phi[1], phi[2],   ON_R(1.0),
+                         -phi[0],   -phi[1], phi[0], ON_R(1.0)};
   for (int i = 0; i < 3; ++i)
     for (int j = 0; j < 3; ++j)
       cbn[3 * i + j] = sk[3 * i] * cbp[j] + sk[3 * i + 1] * cbp[3 + j] + sk[3 * i + 2] * cbp[6 + j];
@@ -128,15 +141,16 @@ void on_filter_update_solution(on_filter* f) {
    * 0 between epochs: new_doppler_count), else the smooth frequency d + x1f (+ w). */
   int32_t idx[ON_DRIFT_TERMS_MAX];
   const int32_t nd = on_drift_terms(f->cfg.kind, on_config_doppler_state(&f->cfg), 1, idx);
-  double drift = 0.0;
-  for (int32_t i = 0; i < nd; ++i) drift += (double)x[idx[i]];
+  on_real drift = ON_R(0.0);
+  for (int32_t i = 0; i < nd; ++i) drift += x[idx[i]];
   const int32_t gs = on_config_gsens_state(&f->cfg);
   if (gs >= 0) { /* the g-induced frequency at this sample, from the current estimate */
-    double fb[3];
-    on_filter_body_from_platform(on_filter_body_dcm(f, s->attitude), s->f_ned, fb);
-    for (int k = 0; k < 3; ++k) drift += fb[k] * (double)x[gs + k];
+    const on_real fp[3] = {(on_real)s->f_ned[0], (on_real)s->f_ned[1], (on_real)s->f_ned[2]};
+    on_real fb[3];
+    on_filter_body_from_platform(on_filter_body_dcm(f, s->attitude), fp, fb);
+    for (int k = 0; k < 3; ++k) drift += fb[k] * x[gs + k];
   }
-  o->clock_drift = drift;
+  o->clock_drift = (double)drift;
   o->num_states = f->n;
   for (int32_t i = 0; i < f->n; ++i) o->state[i] = x[i];
   int32_t flags = f->diag.num_excluded > 0 ? ON_FLAG_EXCLUDED : 0;

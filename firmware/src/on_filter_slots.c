@@ -25,6 +25,7 @@ static on_status reset_slot(on_filter* f, int32_t k) {
   on_ss_reset_state(f, f->rb0 + k, var);
   f->x[f->rb0 + k] = ON_R(0.0);
   f->x_out[f->rb0 + k] = ON_R(0.0);
+  f->x_out_comp[f->rb0 + k] = ON_R(0.0);
   return ON_OK;
 }
 

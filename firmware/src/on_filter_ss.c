@@ -126,7 +126,7 @@ static void sub_update(on_filter* f, on_subfilter* s, double z, on_real r2) {
   const on_real nu = (on_real)z - on_sparse_dot(&f->scratch_h, s->x);
   const on_real sv =
       on_ud_innovation_variance(&s->ud, f->n, &f->scratch_h, r2, f->scratch_f, f->scratch_v);
-  if (!isfinite((double)nu) || !(sv > ON_R(0.0)) || nu * nu > f->cfg.gate_chi2 * sv) return;
+  if (!on_finite_r(nu) || !(sv > ON_R(0.0)) || nu * nu > f->cfg.gate_chi2 * sv) return;
   if (on_ud_scalar_update(&s->ud, f->n, s->x, nu, r2, f->scratch_f, f->scratch_v, f->scratch_k) !=
       ON_OK)
     s->prn = 0;
@@ -158,17 +158,17 @@ void on_ss_update(on_filter* f, const int32_t* sel, int32_t num_sel) {
   }
 }
 
-/* Major semi-axis of a horizontal covariance [[p_nn, p_ne], [p_ne, p_ee]]. */
-static double major_axis(double p_nn, double p_ne, double p_ee) {
-  const double mean = 0.5 * (p_nn + p_ee), half = 0.5 * (p_nn - p_ee);
-  const double l = mean + sqrt(half * half + p_ne * p_ne);
-  return l > 0.0 ? sqrt(l) : 0.0;
+/* Major semi-axis of a horizontal covariance [[p_nn, p_ne], [p_ne, p_ee]] (in the filter's
+ * precision: metres from metres squared). */
+static on_real major_axis(on_real p_nn, on_real p_ne, on_real p_ee) {
+  const on_real mean = ON_R(0.5) * (p_nn + p_ee), half = ON_R(0.5) * (p_nn - p_ee);
+  const on_real l = mean + on_sqrt_r(half * half + p_ne * p_ne);
+  return l > ON_R(0.0) ? on_sqrt_r(l) : ON_R(0.0);
 }
 
-static double ud_major(const on_ud* ud, int32_t n) {
-  return major_axis((double)on_ud_variance(ud, n, ON_S_RN),
-                    (double)on_ud_covariance(ud, n, ON_S_RN, ON_S_RE),
-                    (double)on_ud_variance(ud, n, ON_S_RE));
+static on_real ud_major(const on_ud* ud, int32_t n) {
+  return major_axis(on_ud_variance(ud, n, ON_S_RN), on_ud_covariance(ud, n, ON_S_RN, ON_S_RE),
+                    on_ud_variance(ud, n, ON_S_RE));
 }
 
 /* 1 if every used satellite (PR valid) has a live sub-filter. */
@@ -184,24 +184,24 @@ static int32_t covered(const on_filter* f, const int32_t* sel, int32_t num_sel) 
 void on_ss_protection_levels(on_filter* f, const int32_t* sel, int32_t num_sel) {
   const on_real ob = f->cfg.pl_sigma_overbound;
   const on_real kh = f->cfg.pl_k_h * ob, kv = f->cfg.pl_k_v * ob;
-  double hpl = (double)kh * ud_major(&f->ud, f->n);
-  double vpl = (double)kv * sqrt((double)on_ud_variance(&f->ud, f->n, ON_S_H));
+  on_real hpl = kh * ud_major(&f->ud, f->n);
+  on_real vpl = kv * on_sqrt_r(on_ud_variance(&f->ud, f->n, ON_S_H));
   int32_t ok = covered(f, sel, num_sel);
   for (int32_t k = 0; k < ON_SS_SLOTS && ok; ++k) {
     const on_subfilter* s = &f->ss[k];
     if (s->prn == 0) continue;
-    const double sig_h = ud_major(&s->ud, f->n);
-    const double sig_v = sqrt((double)on_ud_variance(&s->ud, f->n, ON_S_H));
-    const double dn = (double)(f->x[ON_S_RN] - s->x[ON_S_RN]);
-    const double de = (double)(f->x[ON_S_RE] - s->x[ON_S_RE]);
-    const double dv = fabs((double)(f->x[ON_S_H] - s->x[ON_S_H]));
-    const double h_i = sqrt(dn * dn + de * de) + (double)kh * sig_h;
-    const double v_i = dv + (double)kv * sig_v;
-    if (!isfinite(h_i) || !isfinite(v_i) || sig_h > (double)f->cfg.pl_max_sub_sigma) ok = 0;
+    const on_real sig_h = ud_major(&s->ud, f->n);
+    const on_real sig_v = on_sqrt_r(on_ud_variance(&s->ud, f->n, ON_S_H));
+    const on_real dn = f->x[ON_S_RN] - s->x[ON_S_RN];
+    const on_real de = f->x[ON_S_RE] - s->x[ON_S_RE];
+    const on_real dv = on_fabs_r(f->x[ON_S_H] - s->x[ON_S_H]);
+    const on_real h_i = on_sqrt_r(dn * dn + de * de) + kh * sig_h;
+    const on_real v_i = dv + kv * sig_v;
+    if (!on_finite_r(h_i) || !on_finite_r(v_i) || sig_h > f->cfg.pl_max_sub_sigma) ok = 0;
     if (h_i > hpl) hpl = h_i;
     if (v_i > vpl) vpl = v_i;
   }
   f->pl_unavailable = !ok;
-  f->sol.hpl = ok ? hpl : (double)NAN;
-  f->sol.vpl = ok ? vpl : (double)NAN;
+  f->sol.hpl = ok ? (double)hpl : (double)NAN;
+  f->sol.vpl = ok ? (double)vpl : (double)NAN;
 }

@@ -29,15 +29,17 @@ on_status on_propagate(on_filter* f) {
   ctx.h = f->ins.h;
   ctx.le = on_filter_local_earth(f, ctx.lat, ctx.h);
   for (int i = 0; i < 3; ++i) {
-    ctx.v_ned[i] = f->ins.v_ned[i];
-    ctx.f_ned[i] = f->f_count > 0 ? f->f_sum[i] / (double)f->f_count : f->ins.f_ned[i];
-    ctx.f_body[i] = 0.0;
-    f->f_body[i] = 0.0;
+    ctx.v_ned[i] = (on_real)f->ins.v_ned[i];
+    ctx.f_ned[i] = f->f_count > 0 ? f->f_sum[i] / (on_real)f->f_count : (on_real)f->ins.f_ned[i];
+    ctx.f_body[i] = ON_R(0.0);
+    f->f_body[i] = ON_R(0.0);
   }
   if (on_config_gsens_state(&f->cfg) >= 0) { /* the interval's mean, and the epoch's own */
-    const double* c_bp = on_filter_body_dcm(f, f->ins.attitude);
+    const on_real* c_bp = on_filter_body_dcm(f, f->ins.attitude);
+    const on_real f_now[3] = {(on_real)f->ins.f_ned[0], (on_real)f->ins.f_ned[1],
+                              (on_real)f->ins.f_ned[2]};
     on_filter_body_from_platform(c_bp, ctx.f_ned, ctx.f_body);
-    on_filter_body_from_platform(c_bp, f->ins.f_ned, f->f_body);
+    on_filter_body_from_platform(c_bp, f_now, f->f_body);
   }
   /* Intervals longer than one discretisation step (a GNSS outage, a bridged gap) go in equal
    * sub-steps, so the truncated series of Phi stays accurate. */
@@ -50,7 +52,7 @@ on_status on_propagate(on_filter* f) {
     if (st != ON_OK) return st;
   }
   f->epoch_utime = f->ins.utime;
-  for (int i = 0; i < 3; ++i) f->f_sum[i] = 0.0;
+  for (int i = 0; i < 3; ++i) f->f_sum[i] = ON_R(0.0);
   f->f_count = 0;
   return ON_OK;
 }
@@ -69,7 +71,7 @@ static on_status update_scalar_row(on_filter* f, int32_t prn, int32_t type, cons
   if (f->diag.num_meas >= ON_MAX_MEAS) return ON_ERR_BUFFER;
   if (type != ON_MEAS_PR && type != ON_MEAS_PRR)
     return on_filter_reject(f, ON_REJ_CONFIG, ON_ERR_CONFIG);
-  if (!isfinite(z) || !on_finite_n(u_ned, 3))
+  if (!on_finite_d(z) || !on_finite_n(u_ned, 3))
     return on_filter_reject(f, ON_REJ_NONFINITE, ON_ERR_NONFINITE);
   if (type == ON_MEAS_PR) {
     const int32_t bias_col = on_range_bias_state(f, prn);
@@ -92,10 +94,10 @@ static on_status update_scalar_row(on_filter* f, int32_t prn, int32_t type, cons
   d->meas_z[k] = (on_real)z;
   for (int i = 0; i < 3; ++i) d->meas_los[k][i] = (on_real)u_ned[i];
   d->innovation[k] = nu;
-  d->innovation_sigma[k] = (on_real)sqrt((double)s);
+  d->innovation_sigma[k] = on_sqrt_r(s);
   d->accepted[k] = 0;
   d->meas_test[k] = 0.0f;
-  if (!isfinite((double)nu) || !(s > ON_R(0.0))) {
+  if (!on_finite_r(nu) || !(s > ON_R(0.0))) {
     d->rejected[ON_REJ_NUMERIC]++;
     return ON_ERR_NUMERIC;
   }
@@ -128,7 +130,7 @@ on_status on_filter_predict_to_epoch(on_filter* f) {
   const on_status st = on_propagate(f);
   if (st == ON_ERR_TIME_GAP) { /* beyond what propagation bridges: start over from the data */
     f->epoch_utime = f->ins.utime;
-    for (int i = 0; i < 3; ++i) f->f_sum[i] = 0.0;
+    for (int i = 0; i < 3; ++i) f->f_sum[i] = ON_R(0.0);
     f->f_count = 0;
     f->pending_reanchor = 1;
     return ON_OK;

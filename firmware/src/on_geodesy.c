@@ -2,35 +2,41 @@
 
 #include <math.h>
 
+#include "on_real_math.h"
+
 static double transverse_radius(double lat) {
   const double s = sin(lat);
   return ON_WGS84_A / sqrt(1.0 - ON_WGS84_E2 * s * s);
 }
 
-static double gravity_from_s2(double s2, double h) {
+static on_real gravity_from_s2(on_real s2, on_real h) {
   /* Somigliana with free-air correction (Titterton & Weston 3.89/3.91). */
-  const double g0 = 9.7803253359 * (1.0 + 0.00193185265241 * s2) / sqrt(1.0 - ON_WGS84_E2 * s2);
-  const double f = 1.0 / 298.257223563;
-  const double hr = h / ON_WGS84_A;
-  return g0 * (1.0 - 2.0 * (1.0 + f + 0.00344978650684 - 2.0 * f * s2) * hr + 3.0 * hr * hr);
+  const on_real e2 = (on_real)ON_WGS84_E2;
+  const on_real g0 = ON_R(9.7803253359) * (ON_R(1.0) + ON_R(0.00193185265241) * s2) /
+                     on_sqrt_r(ON_R(1.0) - e2 * s2);
+  const on_real f = ON_R(1.0) / ON_R(298.257223563);
+  const on_real hr = h / (on_real)ON_WGS84_A;
+  return g0 * (ON_R(1.0) -
+               ON_R(2.0) * (ON_R(1.0) + f + ON_R(0.00344978650684) - ON_R(2.0) * f * s2) * hr +
+               ON_R(3.0) * hr * hr);
 }
 
 void on_local_earth_at(double lat, double h, on_local_earth* e) {
-  const double s = sin(lat);
-  const double d = 1.0 - ON_WGS84_E2 * s * s;
-  const double sd = sqrt(d);
+  const on_real s = on_sin_r((on_real)lat);
+  const on_real d = ON_R(1.0) - (on_real)ON_WGS84_E2 * s * s;
+  const on_real sd = on_sqrt_r(d);
   e->sin_lat = s;
-  e->cos_lat = cos(lat);
-  e->rm = ON_WGS84_A * (1.0 - ON_WGS84_E2) / (d * sd) + h;
-  e->rn = ON_WGS84_A / sd + h;
-  e->g = gravity_from_s2(s * s, h);
+  e->cos_lat = on_cos_r((on_real)lat);
+  e->rm = (on_real)ON_WGS84_A * (ON_R(1.0) - (on_real)ON_WGS84_E2) / (d * sd) + (on_real)h;
+  e->rn = (on_real)ON_WGS84_A / sd + (on_real)h;
+  e->g = gravity_from_s2(s * s, (on_real)h);
 }
 
-void on_navigation_rates(const on_local_earth* e, const double v_ned[3], double w_ie[3],
-                         double rho[3]) {
-  w_ie[0] = ON_OMEGA_E * e->cos_lat;
-  w_ie[1] = 0.0;
-  w_ie[2] = -ON_OMEGA_E * e->sin_lat;
+void on_navigation_rates(const on_local_earth* e, const on_real v_ned[3], on_real w_ie[3],
+                         on_real rho[3]) {
+  w_ie[0] = (on_real)ON_OMEGA_E * e->cos_lat;
+  w_ie[1] = ON_R(0.0);
+  w_ie[2] = -(on_real)ON_OMEGA_E * e->sin_lat;
   rho[0] = v_ned[1] / e->rn;
   rho[1] = -v_ned[0] / e->rm;
   rho[2] = -v_ned[1] * e->sin_lat / (e->cos_lat * e->rn);

@@ -2,6 +2,8 @@
 
 #include <math.h>
 
+#include "on_real_math.h"
+
 static void clear_slot(on_fde_state* st, int32_t k) {
   st->prn[k] = 0;
   st->excluded[k] = 0u;
@@ -72,8 +74,8 @@ on_status on_fde_epoch(on_fde_state* st, const on_fde_config* cfg, on_fde_meas* 
   if (m < 0 || m > ON_MAX_CHANNELS || cfg->window < 1 || cfg->window > ON_FDE_WINDOW_MAX)
     return ON_ERR_RANGE;
   for (int32_t i = 0; i < m; ++i) {
-    if (meas[i].prn < 1 || meas[i].prn > ON_MAX_SV || !isfinite((double)meas[i].w) ||
-        isinf((double)meas[i].w_rate))
+    if (meas[i].prn < 1 || meas[i].prn > ON_MAX_SV || !on_finite_r(meas[i].w) ||
+        on_isinf_r(meas[i].w_rate))
       return ON_ERR_RANGE;
     for (int32_t j = 0; j < i; ++j)
       if (meas[j].prn == meas[i].prn) return ON_ERR_RANGE;
@@ -89,7 +91,7 @@ on_status on_fde_epoch(on_fde_state* st, const on_fde_config* cfg, on_fde_meas* 
     const int32_t k = slot[i];
     on_real full_pr = ON_R(0.0), full_rate = ON_R(0.0);
     on_real q = window_statistic(st, k, 0, cfg->window, meas[i].w, &full_pr);
-    if (isnan((double)meas[i].w_rate)) { /* no range rate: its sequence starts again */
+    if (on_isnan_r(meas[i].w_rate)) { /* no range rate: its sequence starts again */
       st->count[k][1] = 0;
       st->head[k][1] = 0;
     } else {

@@ -3,6 +3,7 @@
 #include <math.h>
 
 #include "on_model_internal.h"
+#include "on_real_math.h"
 #include "oscnav/on_geodesy.h"
 #include "oscnav/on_profile.h"
 
@@ -24,20 +25,22 @@ static void f_clear(on_f_rows* o) {
 /* F[row][col] = v, kept only when v != 0. Each (row, col) of the INS block's F is set once
  * (ins_block_f; the test Model.FRowsHoldEachColumnOnce holds it), so a term is appended
  * without searching the row for its column. */
-static void f_add(on_f_rows* o, int row, int col, double v) {
-  if (v == 0.0) return;
+static void f_add(on_f_rows* o, int row, int col, on_real v) {
+  if (v == ON_R(0.0)) return;
   int32_t* cnt = &o->n[row];
   if (*cnt >= ON_F_ROW_MAX) {
     o->overflow = 1;
     return;
   }
   o->col[row][*cnt] = col;
-  o->val[row][*cnt] = (on_real)v;
+  o->val[row][*cnt] = v;
   ++*cnt;
 }
 
-static void f_add_cross(on_f_rows* o, int row, int col, const double w[3], double sign) {
-  /* F[row.., col..] += sign * [w x] */
+static void f_add_cross(on_f_rows* o, int row, int col, const on_real w[3], on_real sign) {
+  /* F[row.., col..] += sign * [w x]. cppcheck's cross-file check sizes w as a double[3] in the
+   * float build (false positive). */
+  // cppcheck-suppress ctuArrayIndex
   f_add(o, row + 0, col + 1, -sign * w[2]);
   f_add(o, row + 0, col + 2, sign * w[1]);
   f_add(o, row + 1, col + 0, sign * w[2]);
@@ -61,35 +64,35 @@ ON_ALWAYS_INLINE void ins_block_f(const on_config* cfg, const on_model_context* 
     on_local_earth_at(ctx->lat, ctx->h, &own);
     le = &own;
   }
-  const double g = le->g, r = sqrt(le->rm * le->rn);
-  double w_ie[3], rho[3];
+  const on_real g = le->g, r = on_sqrt_r(le->rm * le->rn);
+  on_real w_ie[3], rho[3];
   on_navigation_rates(le, ctx->v_ned, w_ie, rho);
-  const double k1 = (double)cfg->baro_k1, k2 = (double)cfg->baro_k2;
-  double w2[3], w1[3];
+  const on_real k1 = cfg->baro_k1, k2 = cfg->baro_k2;
+  on_real w2[3], w1[3];
   for (int i = 0; i < 3; ++i) {
-    w2[i] = 2.0 * w_ie[i] + rho[i];
+    w2[i] = ON_R(2.0) * w_ie[i] + rho[i];
     w1[i] = w_ie[i] + rho[i];
   }
   /* position: dRn' = dVn, dRe' = dVe, dh' = -dVd - k1 (dh - ds_a) */
-  f_add(o, ON_S_RN, ON_S_VN, 1.0);
-  f_add(o, ON_S_RE, ON_S_VE, 1.0);
-  f_add(o, ON_S_H, ON_S_VD, -1.0);
+  f_add(o, ON_S_RN, ON_S_VN, ON_R(1.0));
+  f_add(o, ON_S_RE, ON_S_VE, ON_R(1.0));
+  f_add(o, ON_S_H, ON_S_VD, -ON_R(1.0));
   f_add(o, ON_S_H, ON_S_H, -k1);
   f_add(o, ON_S_H, ON_S_BARO, k1);
   /* velocity: dV' = -psi x f - (2 w_ie + rho) x dV + dg + mu (+ k2 (dh - ds_a) on down);
    * -psi x f = f x psi = [f x] psi */
-  f_add_cross(o, ON_S_VN, ON_S_PSIN, ctx->f_ned, 1.0);
-  f_add_cross(o, ON_S_VN, ON_S_VN, w2, -1.0);
+  f_add_cross(o, ON_S_VN, ON_S_PSIN, ctx->f_ned, ON_R(1.0));
+  f_add_cross(o, ON_S_VN, ON_S_VN, w2, -ON_R(1.0));
   f_add(o, ON_S_VN, ON_S_RN, -g / r);
   f_add(o, ON_S_VE, ON_S_RE, -g / r);
-  f_add(o, ON_S_VD, ON_S_H, -2.0 * g / r + k2);
+  f_add(o, ON_S_VD, ON_S_H, -ON_R(2.0) * g / r + k2);
   f_add(o, ON_S_VD, ON_S_BARO, -k2);
-  for (int i = 0; i < 3; ++i) f_add(o, ON_S_VN + i, ON_S_MUN + i, 1.0);
+  for (int i = 0; i < 3; ++i) f_add(o, ON_S_VN + i, ON_S_MUN + i, ON_R(1.0));
   /* psi' = -(w_ie + rho) x psi + eps */
-  f_add_cross(o, ON_S_PSIN, ON_S_PSIN, w1, -1.0);
-  for (int i = 0; i < 3; ++i) f_add(o, ON_S_PSIN + i, ON_S_EPSN + i, 1.0);
+  f_add_cross(o, ON_S_PSIN, ON_S_PSIN, w1, -ON_R(1.0));
+  for (int i = 0; i < 3; ++i) f_add(o, ON_S_PSIN + i, ON_S_EPSN + i, ON_R(1.0));
   /* baro error: first-order Markov */
-  f_add(o, ON_S_BARO, ON_S_BARO, -1.0 / (double)cfg->baro_tau);
+  f_add(o, ON_S_BARO, ON_S_BARO, -ON_R(1.0) / cfg->baro_tau);
 }
 
 /* Rows 0..ON_MODEL_DYN_STATES-1 of Phi_ins = I + F h + F^2 h2, accumulated densely over the
@@ -159,11 +162,11 @@ static void clock_phi_rows(const on_clock_cache* cache, int nc, on_sparse_row* p
  * clock phase row gains dt f_b at the three G columns (later columns than every clock state:
  * the row stays ascending and the transition upper triangular); G's own rows are identity,
  * without process noise (random constants). */
-static void gsens_phi_rows(int32_t gs, const double f_body[3], double dt, on_sparse_row* phi) {
+static void gsens_phi_rows(int32_t gs, const on_real f_body[3], double dt, on_sparse_row* phi) {
   on_sparse_row* b = &phi[ON_S_B];
   for (int32_t k = 0; k < 3; ++k) {
     b->col[b->nnz] = (uint8_t)(gs + k);
-    b->val[b->nnz++] = (on_real)(dt * f_body[k]);
+    b->val[b->nnz++] = (on_real)dt * f_body[k];
     on_sparse_row* g = &phi[gs + k];
     g->nnz = 1;
     g->col[0] = (uint8_t)(gs + k);
@@ -244,31 +247,28 @@ void on_model_f_apply(const on_config* cfg, int32_t n, const on_f_rows* f, const
     for (int32_t q = 0; q < f->n[i]; ++q) acc += f->val[i][q] * x[f->col[i][q]];
     xd[i] = acc;
   }
-  double a[NC][NC]; /* clock block: the A the Van Loan discretisation uses */
+  on_real a[NC][NC]; /* clock block: the A the Van Loan discretisation uses */
   on_model_clock_continuous(cfg, a);
   const int32_t nb = on_config_num_base_states(cfg);
   const int nc = nb - ON_S_B;
   for (int i = 0; i < nc; ++i) {
-    double acc = 0.0;
-    for (int j = 0; j < nc; ++j) acc += a[i][j] * (double)x[ON_S_B + j];
-    xd[ON_S_B + i] = (on_real)acc;
+    on_real acc = ON_R(0.0);
+    for (int j = 0; j < nc; ++j) acc += a[i][j] * x[ON_S_B + j];
+    xd[ON_S_B + i] = acc;
   }
   const int32_t gs = n > nb ? on_config_gsens_state(cfg) : -1;
   if (gs >= 0) { /* g-sensitivity: the phase gains G . f_b, G constant */
-    double acc = (double)xd[ON_S_B];
+    on_real acc = xd[ON_S_B];
     for (int k = 0; k < 3; ++k) {
-      acc += f->f_body[k] * (double)x[gs + k];
+      acc += f->f_body[k] * x[gs + k];
       xd[gs + k] = ON_R(0.0);
     }
-    xd[ON_S_B] = (on_real)acc;
+    xd[ON_S_B] = acc;
   }
   const int32_t iono = on_config_iono_state(cfg), dop = on_config_doppler_state(cfg);
   for (int32_t i = gs >= 0 ? gs + 3 : nb; i < n; ++i) /* ionosphere, range biases (the Doppler
                                                            state: constant) */
-    xd[i] =
-        i == dop
-            ? ON_R(0.0)
-            : (on_real)(-(double)x[i] / (double)(i == iono ? cfg->iono_tau : cfg->range_bias_tau));
+    xd[i] = i == dop ? ON_R(0.0) : -x[i] / (i == iono ? cfg->iono_tau : cfg->range_bias_tau);
 }
 
 void on_model_phi_dense(const on_model_discrete* m, int32_t n, on_real phi[][ON_MAX_STATES]) {
@@ -301,7 +301,7 @@ void on_model_h_pr(const on_config* cfg, int32_t n, const double u[3], int32_t b
   }
 }
 
-void on_model_h_prr(const on_config* cfg, int32_t n, const double u[3], const double f_body[3],
+void on_model_h_prr(const on_config* cfg, int32_t n, const double u[3], const on_real f_body[3],
                     on_sparse_row* h) {
   /* z_prr = u . x_v + (the clock frequency: d + x1f (+ w) (+ the count's common clock noise)) */
   for (int32_t q = 0; q < 3; ++q) {
@@ -320,7 +320,7 @@ void on_model_h_prr(const on_config* cfg, int32_t n, const double u[3], const do
     if (pending && (q == nd || idx[q] > gs)) {
       for (int32_t k = 0; k < 3; ++k) {
         h->col[m] = (uint8_t)(gs + k);
-        h->val[m++] = (on_real)f_body[k];
+        h->val[m++] = f_body[k];
       }
       pending = 0;
     }

@@ -32,8 +32,8 @@ static double vl_entry(const double x[NV][NV], const double y[NV][NV], int i, in
   return a;
 }
 
-/* expm of the 10 x 10 Van Loan matrix: Taylor series to order 16 after scaling by 2^-s so
- * that the norm is <= 0.5 (truncation < 1e-18), then s squarings. */
+/* expm of the 10 x 10 Van Loan matrix: Taylor series to order ON_VAN_LOAN_ORDER after scaling
+ * by 2^-s so that the norm is <= 0.5, then s squarings. */
 static void expm10(on_clock_scratch* c) {
   double norm = 0.0;
   for (int i = 0; i < NV; ++i) {
@@ -54,7 +54,7 @@ static void expm10(on_clock_scratch* c) {
       c->t[i][j] = c->e[i][j];
     }
   double tmp[NV];
-  for (int k = 1; k <= 16; ++k) { /* t <- t m / k; e += t */
+  for (int k = 1; k <= ON_VAN_LOAN_ORDER; ++k) { /* t <- t m / k; e += t */
     for (int i = 0; i < NV; ++i) {
       for (int j = 0; j < NV; ++j)
         tmp[j] = vl_structural_zero(i, j) ? 0.0 : vl_entry(c->t, c->m, i, j) / (double)k;
@@ -104,23 +104,26 @@ static void factor_clock_q(on_clock_scratch* c, on_clock_cache* out) {
 
 /* Continuous clock model A of (b, d, x1f, x2f, w) (docs/design.md §4.2): b' = d + x1f (+ w),
  * the two-state flicker filter, and (modified filter) w' = -w / tau_w. */
-void on_model_clock_continuous(const on_config* cfg, double a[NC][NC]) {
+void on_model_clock_continuous(const on_config* cfg, on_real a[NC][NC]) {
   for (int i = 0; i < NC; ++i)
-    for (int j = 0; j < NC; ++j) a[i][j] = 0.0;
+    for (int j = 0; j < NC; ++j) a[i][j] = ON_R(0.0);
   int32_t idx[ON_DRIFT_TERMS_MAX];
   const int32_t nd = on_drift_terms(cfg->kind, -1, 0, idx);
-  for (int32_t i = 0; i < nd; ++i) a[0][idx[i] - ON_S_B] = 1.0; /* b' = d + x1f (+ w) */
-  a[2][2] = -(double)cfg->flicker_b1;
-  a[2][3] = (double)cfg->flicker_b1;
-  a[3][3] = -(double)cfg->flicker_b2;
-  if (cfg->kind == ON_FILTER_MODIFIED) a[4][4] = -1.0 / (double)cfg->warmup_tau;
+  for (int32_t i = 0; i < nd; ++i) a[0][idx[i] - ON_S_B] = ON_R(1.0); /* b' = d + x1f (+ w) */
+  a[2][2] = -cfg->flicker_b1;
+  a[2][3] = cfg->flicker_b1;
+  a[3][3] = -cfg->flicker_b2;
+  if (cfg->kind == ON_FILTER_MODIFIED) a[4][4] = -ON_R(1.0) / cfg->warmup_tau;
 }
 
 /* Van Loan (Brown & Hwang 3.9): M = [[-A, Qc], [0, A']] dt; Phi = E22', Qd = Phi E12. Leaves
  * exp(M) in c->e and Qd in c->t[0..NC-1][0..NC-1]. */
 static void clock_van_loan(const on_config* cfg, double dt, on_clock_scratch* c) {
   double(*a)[NC] = c->a;
-  on_model_clock_continuous(cfg, a);
+  on_real a_model[NC][NC]; /* in the filter's precision (the output step's A, on_model_f_apply) */
+  on_model_clock_continuous(cfg, a_model);
+  for (int i = 0; i < NC; ++i)
+    for (int j = 0; j < NC; ++j) a[i][j] = (double)a_model[i][j];
   const double qc[NC] = {(double)cfg->q_b, (double)cfg->q_d, (double)cfg->q_x1f, (double)cfg->q_x2f,
                          0.0};
   for (int i = 0; i < NV; ++i)

@@ -1,24 +1,6 @@
 #include "oscnav/on_select.h"
 
-#include <math.h>
-
-/* Square root and magnitude in the filter's precision (the float build's single-precision
- * FPU does them in one instruction each; a double call would be software there). */
-static on_real root(on_real x) {
-#ifdef OSCNAV_USE_FLOAT
-  return sqrtf(x);
-#else
-  return sqrt(x);
-#endif
-}
-
-static on_real magnitude(on_real x) {
-#ifdef OSCNAV_USE_FLOAT
-  return fabsf(x);
-#else
-  return fabs(x);
-#endif
-}
+#include "on_real_math.h"
 
 /* The normal matrix H'H of rows h = [u, 1], packed upper triangle
  * (a00 a01 a02 a03 a11 a12 a13 a22 a23 a33): a += h h'. */
@@ -41,19 +23,19 @@ static void normal_add(on_real a[10], const on_real u[3]) {
 static on_real gdop_of_normal(const on_real a[10]) {
   const on_real eps = (on_real)ON_GDOP_PIVOT_MIN;
   if (!(a[0] > eps)) return ON_R(-1.0);
-  const on_real l00 = root(a[0]);
+  const on_real l00 = on_sqrt_r(a[0]);
   const on_real l10 = a[1] / l00, l20 = a[2] / l00, l30 = a[3] / l00;
   const on_real p1 = a[4] - l10 * l10;
   if (!(p1 > eps)) return ON_R(-1.0);
-  const on_real l11 = root(p1);
+  const on_real l11 = on_sqrt_r(p1);
   const on_real l21 = (a[5] - l20 * l10) / l11, l31 = (a[6] - l30 * l10) / l11;
   const on_real p2 = a[7] - l20 * l20 - l21 * l21;
   if (!(p2 > eps)) return ON_R(-1.0);
-  const on_real l22 = root(p2);
+  const on_real l22 = on_sqrt_r(p2);
   const on_real l32 = (a[8] - l30 * l20 - l31 * l21) / l22;
   const on_real p3 = a[9] - l30 * l30 - l31 * l31 - l32 * l32;
   if (!(p3 > eps)) return ON_R(-1.0);
-  const on_real l33 = root(p3);
+  const on_real l33 = on_sqrt_r(p3);
   const on_real one = ON_R(1.0);
   const on_real m00 = one / l00, m11 = one / l11, m22 = one / l22, m33 = one / l33;
   const on_real m10 = -l10 * m00 * m11;
@@ -62,8 +44,8 @@ static on_real gdop_of_normal(const on_real a[10]) {
   const on_real m32 = -l32 * m22 * m33;
   const on_real m31 = -(l31 * m11 + l32 * m21) * m33;
   const on_real m30 = -(l30 * m00 + l31 * m10 + l32 * m20) * m33;
-  return root(m00 * m00 + m11 * m11 + m22 * m22 + m33 * m33 + m10 * m10 + m21 * m21 + m20 * m20 +
-              m32 * m32 + m31 * m31 + m30 * m30);
+  return on_sqrt_r(m00 * m00 + m11 * m11 + m22 * m22 + m33 * m33 + m10 * m10 + m21 * m21 +
+                   m20 * m20 + m32 * m32 + m31 * m31 + m30 * m30);
 }
 
 static on_real gdop_r(const on_real u[][3], const int32_t* idx, int32_t k) {
@@ -150,7 +132,7 @@ static on_status best_four(const on_real u[][3], int32_t m, int32_t* sel, double
         const on_real w_ijk = triple_weight(d[j], d[k], u[i], n);
         for (int32_t l = k + 1; l < m; ++l) {
           const on_real det = n[0] * d[l][0] + n[1] * d[l][1] + n[2] * d[l][2];
-          if (b.g > ON_R(0.0) && magnitude(det) * b.g4 < ON_R(16.0)) continue; /* screen 1 */
+          if (b.g > ON_R(0.0) && on_fabs_r(det) * b.g4 < ON_R(16.0)) continue; /* screen 1 */
           const int32_t idx[4] = {i, j, k, l};
           try_four(u, (const on_real(*)[3])d, idx, w_ijk, det, &b);
         }

@@ -2,6 +2,7 @@
 
 #include <math.h>
 
+#include "on_real_math.h"
 #include "oscnav/on_profile.h"
 
 /* Kernels called with compile-time sizes must be inlined for the sizes to reach the loops. */
@@ -122,7 +123,7 @@ ON_ALWAYS_INLINE on_status mwgs_kernel(const on_ud* ud, int32_t lo, int32_t hi,
       c[k] = aj[k] * ud->d[k];
       ej += aj[k] * c[k];
     }
-    if (!(ej > ON_R(0.0)) || !isfinite((double)ej)) return ON_ERR_NUMERIC;
+    if (!(ej > ON_R(0.0)) || !on_finite_r(ej)) return ON_ERR_NUMERIC;
     ws->e[j] = ej;
     const on_real inv = ON_R(1.0) / ej;
     ws->v[j][j] = ON_R(1.0);
@@ -283,7 +284,7 @@ static on_status check_noise(int32_t n, const on_noise_col* noise, int32_t nq) {
     const on_noise_col* col = &noise[q];
     if (col->row < 0 || col->len < 1 || col->len > ON_NOISE_LEN || col->row + col->len > n)
       return ON_ERR_CONFIG;
-    if (!(col->dq >= ON_R(0.0)) || !isfinite((double)col->dq)) return ON_ERR_NUMERIC;
+    if (!(col->dq >= ON_R(0.0)) || !on_finite_r(col->dq)) return ON_ERR_NUMERIC;
     if (!values_finite(col->g, col->len)) return ON_ERR_NUMERIC;
   }
   return ON_OK;
@@ -293,7 +294,7 @@ on_status on_ud_add_state_noise(on_ud* ud, int32_t n, int32_t s, on_real dq, on_
                                 on_real* b) {
   if (!ud || !a || !b) return ON_ERR_NULL;
   if (n < 1 || n > ON_MAX_STATES || s < 0 || s >= n) return ON_ERR_CONFIG;
-  if (!(dq >= ON_R(0.0)) || !isfinite((double)dq)) return ON_ERR_NUMERIC;
+  if (!(dq >= ON_R(0.0)) || !on_finite_r(dq)) return ON_ERR_NUMERIC;
   for (int32_t i = 0; i <= s; ++i) a[i] = i == s ? ON_R(1.0) : ON_R(0.0);
   on_real c = dq;
   for (int32_t i = s; i >= 0; --i) { /* rank_one_group's sweep for a single column */
@@ -321,7 +322,7 @@ on_status on_ud_time_update(on_ud* ud, int32_t n, int32_t nd1, int32_t nd, const
   ws->num_scaled = 0;
   for (int32_t j = nd; j < n; ++j) {
     const on_real s = phi[j].val[0];
-    if (!(s > ON_R(0.0)) || !isfinite((double)s)) return ON_ERR_NUMERIC;
+    if (!(s > ON_R(0.0)) || !on_finite_r(s)) return ON_ERR_NUMERIC;
     ws->inv_s[j] = ON_R(1.0) / s;
     if (s != ON_R(1.0)) ws->scaled[ws->num_scaled++] = j;
   }
@@ -356,7 +357,7 @@ on_status on_ud_reset_state(on_ud* ud, int32_t n, int32_t s, on_real variance,
                             on_ud_workspace* ws) {
   if (!ud || !ws) return ON_ERR_NULL;
   if (n < 1 || n > ON_MAX_STATES || s < 0 || s >= n) return ON_ERR_CONFIG;
-  if (!(variance > ON_R(0.0)) || !isfinite((double)variance)) return ON_ERR_NUMERIC;
+  if (!(variance > ON_R(0.0)) || !on_finite_r(variance)) return ON_ERR_NUMERIC;
   on_real c[ON_UD_NOISE_GROUP] = {ud->d[s], ON_R(0.0), ON_R(0.0), ON_R(0.0)};
   for (int32_t t = 0; t < ON_UD_NOISE_GROUP; ++t)
     for (int32_t i = 0; i < s; ++i) ws->rows.noise.s[t][i] = ON_R(0.0);

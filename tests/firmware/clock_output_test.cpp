@@ -129,7 +129,8 @@ TEST(ClockOutput, DriftIsTheDopplerCountsMeanFrequency) {
   on_solution s;
   ASSERT_EQ(on_get_solution(&x.f, &s), ON_OK);
   const double at_epoch = quad(p, {ON_S_D, ON_S_X1F, dop});
-  EXPECT_NEAR(s.clock_drift, (double)x.f.x[ON_S_D] + x.f.x[ON_S_X1F] + x.f.x[dop], 1e-12);
+  // the sum in the filter's precision, in the output's order (d, x1f, the Doppler state)
+  EXPECT_EQ(s.clock_drift, (double)(x.f.x[ON_S_D] + x.f.x[ON_S_X1F] + x.f.x[dop]));
   EXPECT_NE(x.f.x[dop], (on_real)0.0) << "the range rates did move the Doppler state";
   EXPECT_NEAR(s.sigma_clock_drift, std::sqrt(at_epoch), kTolEpoch * std::sqrt(at_epoch));
 
@@ -138,7 +139,7 @@ TEST(ClockOutput, DriftIsTheDopplerCountsMeanFrequency) {
   ASSERT_EQ(on_get_solution(&x.f, &s), ON_OK);
   EXPECT_EQ(x.f.x_out[dop], (on_real)0.0);
   EXPECT_NEAR(s.sigma[dop], std::sqrt(q_count), 1e-6 * std::sqrt(q_count));
-  EXPECT_NEAR(s.clock_drift, (double)x.f.x_out[ON_S_D] + x.f.x_out[ON_S_X1F], 1e-12);
+  EXPECT_EQ(s.clock_drift, (double)(x.f.x_out[ON_S_D] + x.f.x_out[ON_S_X1F]));
   static on_filter g;
   g = x.f;
   ASSERT_EQ(on_propagate(&g), ON_OK);
@@ -208,64 +209,80 @@ TEST(ClockOutput, VanLoanEqualsTheFullProductsBitForBit) {
     }
     const double qc[nc] = {(double)c.q_b, (double)c.q_d, (double)c.q_x1f, (double)c.q_x2f, 0.0};
     for (double dt : {0.02, 1.0, 10.0, 10.000001, (double)ON_CLOCK_STEP_MAX_S}) {
-      double m[nv][nv] = {}, e[nv][nv] = {}, t[nv][nv] = {};
-      for (int i = 0; i < nc; ++i) {
-        for (int j = 0; j < nc; ++j) {
-          m[i][j] = -a[i][j] * dt;
-          m[nc + i][nc + j] = a[j][i] * dt;
+      // the series to `order` terms and the squarings, with full products, into e
+      auto van_loan = [&](int order, double(&e)[nv][nv]) {
+        double m[nv][nv] = {}, t[nv][nv] = {};
+        for (int i = 0; i < nc; ++i) {
+          for (int j = 0; j < nc; ++j) {
+            m[i][j] = -a[i][j] * dt;
+            m[nc + i][nc + j] = a[j][i] * dt;
+          }
+          m[i][nc + i] = qc[i] * dt;
         }
-        m[i][nc + i] = qc[i] * dt;
-      }
-      double norm = 0.0;
-      for (auto& row : m) {
-        double r = 0.0;
-        for (double v : row) r += std::fabs(v);
-        norm = std::max(norm, r);
-      }
-      int s = 0;
-      double scale = 1.0;
-      while (norm * scale > 0.5 && s < 40) scale *= 0.5, ++s;
-      for (int i = 0; i < nv; ++i)
-        for (int j = 0; j < nv; ++j) {
-          m[i][j] *= scale;
-          e[i][j] = t[i][j] = i == j ? 1.0 : 0.0;
+        double norm = 0.0;
+        for (auto& row : m) {
+          double r = 0.0;
+          for (double v : row) r += std::fabs(v);
+          norm = std::max(norm, r);
         }
-      for (int k = 1; k <= 16; ++k) {
-        double next[nv][nv];
+        int s = 0;
+        double scale = 1.0;
+        while (norm * scale > 0.5 && s < 40) scale *= 0.5, ++s;
         for (int i = 0; i < nv; ++i)
           for (int j = 0; j < nv; ++j) {
-            double acc = 0.0;
-            for (int l = 0; l < nv; ++l) acc += t[i][l] * m[l][j];
-            next[i][j] = acc / (double)k;
+            m[i][j] *= scale;
+            e[i][j] = t[i][j] = i == j ? 1.0 : 0.0;
           }
-        for (int i = 0; i < nv; ++i)
-          for (int j = 0; j < nv; ++j) t[i][j] = next[i][j], e[i][j] += next[i][j];
-      }
-      for (int q = 0; q < s; ++q) {
-        double sq[nv][nv];
-        for (int i = 0; i < nv; ++i)
-          for (int j = 0; j < nv; ++j) {
-            double acc = 0.0;
-            for (int l = 0; l < nv; ++l) acc += e[i][l] * e[l][j];
-            sq[i][j] = acc;
-          }
-        std::memcpy(e, sq, sizeof e);
-      }
+        for (int k = 1; k <= order; ++k) {
+          double next[nv][nv];
+          for (int i = 0; i < nv; ++i)
+            for (int j = 0; j < nv; ++j) {
+              double acc = 0.0;
+              for (int l = 0; l < nv; ++l) acc += t[i][l] * m[l][j];
+              next[i][j] = acc / (double)k;
+            }
+          for (int i = 0; i < nv; ++i)
+            for (int j = 0; j < nv; ++j) t[i][j] = next[i][j], e[i][j] += next[i][j];
+        }
+        for (int q = 0; q < s; ++q) {
+          double sq[nv][nv];
+          for (int i = 0; i < nv; ++i)
+            for (int j = 0; j < nv; ++j) {
+              double acc = 0.0;
+              for (int l = 0; l < nv; ++l) acc += e[i][l] * e[l][j];
+              sq[i][j] = acc;
+            }
+          std::memcpy(e, sq, sizeof e);
+        }
+      };
+      double e[nv][nv], e16[nv][nv];
+      van_loan(ON_VAN_LOAN_ORDER, e);
+      van_loan(16, e16);
       on_real phi[nc][nc], qd[nc][nc];
       static on_clock_scratch scratch;
       ASSERT_EQ(on_model_clock_step(&c, dt, phi, qd, &scratch), ON_OK);
-      double q12[nc][nc];
+      double q12[nc][nc], q12_16[nc][nc];
       for (int i = 0; i < nc; ++i)
         for (int j = 0; j < nc; ++j) {
-          double acc = 0.0;
+          double acc = 0.0, acc16 = 0.0;
           for (int k = 0; k < nc; ++k) acc += e[nc + k][nc + i] * e[k][nc + j];
+          for (int k = 0; k < nc; ++k) acc16 += e16[nc + k][nc + i] * e16[k][nc + j];
           q12[i][j] = acc;
+          q12_16[i][j] = acc16;
         }
       for (int i = 0; i < nc; ++i)
         for (int j = 0; j < nc; ++j) {
           EXPECT_EQ(phi[i][j], (on_real)e[nc + j][nc + i]) << rx << " dt " << dt << " " << i << j;
           EXPECT_EQ(qd[i][j], (on_real)(0.5 * (q12[i][j] + q12[j][i])))
               << rx << " dt " << dt << " " << i << j;
+          // the float build's shorter series (ON_VAN_LOAN_ORDER 9): within two float roundings
+          // of the 16-term one (the double build: the same series)
+          const double ref = e16[nc + j][nc + i];
+          EXPECT_LE(std::fabs((double)phi[i][j] - ref), 2.4e-7 * std::fabs(ref))
+              << rx << " dt " << dt << " " << i << j;
+          if (i == j && q12_16[i][i] > 0.0)
+            EXPECT_LE(std::fabs((double)qd[i][i] - q12_16[i][i]), 2.4e-7 * q12_16[i][i])
+                << rx << " dt " << dt << " " << i;
         }
     }
   }

@@ -2,8 +2,11 @@
 //   fw_replay SCENARIO LOG OUT_PREFIX [RECEIVER_FILE]
 //   fw_replay --layout      (prints the pil_output record layout for the Python reader's check)
 // (the receiver: the scenario's pair in suite.toml unless a file is given)
-// writes OUT_PREFIX.tape (PIL input), OUT_PREFIX.host.bin (pil_output per epoch) and
-// OUT_PREFIX.errors.bin (rows: utime, status, n, then n x [estimate, sigma, truth]).
+// writes OUT_PREFIX.tape (PIL input), OUT_PREFIX.host.bin (pil_output per epoch),
+// OUT_PREFIX.errors.bin (rows: utime, status, n, then n x [estimate, sigma, truth]) and
+// OUT_PREFIX.solution.bin (rows of 12 doubles: the INS-rate output of the last sample before
+// each epoch, after its longest propagation: utime [us], lat, lon [rad], h [m], v_ned [m/s],
+// roll, pitch, yaw [rad], clock bias [m], clock drift [m/s]).
 #include <algorithm>
 #include <cstddef>
 #include <cstdio>
@@ -63,7 +66,8 @@ int main(int argc, char** argv) {
     FILE* tape = std::fopen((prefix + ".tape").c_str(), "wb");
     FILE* host = std::fopen((prefix + ".host.bin").c_str(), "wb");
     FILE* errs = std::fopen((prefix + ".errors.bin").c_str(), "wb");
-    if (!tape || !host || !errs) throw std::runtime_error("cannot open outputs");
+    FILE* sols = std::fopen((prefix + ".solution.bin").c_str(), "wb");
+    if (!tape || !host || !errs || !sols) throw std::runtime_error("cannot open outputs");
     std::fwrite(rp.tape.data(), sizeof(pil_record), rp.tape.size(), tape);
 
     std::map<int64_t, const truth_t*> truth;
@@ -78,6 +82,21 @@ int main(int argc, char** argv) {
       } else if (r.kind == PIL_INS) {
         if (on_ins_sample_in(&f, &r.u.ins) != ON_OK) ++rejected;
       } else if (r.kind == PIL_EPOCH) {
+        on_solution out;  // the INS-rate output just before the epoch's update
+        on_get_solution(&f, &out);
+        const double srow[12] = {static_cast<double>(out.utime),
+                                 out.lat,
+                                 out.lon,
+                                 out.h,
+                                 out.v_ned[0],
+                                 out.v_ned[1],
+                                 out.v_ned[2],
+                                 out.attitude[0],
+                                 out.attitude[1],
+                                 out.attitude[2],
+                                 out.clock_bias,
+                                 out.clock_drift};
+        std::fwrite(srow, sizeof(double), 12, sols);
         const on_status st = on_gnss_epoch_in(&f, &r.u.epoch);
         on_solution sol;
         on_diagnostics dg;
@@ -118,6 +137,7 @@ int main(int argc, char** argv) {
     std::fclose(tape);
     std::fclose(host);
     std::fclose(errs);
+    std::fclose(sols);
     std::printf("fw_replay: %lld epochs, %lld INS samples, %ld rejected calls\n",
                 static_cast<long long>(f.diag.epochs), static_cast<long long>(f.diag.ins_samples),
                 rejected);

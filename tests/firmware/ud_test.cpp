@@ -440,7 +440,8 @@ TEST(Model, TransitionHasTheBlockStructureTheTimeUpdateNeeds) {
 
 TEST(Model, RangeRateRowCarriesTheBodySpecificForceAtTheGStates) {
   on_config cfg = model_config(2);
-  const double u[3] = {0.6, -0.48, -0.64}, fb[3] = {1.1, -0.4, -9.7};
+  const double u[3] = {0.6, -0.48, -0.64};
+  const on_real fb[3] = {on_real(1.1), on_real(-0.4), on_real(-9.7)};  // the filter's precision
   on_sparse_row h{};
   on_model_h_prr(&cfg, on_config_num_states(&cfg), u, fb, &h);
   ASSERT_EQ(h.nnz, 8);  // u . v, d, x1f, then G . f_b
@@ -522,8 +523,10 @@ TEST(Model, FRowsHoldEachColumnOnce) {
     auto pick = [&](double scale) { return trial % 5 == 0 ? 0.0 : scale * u(rng); };
     on_model_context ctx{trial % 7 == 0 ? 0.0 : 1.4 * u(rng),
                          500.0 + 100.0 * u(rng),
-                         {pick(100.0), pick(100.0), pick(10.0)},
-                         {pick(5.0), pick(5.0), -9.8 + pick(2.0)},
+                         {static_cast<on_real>(pick(100.0)), static_cast<on_real>(pick(100.0)),
+                          static_cast<on_real>(pick(10.0))},
+                         {static_cast<on_real>(pick(5.0)), static_cast<on_real>(pick(5.0)),
+                          static_cast<on_real>(-9.8 + pick(2.0))},
                          {0.0, 0.0, 0.0},
                          nullptr};
     on_f_rows f{};

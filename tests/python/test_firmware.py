@@ -10,6 +10,7 @@ from gnss_lib_py.utils.sv_models import find_sv_states
 from gnss_lib_py.utils.time_conversions import tow_to_gps_millis
 from test_satellites import ALMANAC, WEEK, gnss_lib_py_ephemeris, parse_yuma
 
+from oscnav_tools.analysis.float_output import differences, read_solutions, worst_until
 from oscnav_tools.core.pil_format import read_outputs
 
 FW = BUILD / "tests" / "firmware"
@@ -33,21 +34,39 @@ def test_firmware_satellite_positions_match_gnss_lib_py(tmp_path):
     assert worst_pos < 0.01 and worst_vel < 0.001
 
 
+# Float INS output against double's (issue 25), each <= 1e-3 of the filter's own 1-sigma on
+# these missions (position ~2 m, velocity ~0.05 m/s, attitude ~1 mrad, clock ~2 m, 0.02 m/s);
+# measured 8.2e-5 m, 1.9e-5 m, 3.9e-6 m/s, 2.2e-7 rad, 5.1e-5 m, 3.2e-7 m/s (the position and
+# clock phase 10x to 100x more without the compensated Euler sum: on_add_compensated).
+OUTPUT_TOLERANCE = {
+    "horizontal_m": 2e-3,
+    "vertical_m": 2e-3,
+    "velocity_mps": 5e-5,
+    "attitude_rad": 1e-6,
+    "clock_bias_m": 2e-3,
+    "clock_drift_mps": 2e-5,
+}
+
+
 def test_float_build_stays_positive_definite_over_ten_missions(tmp_path):
     worst_sigma = worst_state = 0.0
+    worst_out = {}
     for seed in range(10):
         sc = derived_scenario(tmp_path, f"seed{seed}", f"seed = {seed + 100}")
         log = tmp_path / f"m{seed}.lcmlog"
         subprocess.run(
             [str(HOST_SIM), "--scenario", str(sc), "--log", str(log), "--quiet"], check=True
         )
-        outs = {}
+        outs, sols = {}, {}
         for tool in ("fw_replay", "fw_replay_float"):
             prefix = tmp_path / f"{tool}{seed}"
             subprocess.run(
                 [str(FW / tool), str(sc), str(log), str(prefix)], check=True, capture_output=True
             )
             outs[tool] = read_outputs(f"{prefix}.host.bin")
+            sols[tool] = read_solutions(tmp_path / f"{tool}{seed}.solution.bin")
+        w = worst_until(differences(sols["fw_replay"], sols["fw_replay_float"]), 480.0)
+        worst_out = {k: max(v, worst_out.get(k, 0.0)) for k, v in w.items()}
         d, f = outs["fw_replay"], outs["fw_replay_float"]
         assert len(d) == len(f) == 49
         assert np.all(f["status"] == 0) and np.all(f["min_d"] > 0.0), f"seed {seed}: float not PD"
@@ -58,6 +77,11 @@ def test_float_build_stays_positive_definite_over_ten_missions(tmp_path):
         worst_state = max(worst_state, rel_state.max())
     print(
         f"float vs double over 10 missions: max |dsigma|/sigma = {worst_sigma:.2e}, "
-        f"max |dx|/sigma = {worst_state:.2e}"
+        f"max |dx|/sigma = {worst_state:.2e}; INS-rate output before each epoch: {worst_out}"
     )
     assert worst_sigma < 1e-3 and worst_state < 1e-2
+    # The float INS output step (issue 25): its output against the double build's at the INS
+    # sample before each epoch (10 s of single-precision Euler steps) over the 480 s missions,
+    # far inside the filter's own sigma (metres, 0.05 m/s, mrad; 3 h: make bench).
+    for key, tol in OUTPUT_TOLERANCE.items():
+        assert worst_out[key] < tol, (key, worst_out)

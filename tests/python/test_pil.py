@@ -24,6 +24,13 @@ FW = BUILD / "tests" / "firmware"
 # divergence (a different gate decision, a different branch, a wrong struct layout).
 STATE_TOL_SIGMA = 1e-6
 SIGMA_TOL_REL = 1e-9
+# The float build computes its INS-path sin/cos/atan2/asin in single precision (issue 25):
+# newlib's sinf/atan2f and glibc's differ by up to an ulp (6e-8 relative, where the double
+# functions rounded to float agreed), and the filter carries that into its state: measured
+# 3.8e-6 sigma, and 5.9e-7 of the sigmas themselves (the float eps 6e-8 carried through the
+# time updates).
+M4F_STATE_TOL_SIGMA = 2e-5
+M4F_SIGMA_TOL_REL = 5e-6
 
 
 QEMU = ["qemu-system-arm", "-M", "mps2-an500", "-cpu", "cortex-m7", "-nographic", "-monitor",
@@ -176,8 +183,8 @@ def test_cortex_m4f_float_build_matches_host_float_build(tmp_path, scenario, rec
     dx = np.abs(pil["state"][:, :n] - host["state"][:, :n]) / host["sigma"][:, :n]
     ds = np.abs(pil["sigma"][:, :n] - host["sigma"][:, :n]) / host["sigma"][:, :n]
     print(f"M4F vs host float: max |dx|/sigma {dx.max():.2e}, max |dsigma|/sigma {ds.max():.2e}")
-    assert dx.max() < STATE_TOL_SIGMA
-    assert ds.max() < SIGMA_TOL_REL
+    assert dx.max() < M4F_STATE_TOL_SIGMA
+    assert ds.max() < M4F_SIGMA_TOL_REL
     assert np.all(pil["min_d"] > 0)
     key = str(scenario.relative_to(ROOT / "scenarios").with_suffix("")) + (
         f":{receiver}" if receiver else ""

@@ -165,14 +165,11 @@ int32_t on_config_num_states(const on_config* cfg);
 /* Initial 1-sigma of state i (filter order): p0_sigma[i], range_bias_sigma for a range bias. */
 on_real on_config_initial_sigma(const on_config* cfg, int32_t i);
 
-/* The paper's states alone (20, or 21 for the modified filter). */
-int32_t on_config_num_base_states(const on_config* cfg);
-
-/* Index of the common ionosphere state, -1 without one. */
-int32_t on_config_iono_state(const on_config* cfg);
-
-/* Index of the common range-rate clock-noise state, -1 without one. */
-int32_t on_config_doppler_state(const on_config* cfg);
+/* The paper's states alone (20, or 21 for the modified filter). Inline, like the indices
+ * below: the model and the output ask for them at every INS sample. */
+static inline int32_t on_config_num_base_states(const on_config* cfg) {
+  return cfg->kind == ON_FILTER_MODIFIED ? ON_S_WARMUP + 1 : ON_S_WARMUP;
+}
 
 /* The clock frequency (range rate) [m/s] as the filter composes it, defined once: the sum of the
  * states d + x1f (+ w, modified filter) (+ the Doppler count's white FM: doppler_state >= 0,
@@ -196,6 +193,28 @@ static inline int32_t on_drift_terms(on_filter_kind kind, int32_t doppler_state,
 static inline int32_t on_config_gsens_state(const on_config* cfg) {
   if (cfg->gsens_states != 3) return -1;
   return cfg->kind == ON_FILTER_MODIFIED ? ON_S_WARMUP + 1 : ON_S_WARMUP;
+}
+
+/* The range-bias slots the configuration has (0 when range_bias_slots is out of its range). */
+static inline int32_t on_config_slots(const on_config* cfg) {
+  const int32_t slots = cfg->range_bias_slots;
+  return slots > 0 && slots <= ON_MAX_RANGE_BIAS ? slots : 0;
+}
+
+/* The paper's states and the g-sensitivity states: where consistent ranging's begin. */
+static inline int32_t on_config_after_gsens(const on_config* cfg) {
+  return on_config_num_base_states(cfg) + (on_config_gsens_state(cfg) >= 0 ? 3 : 0);
+}
+
+/* Index of the common ionosphere state, -1 without one. */
+static inline int32_t on_config_iono_state(const on_config* cfg) {
+  return on_config_slots(cfg) > 0 && cfg->iono_sigma > ON_R(0.0) ? on_config_after_gsens(cfg) : -1;
+}
+
+/* Index of the common range-rate clock-noise state, -1 without one. */
+static inline int32_t on_config_doppler_state(const on_config* cfg) {
+  if (on_config_slots(cfg) == 0 || !(cfg->doppler_count_s > ON_R(0.0))) return -1;
+  return on_config_after_gsens(cfg) + (on_config_iono_state(cfg) >= 0 ? 1 : 0);
 }
 
 /* [s] c x 1 ppb/g: the g-sensitivity state of a part with Gamma = 1e-9 per g (9.80665 m/s^2) */

@@ -136,7 +136,7 @@ typedef struct {
  * and the epoch's propagation share one set of sin/cos (on_filter_body_dcm). */
 typedef struct {
   double rpy[3]; /* [rad] roll, pitch, yaw (3-2-1 Euler) c was computed from */
-  double c[9];   /* [-] C_bp row-major: platform (NED) components from body components */
+  on_real c[9];  /* [-] C_bp row-major: platform (NED) components from body components */
   int32_t valid; /* [-] 1 once c holds the DCM of rpy */
 } on_body_dcm;
 
@@ -171,9 +171,11 @@ typedef struct {
   int32_t initialized;
   int32_t have_ins;
   int32_t have_epoch;
-  on_ephemeris_store* eph;      /* caller-owned ephemeris store (set by on_init, not owned) */
-  on_real x[ON_MAX_STATES];     /* error-state estimate at the last epoch (filter order) */
-  on_real x_out[ON_MAX_STATES]; /* estimate propagated to the last INS sample (output only) */
+  on_ephemeris_store* eph;           /* caller-owned ephemeris store (set by on_init, not owned) */
+  on_real x[ON_MAX_STATES];          /* error-state estimate at the last epoch (filter order) */
+  on_real x_out[ON_MAX_STATES];      /* estimate propagated to the last INS sample (output only) */
+  on_real x_out_comp[ON_MAX_STATES]; /* its Euler steps' rounding carried (float build:
+                                        on_add_compensated), 0 when x_out is set */
   on_ud ud;
   on_model_discrete model;
   on_clock_cache clock;
@@ -189,8 +191,8 @@ typedef struct {
   on_body_dcm body_dcm; /* C_bp of the last attitude rotated (one sin/cos set per attitude) */
   on_local_earth_cache local_earth; /* the local Earth of the last position asked for */
   int64_t epoch_utime;              /* [us] time of the last epoch (covariance time) */
-  double f_sum[3];                  /* [m/s^2 * samples] specific force accumulated since epoch */
-  double f_body[3]; /* [m/s^2] specific force in body axes at the epoch's INS sample (the
+  on_real f_sum[3];                 /* [m/s^2 * samples] specific force accumulated since epoch */
+  on_real f_body[3]; /* [m/s^2] specific force in body axes at the epoch's INS sample (the
                        g-sensitivity states' range-rate coefficients; 0 without them) */
   int32_t f_count;
   on_sparse_row scratch_h; /* measurement row of the current scalar update */

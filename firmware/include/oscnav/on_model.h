@@ -33,12 +33,24 @@ extern "C" {
 
 typedef struct {
   double lat, h;            /* [rad, m] INS indicated position */
-  double v_ned[3];          /* [m/s] INS indicated velocity */
-  double f_ned[3];          /* [m/s^2] mean specific force over the interval (platform axes) */
-  double f_body[3];         /* [m/s^2] the same in body axes (the g-sensitivity states' drive) */
+  on_real v_ned[3];         /* [m/s] INS indicated velocity (NED) */
+  on_real f_ned[3];         /* [m/s^2] mean specific force over the interval (platform axes) */
+  on_real f_body[3];        /* [m/s^2] the same in body axes (the g-sensitivity states' drive) */
   const on_local_earth* le; /* the local Earth at (lat, h) when the caller has it; NULL: the
                                model computes it */
 } on_model_context;
+
+/* Taylor order of the clock block's Van Loan exponential, after scaling its matrix to a norm
+ * <= 0.5, so that the remainder is below 0.5^(K+1) / (K+1)! of the result: 16 in the double
+ * build (7e-19, under double's 1.1e-16), 9 in the float build (2.7e-10: the filter keeps the
+ * result in float, eps 6e-8, with room for the squarings). The series runs in double on both;
+ * on a Cortex-M4F that is software, and the seven terms the float build leaves out were 0.3M
+ * instructions of the epoch that computes it (the first, and any whose interval changes). */
+#ifdef OSCNAV_USE_FLOAT
+#define ON_VAN_LOAN_ORDER 9
+#else
+#define ON_VAN_LOAN_ORDER 16
+#endif
 
 typedef struct {
   double dt;                                     /* [s] dt the cache holds, < 0 = empty */
@@ -70,7 +82,7 @@ typedef struct {
   int32_t col[ON_S_B][ON_F_ROW_MAX]; /* [-] column of each term */
   on_real val[ON_S_B][ON_F_ROW_MAX]; /* [1/s, m/s^2 per rad, ...] F entry */
   int32_t overflow;                  /* [-] a row needed more than ON_F_ROW_MAX terms */
-  double f_body[3]; /* [m/s^2] the context's body-axis specific force (g-sensitivity rows) */
+  on_real f_body[3]; /* [m/s^2] the context's body-axis specific force (g-sensitivity rows) */
   on_real phi_dyn[ON_MODEL_DYN_STATES][ON_S_B]; /* [-] dynamic rows of Phi, dense accumulator */
 } on_f_rows;
 
@@ -116,7 +128,7 @@ void on_model_h_pr(const on_config* cfg, int32_t n, const double u_ned[3], int32
                    on_sparse_row* h);
 /* f_body [m/s^2]: the specific force in body axes at the measurement (the g-sensitivity
  * states' coefficients; ignored without them, may then be NULL). */
-void on_model_h_prr(const on_config* cfg, int32_t n, const double u_ned[3], const double f_body[3],
+void on_model_h_prr(const on_config* cfg, int32_t n, const double u_ned[3], const on_real f_body[3],
                     on_sparse_row* h);
 
 #ifdef __cplusplus
