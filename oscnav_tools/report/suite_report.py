@@ -561,8 +561,10 @@ def build(
             "sim_wall_s": run["sim_wall_s"],
         }
     for r in refs:
-        if r not in errs:
-            errs[r] = analysis.errors(lcmlog.read(paths.OUT / "sil" / r / "run.lcmlog"))
+        if r not in errs:  # a reference run is checked like the others (dropped messages)
+            ref_log = lcmlog.read(paths.OUT / "sil" / r / "run.lcmlog")
+            check_log(ref_log, r)
+            errs[r] = analysis.errors(ref_log)
     figures.comparison_figure(summ, REPORT / "comparison.png")
     figures.allan_figure(allan, REPORT / "allan.png")
     if sweep:
