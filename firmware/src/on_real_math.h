@@ -11,20 +11,16 @@
 #include "oscnav/on_types.h"
 
 #ifdef OSCNAV_USE_FLOAT
-static inline on_real on_sqrt_r(on_real x) { return sqrtf(x); }
-static inline on_real on_fabs_r(on_real x) { return fabsf(x); }
-static inline on_real on_sin_r(on_real x) { return sinf(x); }
-static inline on_real on_cos_r(on_real x) { return cosf(x); }
-static inline on_real on_asin_r(on_real x) { return asinf(x); }
-static inline on_real on_atan2_r(on_real y, on_real x) { return atan2f(y, x); }
+#define ON_LIBM(name) name##f /* the float function of <math.h>: sqrtf, sinf, ... */
 #else
-static inline on_real on_sqrt_r(on_real x) { return sqrt(x); }
-static inline on_real on_fabs_r(on_real x) { return fabs(x); }
-static inline on_real on_sin_r(on_real x) { return sin(x); }
-static inline on_real on_cos_r(on_real x) { return cos(x); }
-static inline on_real on_asin_r(on_real x) { return asin(x); }
-static inline on_real on_atan2_r(on_real y, on_real x) { return atan2(y, x); }
+#define ON_LIBM(name) name
 #endif
+static inline on_real on_sqrt_r(on_real x) { return ON_LIBM(sqrt)(x); }
+static inline on_real on_fabs_r(on_real x) { return ON_LIBM(fabs)(x); }
+static inline on_real on_sin_r(on_real x) { return ON_LIBM(sin)(x); }
+static inline on_real on_cos_r(on_real x) { return ON_LIBM(cos)(x); }
+static inline on_real on_asin_r(on_real x) { return ON_LIBM(asin)(x); }
+static inline on_real on_atan2_r(on_real y, on_real x) { return ON_LIBM(atan2)(y, x); }
 
 /* sum += inc with the rounding error carried in comp (Kahan's compensated summation, Higham,
  * Accuracy and Stability of Numerical Algorithms, 4.3): the sum keeps about one rounding of its

@@ -51,6 +51,23 @@ void reference_state(const on_ephemeris& e, double tk, double tc, double pos[3],
   clock = e.af0 + e.af1 * tc + e.af2 * tc * tc + kRelF * e.e * e.sqrt_a * std::sin(ek) - e.tgd;
 }
 
+// A GPS-like orbit with random elements and harmonic terms (the SV clock terms left to the
+// caller), drawn in a fixed order so that a test's sequence of orbits is reproducible.
+on_ephemeris random_orbit(std::mt19937_64& rng, std::uniform_real_distribution<double>& u01) {
+  on_ephemeris e{};
+  e.prn = 1, e.week = 2086, e.toe = e.toc = 504000.0;
+  e.sqrt_a = 5153.6 + 2.0 * (u01(rng) - 0.5);
+  e.e = 0.049 * u01(rng) * u01(rng);  // skewed toward GPS's 0..0.02
+  e.i0 = 0.95 + 0.05 * u01(rng);
+  e.omega0 = 6.28 * u01(rng) - 3.14, e.omega = 6.28 * u01(rng) - 3.14;
+  e.m0 = 6.28 * u01(rng) - 3.14;
+  e.delta_n = 4.5e-9, e.idot = 2e-10, e.omega_dot = -8e-9;
+  e.cuc = 2e-6 * (u01(rng) - 0.5), e.cus = 1.6e-5 * (u01(rng) - 0.5);
+  e.cic = 2e-7 * (u01(rng) - 0.5), e.cis = 2e-7 * (u01(rng) - 0.5);
+  e.crc = 400.0 * (u01(rng) - 0.5), e.crs = 200.0 * (u01(rng) - 0.5);
+  return e;
+}
+
 }  // namespace
 
 TEST(Ephemeris, SatelliteStateAgreesWithTheDirectIsGps200FormulasToOneMillimetre) {
@@ -58,17 +75,7 @@ TEST(Ephemeris, SatelliteStateAgreesWithTheDirectIsGps200FormulasToOneMillimetre
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   double worst_pos = 0.0, worst_vel = 0.0, worst_clk = 0.0;
   for (int k = 0; k < 4000; ++k) {
-    on_ephemeris e{};
-    e.prn = 1, e.week = 2086, e.toe = e.toc = 504000.0;
-    e.sqrt_a = 5153.6 + 2.0 * (u01(rng) - 0.5);
-    e.e = 0.049 * u01(rng) * u01(rng);  // skewed toward GPS's 0..0.02
-    e.i0 = 0.95 + 0.05 * u01(rng);
-    e.omega0 = 6.28 * u01(rng) - 3.14, e.omega = 6.28 * u01(rng) - 3.14;
-    e.m0 = 6.28 * u01(rng) - 3.14;
-    e.delta_n = 4.5e-9, e.idot = 2e-10, e.omega_dot = -8e-9;
-    e.cuc = 2e-6 * (u01(rng) - 0.5), e.cus = 1.6e-5 * (u01(rng) - 0.5);
-    e.cic = 2e-7 * (u01(rng) - 0.5), e.cis = 2e-7 * (u01(rng) - 0.5);
-    e.crc = 400.0 * (u01(rng) - 0.5), e.crs = 200.0 * (u01(rng) - 0.5);
+    on_ephemeris e = random_orbit(rng, u01);
     e.af0 = 1e-4 * (u01(rng) - 0.5), e.af1 = 1e-11, e.af2 = 0.0, e.tgd = 5e-9;
     const double dt = 4.0 * 3600.0 * (2.0 * u01(rng) - 1.0);
     on_sat_state s;
@@ -101,17 +108,7 @@ TEST(Ephemeris, OneOrbitPerSignalAgreesWithTheTransmitTimeIteration) {
   std::uniform_real_distribution<double> u01(0.0, 1.0);
   double worst_pos = 0.0, worst_vel = 0.0, worst_clk = 0.0;
   for (int k = 0; k < 4000; ++k) {
-    on_ephemeris e{};
-    e.prn = 1, e.week = 2086, e.toe = e.toc = 504000.0;
-    e.sqrt_a = 5153.6 + 2.0 * (u01(rng) - 0.5);
-    e.e = 0.049 * u01(rng) * u01(rng);
-    e.i0 = 0.95 + 0.05 * u01(rng);
-    e.omega0 = 6.28 * u01(rng) - 3.14, e.omega = 6.28 * u01(rng) - 3.14;
-    e.m0 = 6.28 * u01(rng) - 3.14;
-    e.delta_n = 4.5e-9, e.idot = 2e-10, e.omega_dot = -8e-9;
-    e.cuc = 2e-6 * (u01(rng) - 0.5), e.cus = 1.6e-5 * (u01(rng) - 0.5);
-    e.cic = 2e-7 * (u01(rng) - 0.5), e.cis = 2e-7 * (u01(rng) - 0.5);
-    e.crc = 400.0 * (u01(rng) - 0.5), e.crs = 200.0 * (u01(rng) - 0.5);
+    on_ephemeris e = random_orbit(rng, u01);
     e.af0 = 2e-3 * (u01(rng) - 0.5), e.af1 = 1e-11 * (2.0 * u01(rng) - 1.0), e.af2 = 0.0;
     e.tgd = 5e-9;
     const double t0 = e.toe + 4.0 * 3600.0 * (2.0 * u01(rng) - 1.0);

@@ -36,29 +36,37 @@ M4F_SIGMA_TOL_REL = 5e-6
 QEMU = ["qemu-system-arm", "-M", "mps2-an500", "-cpu", "cortex-m7", "-nographic", "-monitor",
         "none", "-serial", "none", "-semihosting-config", "enable=on,target=native", "-icount",
         "shift=0", "-kernel", str(ELF)]  # fmt: skip
+QEMU_M4F = ["qemu-system-arm", "-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-monitor",
+            "none", "-serial", "none", "-semihosting-config", "enable=on,target=native", "-icount",
+            "shift=0", "-kernel", str(ELF_M4F)]  # fmt: skip
+TARGETS = {"m7": (ELF, "fw_replay", QEMU), "m4f": (ELF_M4F, "fw_replay_float", QEMU_M4F)}
 
 
-def run_qemu(cwd, timeout):
-    """The M7 image on the tape in cwd (pil.tape -> pil.out); semihosting console captured."""
-    return subprocess.run(QEMU, cwd=cwd, capture_output=True, text=True, timeout=timeout)
+def run_qemu(cwd, timeout, qemu=QEMU):
+    """The image on the tape in cwd (pil.tape -> pil.out); semihosting console captured."""
+    return subprocess.run(qemu, cwd=cwd, capture_output=True, text=True, timeout=timeout)
 
 
-def run_pil(tmp_path, scenario=BASELINE, timeout=300, receiver=None):
+def run_pil(tmp_path, scenario=BASELINE, timeout=300, receiver=None, target="m7"):
+    """One PIL run: the scenario's truth log, its tape written by the host build of the
+    target's arithmetic (m7: fw_replay, double; m4f: fw_replay_float, float), the image under
+    QEMU. Returns (QEMU's result, the host's outputs, the image's outputs or None)."""
+    elf, replay, qemu = TARGETS[target]
     if shutil.which("qemu-system-arm") is None:
         pytest.fail("qemu-system-arm missing: `make deps` installs it")
-    assert ELF.exists(), "run `make firmware` first (make test does)"
+    assert elf.exists(), "run `make firmware` first (make test does)"
     log = tmp_path / "pil.lcmlog"
     subprocess.run(
         [str(HOST_SIM), "--scenario", str(scenario), "--log", str(log), "--quiet"], check=True
     )
     rx = [str(ROOT / "receivers" / f"{receiver}.toml")] if receiver else []
     subprocess.run(
-        [str(FW / "fw_replay"), str(scenario), str(log), str(tmp_path / "run"), *rx],
+        [str(FW / replay), str(scenario), str(log), str(tmp_path / "run"), *rx],
         check=True,
         capture_output=True,
     )
     shutil.copy(tmp_path / "run.tape", tmp_path / "pil.tape")
-    res = run_qemu(tmp_path, timeout)
+    res = run_qemu(tmp_path, timeout, qemu)
     host = read_outputs(tmp_path / "run.host.bin")
     pil = read_outputs(tmp_path / "pil.out") if (tmp_path / "pil.out").exists() else None
     return res, host, pil
@@ -137,11 +145,6 @@ def test_pil_detects_a_truncated_tape(tmp_path):
     assert (ROOT / "firmware" / "ports" / "mps2" / "pil_main.c").exists()
 
 
-QEMU_M4F = ["qemu-system-arm", "-M", "mps2-an386", "-cpu", "cortex-m4", "-nographic", "-monitor",
-            "none", "-serial", "none", "-semihosting-config", "enable=on,target=native", "-icount",
-            "shift=0", "-kernel", str(ELF_M4F)]  # fmt: skip
-
-
 @pytest.mark.parametrize(
     ("scenario", "receiver", "states"),
     [(BASELINE, None, 20), (FEW_SATELLITES, "consistent", 26)],
@@ -149,28 +152,14 @@ QEMU_M4F = ["qemu-system-arm", "-M", "mps2-an386", "-cpu", "cortex-m4", "-nograp
 )
 def test_cortex_m4f_float_build_matches_host_float_build(tmp_path, scenario, receiver, states):
     """The Cortex-M4F port (single-precision FPU; make firmware builds it with -DOSCNAV_USE_FLOAT
-    for the MPS2 AN386) against the host float build (fw_replay_float) on the same tape, with
-    the M7's tolerances. Both round every float operation to IEEE single (no contraction: the
+    for the MPS2 AN386) against the host float build (fw_replay_float) on the same tape. Both
+    round every float operation to IEEE single (no contraction: the
     builds use -ffp-contract=off) and the double parts are IEEE double on both (soft-float on
-    the M4F), so the agreement is limited by the two libms' sin/cos/atan2 only."""
-    if shutil.which("qemu-system-arm") is None:
-        pytest.fail("qemu-system-arm missing: `make deps` installs it")
-    assert ELF_M4F.exists(), "run `make firmware` first (make test does)"
-    log = tmp_path / "pil.lcmlog"
-    subprocess.run(
-        [str(HOST_SIM), "--scenario", str(scenario), "--log", str(log), "--quiet"], check=True
-    )
-    rx = [str(ROOT / "receivers" / f"{receiver}.toml")] if receiver else []
-    subprocess.run(
-        [str(FW / "fw_replay_float"), str(scenario), str(log), str(tmp_path / "run"), *rx],
-        check=True,
-        capture_output=True,
-    )
-    shutil.copy(tmp_path / "run.tape", tmp_path / "pil.tape")
-    res = subprocess.run(QEMU_M4F, cwd=tmp_path, capture_output=True, text=True, timeout=600)
+    the M4F), so the agreement is limited by the two libms' sin/cos/atan2 only (their float
+    functions on the INS path: M4F_STATE_TOL_SIGMA)."""
+    res, host, _ = run_pil(tmp_path, scenario, 600, receiver, target="m4f")
     console = res.stdout + res.stderr
     print(console)
-    host = read_outputs(tmp_path / "run.host.bin")
     assert res.returncode == 0, console
     assert "PIL_DONE" in console and f"PIL: epochs = {len(host)}" in console
     assert "instructions per SysTick tick = 40" in console
