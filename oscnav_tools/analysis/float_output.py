@@ -104,6 +104,15 @@ def main(argv: list[str] | None = None) -> int:
         if not tool.exists():
             print(f"float_output: {tool} missing: run `make build` first", file=sys.stderr)
             return 2
+    try:
+        return run(a)
+    except KeyboardInterrupt:  # the child got the same SIGINT; a temporary work dir is gone
+        kept = f"; the partial files stay in {a.work}" if a.work else "; nothing kept"
+        print(f"float_output: interrupted{kept}", file=sys.stderr)
+        return 130
+
+
+def run(a: argparse.Namespace) -> int:
     with tempfile.TemporaryDirectory() as tmp:
         work = a.work or Path(tmp)
         work.mkdir(parents=True, exist_ok=True)

@@ -2,7 +2,11 @@
 and the float build over 10 full missions (positive definite covariance, difference from
 double reported)."""
 
+import os
+import signal
 import subprocess
+import sys
+import time
 
 import numpy as np
 from conftest import BASELINE, BUILD, HOST_SIM, derived_scenario
@@ -85,3 +89,23 @@ def test_float_build_stays_positive_definite_over_ten_missions(tmp_path):
     # far inside the filter's own sigma (metres, 0.05 m/s, mrad; 3 h: make bench).
     for key, tol in OUTPUT_TOLERANCE.items():
         assert worst_out[key] < tol, (key, worst_out)
+
+
+def test_float_output_tool_refuses_bad_options_and_stops_cleanly_on_ctrl_c(tmp_path):
+    """python -m oscnav_tools.analysis.float_output: a bad --hours is refused before any work
+    (status 2), and a real SIGINT mid-run ends it with status 130, one line, no traceback."""
+    cmd = [sys.executable, "-m", "oscnav_tools.analysis.float_output"]
+    bad = subprocess.run([*cmd, "--hours", "0"], capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "--hours must be in (0, 24]" in bad.stderr, bad.stderr
+    proc = subprocess.Popen(
+        [*cmd, "--hours", "24", "--work", str(tmp_path / "w")],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    time.sleep(1.5)  # host_sim is flying the 24-h mission (about 20 s)
+    os.killpg(proc.pid, signal.SIGINT)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode == 130, err
+    assert "interrupted" in err and "Traceback" not in err, err
