@@ -125,11 +125,24 @@ def _no_process_outlives_its_test(request, monkeypatch):
     while left and time.monotonic() < deadline:  # a chain's own shutdown still under way
         time.sleep(0.1)
         left = tagged_processes(tag)
-    for pid, _ in left:
-        with contextlib.suppress(OSError):
-            os.kill(pid, signal.SIGKILL)
-    if left:
-        pytest.fail(f"processes outlived the test (killed): {left}", pytrace=False)
+    if not left:
+        return
+    # Killed, then waited for: SIGKILL is delivered asynchronously, and a process still dying
+    # (or one its parent started between the scan and the kill) would otherwise be found by the
+    # next test as if that test had left it.
+    deadline = time.monotonic() + 5.0
+    alive = left
+    while alive and time.monotonic() < deadline:
+        for pid, _ in alive:
+            with contextlib.suppress(OSError):
+                os.kill(pid, signal.SIGKILL)
+        time.sleep(0.05)
+        alive = tagged_processes(tag)
+    pytest.fail(
+        f"processes outlived the test (killed): {left}"
+        + (f"; still alive after SIGKILL: {alive}" if alive else ""),
+        pytrace=False,
+    )
 
 
 LONGEST_GROUPS = [
