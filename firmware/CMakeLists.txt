@@ -20,6 +20,7 @@ set(FW_SOURCES
   src/on_model_clock.c
   src/on_select.c
   src/on_ud.c
+  src/on_wide.c
   src/on_can.c)
 set(FW_WARNINGS -Wall -Wextra -Werror -Wshadow -Wvla -Wstrict-prototypes -Wmissing-prototypes)
 

@@ -3,6 +3,7 @@
 #include <math.h>
 
 #include "on_filter_internal.h"
+#include "on_geometry_wide.h"
 #include "oscnav/on_geodesy.h"
 #include "oscnav/on_profile.h"
 
@@ -57,25 +58,60 @@ on_status on_filter_validate_epoch(const on_filter* f, const on_gnss_epoch* e,
  * corrected by the current error estimate: computed once per epoch (its sin/cos are the same
  * for every satellite). */
 typedef struct {
-  double xr[3], xv[3]; /* [m], [m/s] NED position error (down = -h) and velocity error */
-  double ru[3], vu[3]; /* [m], [m/s] ECEF position and velocity */
-  double cen[9];       /* [-] ECEF-to-NED rotation at the corrected position */
+  on_real xr[3], xv[3]; /* [m], [m/s] NED position error (down = -h) and velocity error */
+  on_wide ru[3];        /* [m] ECEF position */
+  on_real vu[3];        /* [m/s] ECEF velocity */
+  on_real cen[9];       /* [-] ECEF-to-NED rotation at the corrected position */
 } receiver_geometry;
+
+/* Longitude into [-pi, pi) (the INS keeps it there; the correction can step across). */
+static on_wide wrap_lon(on_wide lon) {
+  const on_real l = on_w_real(lon);
+  if (l >= (on_real)ON_PI) return on_w_sub(lon, ON_W_CONST(2.0 * ON_PI));
+  if (l < -(on_real)ON_PI) return on_w_add(lon, ON_W_CONST(2.0 * ON_PI));
+  return lon;
+}
 
 static ON_OUT_OF_LINE void receiver_at_epoch(on_filter* f, receiver_geometry* r) {
   const on_ins_sample* s = &f->ins;
   const on_local_earth* le = on_filter_local_earth(f, s->lat, s->h);
-  for (int i = 0; i < 2; ++i) r->xr[i] = (double)f->x[ON_S_RN + i];
-  r->xr[2] = -(double)f->x[ON_S_H];
-  for (int i = 0; i < 3; ++i) r->xv[i] = (double)f->x[ON_S_VN + i];
-  const double lat = s->lat - r->xr[0] / (double)le->rm;
-  const double lon = on_wrap_lon(s->lon - r->xr[1] / (double)(le->rn * le->cos_lat));
-  on_geodetic_to_ecef(lat, lon, s->h + r->xr[2], r->ru);
-  on_ecef_to_ned(lat, lon, r->cen);
-  const double* cen = r->cen;
-  for (int i = 0; i < 3; ++i)
-    r->vu[i] = cen[i] * (s->v_ned[0] - r->xv[0]) + cen[3 + i] * (s->v_ned[1] - r->xv[1]) +
-               cen[6 + i] * (s->v_ned[2] - r->xv[2]);
+  for (int i = 0; i < 2; ++i) r->xr[i] = f->x[ON_S_RN + i];
+  r->xr[2] = -f->x[ON_S_H];
+  for (int i = 0; i < 3; ++i) r->xv[i] = f->x[ON_S_VN + i];
+  const on_wide lat = on_w_sub_r(on_w_d(s->lat), r->xr[0] / le->rm);
+  const on_wide lon = wrap_lon(on_w_sub_r(on_w_d(s->lon), r->xr[1] / (le->rn * le->cos_lat)));
+  on_geodetic_trig t;
+  on_geodetic_trig_at(lat, lon, &t);
+  on_geodetic_to_ecef_w(&t, on_w_add_r(on_w_d(s->h), r->xr[2]), r->ru);
+  on_ecef_to_ned_t(&t, r->cen);
+  const on_real* cen = r->cen;
+  on_real dv[3]; /* [m/s] corrected NED velocity */
+  for (int k = 0; k < 3; ++k) dv[k] = on_w_real(on_w_sub_r(on_w_d(s->v_ned[k]), r->xv[k]));
+  for (int i = 0; i < 3; ++i) r->vu[i] = cen[i] * dv[0] + cen[3 + i] * dv[1] + cen[6 + i] * dv[2];
+}
+
+/* The satellite position and velocity turned by the Earth's rotation during the signal's
+ * travel tau (angle a = omega_e tau ~ 5e-6 rad: cos a = 1 - a^2/2 and sin a = a (1 - a^2/6),
+ * series to 4e-23), then the range to the receiver and the next tau = rho / c: three passes. */
+static on_wide sagnac_range(const on_sat_state_w* sat, const on_wide ru[3], on_wide rs[3],
+                            on_wide vs[3]) {
+  on_wide rho = ON_W_CONST(0.0);
+  on_real tau = ON_R(0.075);
+  for (int it = 0; it < 3; ++it) {
+    const on_real a = (on_real)ON_OMEGA_E * tau, sa = a * (ON_R(1.0) - a * a / ON_R(6.0));
+    const on_wide ca = on_w_sub_r(ON_W_CONST(1.0), ON_R(0.5) * a * a);
+    rs[0] = on_w_add(on_w_mul(ca, sat->pos[0]), on_w_mul_r(sat->pos[1], sa));
+    rs[1] = on_w_add(on_w_mul_r(sat->pos[0], -sa), on_w_mul(ca, sat->pos[1]));
+    rs[2] = sat->pos[2];
+    vs[0] = on_w_add(on_w_mul(ca, sat->vel[0]), on_w_mul_r(sat->vel[1], sa));
+    vs[1] = on_w_add(on_w_mul_r(sat->vel[0], -sa), on_w_mul(ca, sat->vel[1]));
+    vs[2] = sat->vel[2];
+    const on_wide d[3] = {on_w_sub(rs[0], ru[0]), on_w_sub(rs[1], ru[1]), on_w_sub(rs[2], ru[2])};
+    rho = on_w_sqrt(
+        on_w_add(on_w_add(on_w_mul(d[0], d[0]), on_w_mul(d[1], d[1])), on_w_mul(d[2], d[2])));
+    tau = on_w_real(rho) / (on_real)ON_C;
+  }
+  return rho;
 }
 
 /* Kept out of line (ON_OUT_OF_LINE): its locals live only while a channel is computed. */
@@ -83,44 +119,34 @@ static ON_OUT_OF_LINE on_status channel_geometry(const on_filter* f, const on_gn
                                                  const on_channel* c, const receiver_geometry* r,
                                                  on_geometry* out) {
   const on_ephemeris* eph = &f->eph->eph[c->prn];
-  const double* xr = r->xr;
-  const double* xv = r->xv;
-  const double* ru = r->ru;
-  const double* vu = r->vu;
-  const double* cen = r->cen;
-  on_sat_state sat; /* at the transmit time: reception less pr / c, less the SV clock */
-  const on_status st = on_sat_state_for_signal(eph, e->rx_week, e->rx_tow - c->pr / ON_C, &sat);
+  const on_wide pr = on_w_d(c->pr);
+  on_sat_state_w sat; /* at the transmit time: reception less pr / c, less the SV clock */
+  const on_status st = on_sat_state_for_signal_w(
+      eph, e->rx_week, on_w_sub(on_w_d(e->rx_tow), on_w_div_r(pr, (on_real)ON_C)), &sat);
   if (st != ON_OK) return st;
-  double rho = 0.0, rs[3] = {0}, vs[3] = {0};
-  double tau = 0.075;
-  for (int it = 0; it < 3; ++it) { /* Earth rotation in transit: a ~ 5e-6 rad, series to 4e-23 */
-    const double a = ON_OMEGA_E * tau, ca = 1.0 - 0.5 * a * a, sa = a * (1.0 - a * a / 6.0);
-    rs[0] = ca * sat.pos[0] + sa * sat.pos[1];
-    rs[1] = -sa * sat.pos[0] + ca * sat.pos[1];
-    rs[2] = sat.pos[2];
-    vs[0] = ca * sat.vel[0] + sa * sat.vel[1];
-    vs[1] = -sa * sat.vel[0] + ca * sat.vel[1];
-    vs[2] = sat.vel[2];
-    const double d[3] = {rs[0] - ru[0], rs[1] - ru[1], rs[2] - ru[2]};
-    rho = sqrt(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    tau = rho / ON_C;
-  }
-  double u[3], rate = 0.0;
+  on_wide rs[3], vs[3];
+  const on_wide rho = sagnac_range(&sat, r->ru, rs, vs);
+  on_wide u[3], rate = ON_W_CONST(0.0);
   for (int i = 0; i < 3; ++i) {
-    u[i] = (rs[i] - ru[i]) / rho;
-    rate += u[i] * (vs[i] - vu[i]);
+    u[i] = on_w_div(on_w_sub(rs[i], r->ru[i]), rho);
+    rate = on_w_add(rate, on_w_mul(u[i], on_w_sub_r(vs[i], r->vu[i])));
   }
-  for (int i = 0; i < 3; ++i)
-    out->u_ned[i] = cen[3 * i] * u[0] + cen[3 * i + 1] * u[1] + cen[3 * i + 2] * u[2];
+  const on_real* cen = r->cen;
+  on_real ux = ON_R(0.0), uv = ON_R(0.0);
+  for (int i = 0; i < 3; ++i) {
+    const on_real ui = cen[3 * i] * on_w_real(u[0]) + cen[3 * i + 1] * on_w_real(u[1]) +
+                       cen[3 * i + 2] * on_w_real(u[2]);
+    out->u_ned[i] = (double)ui;
+    ux += ui * r->xr[i];
+    uv += ui * r->xv[i];
+  }
   out->prn = c->prn;
   out->flags = c->flags;
-  double ux = 0.0, uv = 0.0;
-  for (int i = 0; i < 3; ++i) {
-    ux += out->u_ned[i] * xr[i];
-    uv += out->u_ned[i] * xv[i];
-  }
-  out->z_pr = c->pr - (rho - ON_C * sat.clock) + ux;
-  out->z_prr = c->prr - (rate - ON_C * sat.clock_rate) + uv;
+  const on_wide c_light = ON_W_CONST(ON_C);
+  out->z_pr =
+      (double)on_w_real(on_w_add_r(on_w_sub(pr, on_w_sub(rho, on_w_mul(c_light, sat.clock))), ux));
+  out->z_prr = (double)on_w_real(
+      on_w_add_r(on_w_sub(on_w_d(c->prr), on_w_sub(rate, on_w_mul(c_light, sat.clock_rate))), uv));
   return ON_OK;
 }
 

@@ -3,12 +3,15 @@
 // written out directly with a transcendental call per angle (the firmware's code before the
 // epoch-cost issue): within 1 mm in position, 1 um/s in velocity, 1e-15 s in the clock, over
 // e = 0 .. 0.049, every mean anomaly and +-4 h around toe. The clock-only path agrees exactly.
+// Built twice: the double build, and the float build (firmware_tests_float), whose geometry runs
+// in double-single arithmetic (firmware/src/on_wide.h) and must meet the same tolerances.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
 #include "oscnav/on_ephemeris.h"
+#include "oscnav/on_geodesy.h"
 
 namespace {
 
@@ -140,4 +143,41 @@ TEST(Ephemeris, OneOrbitPerSignalAgreesWithTheTransmitTimeIteration) {
   EXPECT_EQ(on_sat_state_for_signal(&stale, 2086, 504000.0 + 5.0 * 86400.0, &s),
             ON_ERR_EPHEMERIS_STALE);
   EXPECT_EQ(on_sat_state_for_signal(nullptr, 2086, 504000.0, &s), ON_ERR_NULL);
+}
+
+// The receiver's ECEF position and NED rotation (Titterton & Weston 3.66), written out with a
+// libm call per angle: within 0.1 mm (a double-single coordinate holds 6,400 km to ~1e-7 m) and
+// the rotation within 1e-6 (its entries are rounded to the filter's precision in the float
+// build), over every latitude, longitude and heights from -500 m to 20 km.
+TEST(Geodesy, ReceiverPositionAndRotationAgreeWithTheDirectFormulas) {
+  std::mt19937_64 rng(20261219);
+  std::uniform_real_distribution<double> u01(0.0, 1.0);
+  constexpr double kA = 6378137.0, kE2 = 6.69437999014e-3;
+  double worst_pos = 0.0, worst_rot = 0.0;
+  for (int k = 0; k < 4000; ++k) {
+    const double lat = 3.1 * (u01(rng) - 0.5), lon = 6.28 * (u01(rng) - 0.5);
+    const double h = -500.0 + 20500.0 * u01(rng);
+    const double n = kA / std::sqrt(1.0 - kE2 * std::sin(lat) * std::sin(lat));
+    const double ref[3] = {(n + h) * std::cos(lat) * std::cos(lon),
+                           (n + h) * std::cos(lat) * std::sin(lon),
+                           (n * (1.0 - kE2) + h) * std::sin(lat)};
+    const double rot[9] = {-std::sin(lat) * std::cos(lon),
+                           -std::sin(lat) * std::sin(lon),
+                           std::cos(lat),
+                           -std::sin(lon),
+                           std::cos(lon),
+                           0.0,
+                           -std::cos(lat) * std::cos(lon),
+                           -std::cos(lat) * std::sin(lon),
+                           -std::sin(lat)};
+    double ecef[3], c[9];
+    on_geodetic_to_ecef(lat, lon, h, ecef);
+    on_ecef_to_ned(lat, lon, c);
+    for (int i = 0; i < 3; ++i) worst_pos = std::fmax(worst_pos, std::fabs(ecef[i] - ref[i]));
+    for (int i = 0; i < 9; ++i) worst_rot = std::fmax(worst_rot, std::fabs(c[i] - rot[i]));
+  }
+  std::printf("geodetic to ECEF: worst |dpos| %.3g m, |drot| %.3g over 4000 points\n", worst_pos,
+              worst_rot);
+  EXPECT_LT(worst_pos, 1e-4);
+  EXPECT_LT(worst_rot, 1e-6);
 }
