@@ -33,12 +33,44 @@ CFLAGS=("${CPU[@]}" -mthumb -O2 -std=c11 -ffreestanding -fbuiltin -fno-tree-loop
         -Wall -Wextra -Werror -Wshadow -Wvla -Ifirmware/include -Ifirmware/ports/pil -Ifirmware/ports/mps2
         ${DEFS[@]+"${DEFS[@]}"} ${EXTRA[@]+"${EXTRA[@]}"})
 SOURCES=(firmware/src/*.c firmware/ports/mps2/*.c)
+# Up to date: the image is newer than every input (sources, headers, linker script, this script
+# and the stack report) and was built with the same flags from the same file list; then the
+# reports of the last build are printed again and nothing is compiled (`make test` once built).
+INPUTS=(firmware/src/* firmware/include/oscnav/* firmware/ports/mps2/* firmware/ports/pil/*
+        "firmware/ports/$BOARD/"* tools/build_firmware.sh tools/stack_report.py)
+STAMP="$OUT/build_stamp.txt"
+stamp_text=$(printf '%s\n' "$CC" "${CFLAGS[@]}" "${INPUTS[@]}")
+if [ -f "$OUT/oscnav_pil.elf" ] && [ -f "$OUT/size.txt" ] && [ -f "$OUT/stack.txt" ] &&
+   [ -f "$STAMP" ] && [ "$(cat "$STAMP")" = "$stamp_text" ] &&
+   [ -z "$(find "${INPUTS[@]}" -newer "$OUT/oscnav_pil.elf" -print -quit)" ]; then
+  cat "$OUT/size.txt" "$OUT/stack.txt"
+  echo "make firmware: $OUT/oscnav_pil.elf is up to date (map: $OUT/oscnav_pil.map)"
+  exit 0
+fi
+rm -f "$STAMP"
+# The objects compile in parallel, one job per core; any failure fails the build.
+jobs=$(nproc 2> /dev/null || echo 2)
 objs=()
+running=0
+failed=0
 for src in "${SOURCES[@]}"; do
   obj="$OUT/obj/$(basename "${src%.c}").o"
-  "$CC" "${CFLAGS[@]}" -c "$src" -o "$obj"
+  "$CC" "${CFLAGS[@]}" -c "$src" -o "$obj" &
   objs+=("$obj")
+  running=$((running + 1))
+  if [ "$running" -ge "$jobs" ]; then
+    wait -n || failed=1
+    running=$((running - 1))
+  fi
 done
+while [ "$running" -gt 0 ]; do
+  wait -n || failed=1
+  running=$((running - 1))
+done
+if [ "$failed" -ne 0 ]; then
+  echo "make firmware: error: a firmware source did not compile ($FW_TARGET, above)" >&2
+  exit 1
+fi
 "$CC" "${CPU[@]}" -mthumb -nostartfiles \
   -T "firmware/ports/$BOARD/$BOARD.ld" -Wl,--gc-sections -Wl,-Map="$OUT/oscnav_pil.map" \
   "${objs[@]}" -lm -lc -lgcc -o "$OUT/oscnav_pil.elf"
@@ -64,4 +96,5 @@ for src in firmware/src/*.c; do core_objs+=("$OUT/obj/$(basename "${src%.c}").o"
 } > "$OUT/size.txt"
 .venv/bin/python tools/stack_report.py "$OUT/oscnav_pil.elf" "$OUT/obj" > "$OUT/stack.txt"
 cat "$OUT/size.txt" "$OUT/stack.txt"
+printf '%s\n' "$stamp_text" > "$STAMP"
 echo "make firmware: $OUT/oscnav_pil.elf (map: $OUT/oscnav_pil.map)"
