@@ -7,17 +7,32 @@
 
 #define ON_REL_F (-4.442807633e-10) /* [s/m^0.5] IS-GPS-200 20.3.3.3.3.1 */
 
+/* The checks below test the doubles' IEEE bit patterns (on_real_math.h): integer compares with
+ * the answers of the double compares they replace (NaN fails each), where each double compare
+ * would be a soft-float call on the float build's Cortex-M4F, for every channel of every epoch. */
 static int finite_all(const double* v, int n) {
   for (int i = 0; i < n; ++i)
-    if (!isfinite(v[i])) return 0;
+    if (!on_finite_d(v[i])) return 0;
   return 1;
 }
 
 /* |v| <= lim for each of n values. */
 static int within(const double* v, const double* lim, int n) {
   for (int i = 0; i < n; ++i)
-    if (!(fabs(v[i]) <= lim[i])) return 0;
+    if (!on_abs_at_most(v[i], lim[i])) return 0;
   return 1;
+}
+
+/* lo < x < hi for 0 < lo < hi (a negative x's pattern has the sign bit: above hi's). */
+static int in_open(double x, double lo, double hi) {
+  const uint64_t b = on_double_bits(x);
+  return b > on_double_bits(lo) && b < on_double_bits(hi);
+}
+
+/* 0 <= x < hi for hi > 0 (-0 included, as the double compare has it). */
+static int in_from_zero(double x, double hi) {
+  const uint64_t b = on_double_bits(x);
+  return b < on_double_bits(hi) || b == 0x8000000000000000ULL;
 }
 
 #define ON_PI 3.14159265358979323846
@@ -30,11 +45,11 @@ on_status on_ephemeris_check(const on_ephemeris* e) {
   if (!finite_all(v, (int)(sizeof v / sizeof v[0]))) return ON_ERR_BAD_EPHEMERIS;
   if (e->prn < 1 || e->prn > ON_MAX_SV) return ON_ERR_BAD_EPHEMERIS;
   if (e->week < 0 || e->week > 9999) return ON_ERR_BAD_EPHEMERIS;
-  if (e->health < 0 || e->health > 63) return ON_ERR_BAD_EPHEMERIS;             /* 6-bit summary */
-  if (!(e->sqrt_a > 5000.0 && e->sqrt_a < 5400.0)) return ON_ERR_BAD_EPHEMERIS; /* ~20200 km */
-  if (!(e->e >= 0.0 && e->e < 0.05)) return ON_ERR_BAD_EPHEMERIS;               /* GPS: e <= 0.03 */
-  if (!(e->toe >= 0.0 && e->toe < ON_SECONDS_PER_WEEK)) return ON_ERR_BAD_EPHEMERIS;
-  if (!(e->toc >= 0.0 && e->toc < ON_SECONDS_PER_WEEK)) return ON_ERR_BAD_EPHEMERIS;
+  if (e->health < 0 || e->health > 63) return ON_ERR_BAD_EPHEMERIS;     /* 6-bit summary */
+  if (!in_open(e->sqrt_a, 5000.0, 5400.0)) return ON_ERR_BAD_EPHEMERIS; /* ~20200 km */
+  if (!in_from_zero(e->e, 0.05)) return ON_ERR_BAD_EPHEMERIS;           /* GPS: e <= 0.03 */
+  if (!in_from_zero(e->toe, ON_SECONDS_PER_WEEK)) return ON_ERR_BAD_EPHEMERIS;
+  if (!in_from_zero(e->toc, ON_SECONDS_PER_WEEK)) return ON_ERR_BAD_EPHEMERIS;
   /* Every other element within the range its LNAV field can carry (IS-GPS-200 Tables 20-I
    * and 20-III: bits x scale factor), so no accepted ephemeris makes the orbit or the clock
    * absurd: angles +-1 semicircle; delta_n 16 bits x 2^-43 sc/s; IDOT 14 x 2^-43 sc/s;
@@ -63,7 +78,7 @@ on_status on_ephemeris_check(const on_ephemeris* e) {
                         128.0 * 0x1p-55,
                         128.0 * 0x1p-31};
   if (!within(lim_v, lim, (int)(sizeof lim / sizeof lim[0]))) return ON_ERR_BAD_EPHEMERIS;
-  if (!(e->i0 > 0.8 && e->i0 < 1.2)) return ON_ERR_BAD_EPHEMERIS;
+  if (!in_open(e->i0, 0.8, 1.2)) return ON_ERR_BAD_EPHEMERIS;
   return ON_OK;
 }
 
