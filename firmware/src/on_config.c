@@ -26,13 +26,13 @@ int32_t on_config_num_states(const on_config* cfg) {
   return on_config_first_slot(cfg) + on_config_slots(cfg);
 }
 
-double on_config_obliquity(const double u_ned[3]) {
-  double se = -u_ned[2];
-  if (se < 0.0) se = 0.0;
-  if (se > 1.0) se = 1.0;
-  const double e = asin(se) / 3.14159265358979323846; /* semicircles */
-  const double a = 0.53 - e;
-  return 1.0 + 16.0 * a * a * a;
+on_real on_config_obliquity(const double u_ned[3]) {
+  on_real se = -on_real_of_double(u_ned[2]);
+  if (se < ON_R(0.0)) se = ON_R(0.0);
+  if (se > ON_R(1.0)) se = ON_R(1.0);
+  const on_real e = on_asin_r(se) / ON_R(3.14159265358979323846); /* semicircles */
+  const on_real a = ON_R(0.53) - e;
+  return ON_R(1.0) + ON_R(16.0) * a * a * a;
 }
 
 /* The flicker-FM shaping filter the receiver assumes (paper Table 1 states x1f, x2f):

@@ -114,7 +114,7 @@ on_status on_gnss_epoch_in(on_filter* f, const on_gnss_epoch* e) {
   ON_PROFILE_MARK(ON_PROF_UPDATES);
   on_begin_epoch(f);
   f->diag.num_used_prn = num_sel;
-  f->diag.gdop = (on_real)gdop;
+  f->diag.gdop = on_real_of_double(gdop);
   if (f->pending_reanchor) on_filter_reanchor(f, sel, num_sel);
   st = on_filter_follow_selection(f, sel, num_sel);
   if (st != ON_OK) return on_filter_reject(f, on_filter_failure_reason(st), st);

@@ -13,20 +13,20 @@ int32_t on_filter_integrity_prefit(on_filter* f, const int32_t* sel, int32_t num
     const on_geometry* g = &f->geo[sel[k]];
     if (!(g->flags & ON_CH_PR_VALID)) continue;
     on_model_h_pr(&f->cfg, f->n, g->u_ned, on_range_bias_state(f, g->prn), &f->scratch_h);
-    const on_real nu = (on_real)g->z_pr - on_sparse_dot(&f->scratch_h, f->x);
+    const on_real nu = on_real_of_double(g->z_pr) - on_sparse_dot(&f->scratch_h, f->x);
     const on_real sv = on_ud_innovation_variance(
         &f->ud, f->n, &f->scratch_h, on_pr_variance(&f->cfg, g->u_ned), f->scratch_f, f->scratch_v);
     if (!on_finite_r(nu) || !(sv > ON_R(0.0))) continue;
     on_fde_meas* q = &f->work.fde[m++];
     q->prn = g->prn;
     q->s = sv;
-    q->w = nu / (on_real)sqrt((double)sv);
+    q->w = nu / on_sqrt_r(sv);
     q->q = ON_R(0.0);
     q->w_rate = (on_real)NAN;
     if (g->flags & ON_CH_PRR_VALID) {
       on_model_h_prr(&f->cfg, f->n, g->u_ned, f->f_body, &f->scratch_h);
       const on_real rr = f->cfg.r_prr;
-      const on_real nur = (on_real)g->z_prr - on_sparse_dot(&f->scratch_h, f->x);
+      const on_real nur = on_real_of_double(g->z_prr) - on_sparse_dot(&f->scratch_h, f->x);
       const on_real sr = on_ud_innovation_variance(&f->ud, f->n, &f->scratch_h, rr * rr,
                                                    f->scratch_f, f->scratch_v);
       if (on_finite_r(nur) && sr > ON_R(0.0)) q->w_rate = nur / on_sqrt_r(sr);

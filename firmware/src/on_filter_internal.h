@@ -87,7 +87,7 @@ static inline int on_finite_n(const double* v, int n) {
 static inline on_real on_pr_variance(const on_config* cfg, const double u_ned[3]) {
   const on_real r2 = cfg->r_pr * cfg->r_pr;
   if (!cfg->pr_elevation_weight) return r2;
-  on_real se = -(on_real)u_ned[2];
+  on_real se = -on_real_of_double(u_ned[2]);
   if (se < ON_R(0.0349)) se = ON_R(0.0349);
   return ON_R(0.5) * r2 * (ON_R(1.0) + ON_R(1.0) / (se * se));
 }

@@ -136,17 +136,18 @@ static ON_OUT_OF_LINE on_status channel_geometry(const on_filter* f, const on_gn
   for (int i = 0; i < 3; ++i) {
     const on_real ui = cen[3 * i] * on_w_real(u[0]) + cen[3 * i + 1] * on_w_real(u[1]) +
                        cen[3 * i + 2] * on_w_real(u[2]);
-    out->u_ned[i] = (double)ui;
+    out->u_ned[i] = on_double_of_real(ui);
     ux += ui * r->xr[i];
     uv += ui * r->xv[i];
   }
   out->prn = c->prn;
   out->flags = c->flags;
   const on_wide c_light = ON_W_CONST(ON_C);
-  out->z_pr =
-      (double)on_w_real(on_w_add_r(on_w_sub(pr, on_w_sub(rho, on_w_mul(c_light, sat.clock))), ux));
-  out->z_prr = (double)on_w_real(
-      on_w_add_r(on_w_sub(on_w_d(c->prr), on_w_sub(rate, on_w_mul(c_light, sat.clock_rate))), uv));
+  const on_wide z_pr = on_w_add_r(on_w_sub(pr, on_w_sub(rho, on_w_mul(c_light, sat.clock))), ux);
+  const on_wide z_prr =
+      on_w_add_r(on_w_sub(on_w_d(c->prr), on_w_sub(rate, on_w_mul(c_light, sat.clock_rate))), uv);
+  out->z_pr = on_double_of_real(on_w_real(z_pr));
+  out->z_prr = on_double_of_real(on_w_real(z_prr));
   return ON_OK;
 }
 
@@ -179,7 +180,7 @@ int32_t on_filter_usable_channels(on_filter* f, const on_gnss_epoch* e) {
       f->diag.rejected[gst == ON_ERR_EPHEMERIS_STALE ? ON_REJ_EPHEMERIS_STALE : ON_REJ_GEOMETRY]++;
       continue;
     }
-    for (int j = 0; j < 3; ++j) u[m][j] = (on_real)geo[m].u_ned[j];
+    for (int j = 0; j < 3; ++j) u[m][j] = on_real_of_double(geo[m].u_ned[j]);
     ++m;
   }
   return m;

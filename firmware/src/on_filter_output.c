@@ -9,7 +9,8 @@
 /* ---- small 3 x 3 helpers (row-major), in the filter's precision: attitude corrections are
  * small angles and the float's 6e-8 rad is far below any INS attitude error ---- */
 static void dcm_from_euler(const double rpy[3], on_real c[9]) {
-  const on_real r = (on_real)rpy[0], p = (on_real)rpy[1], y = (on_real)rpy[2];
+  const on_real r = on_real_of_double(rpy[0]), p = on_real_of_double(rpy[1]);
+  const on_real y = on_real_of_double(rpy[2]);
   const on_real cr = on_cos_r(r), sr = on_sin_r(r), cp = on_cos_r(p), sp = on_sin_r(p);
   const on_real cy = on_cos_r(y), sy = on_sin_r(y);
   c[0] = cp * cy;
@@ -29,9 +30,9 @@ static void euler_from_dcm(const on_real c[9], double rpy[3]) {
   on_real s = -c[6];
   if (s > ON_R(1.0)) s = ON_R(1.0);
   if (s < -ON_R(1.0)) s = -ON_R(1.0);
-  rpy[0] = (double)on_atan2_r(c[7], c[8]);
-  rpy[1] = (double)on_asin_r(s);
-  rpy[2] = (double)on_atan2_r(c[3], c[0]);
+  rpy[0] = on_double_of_real(on_atan2_r(c[7], c[8]));
+  rpy[1] = on_double_of_real(on_asin_r(s));
+  rpy[2] = on_double_of_real(on_atan2_r(c[3], c[0]));
 }
 
 const on_real* on_filter_body_dcm(on_filter* f, const double rpy[3]) {
@@ -71,7 +72,8 @@ void on_filter_clock_sigma(on_filter* f) {
     const on_real p = c->p[i - ON_S_B][i - ON_S_B];
     f->sol.sigma[i] = p > ON_R(0.0) ? on_sqrt_r(p) : ON_R(0.0);
   }
-  f->sol.sigma_clock_drift = (double)on_sqrt_r(on_clock_output_drift_variance(c, &f->cfg));
+  f->sol.sigma_clock_drift =
+      on_double_of_real(on_sqrt_r(on_clock_output_drift_variance(c, &f->cfg)));
 }
 
 void on_filter_update_sigma(on_filter* f) {
@@ -80,8 +82,8 @@ void on_filter_update_sigma(on_filter* f) {
     f->sol.sigma[i] = p > ON_R(0.0) ? on_sqrt_r(p) : ON_R(0.0);
   }
   for (int i = 0; i < 3; ++i) {
-    f->sol.sigma_pos[i] = (double)f->sol.sigma[ON_S_RN + i];
-    f->sol.sigma_vel[i] = (double)f->sol.sigma[ON_S_VN + i];
+    f->sol.sigma_pos[i] = on_double_of_real(f->sol.sigma[ON_S_RN + i]);
+    f->sol.sigma_vel[i] = on_double_of_real(f->sol.sigma[ON_S_VN + i]);
   }
   on_clock_output_from_ud(&f->clock_out, &f->ud, f->n, f->nb);
   on_filter_clock_sigma(f);
@@ -92,10 +94,10 @@ void on_filter_update_sigma(on_filter* f) {
   if (dop < 0) return;
   int32_t idx[ON_DRIFT_TERMS_MAX];
   const int32_t m = on_drift_terms(f->cfg.kind, dop, 1, idx);
-  double v = 0.0;
+  on_real v = ON_R(0.0);
   for (int32_t a = 0; a < m; ++a)
-    for (int32_t b = 0; b < m; ++b) v += (double)on_ud_covariance(&f->ud, f->n, idx[a], idx[b]);
-  f->sol.sigma_clock_drift = v > 0.0 ? sqrt(v) : 0.0;
+    for (int32_t b = 0; b < m; ++b) v += on_ud_covariance(&f->ud, f->n, idx[a], idx[b]);
+  f->sol.sigma_clock_drift = v > ON_R(0.0) ? on_double_of_real(on_sqrt_r(v)) : 0.0;
 }
 
 /* Between epochs the count that ends at the output time is a new one (one Doppler count or
@@ -136,7 +138,7 @@ void on_filter_update_solution(on_filter* f) {
     for (int j = 0; j < 3; ++j)
       cbn[3 * i + j] = sk[3 * i] * cbp[j] + sk[3 * i + 1] * cbp[3 + j] + sk[3 * i + 2] * cbp[6 + j];
   euler_from_dcm(cbn, o->attitude);
-  o->clock_bias = (double)x[ON_S_B];
+  o->clock_bias = on_double_of_real(x[ON_S_B]);
   /* The frequency over the Doppler count ending now (with a Doppler state; its estimate is
    * 0 between epochs: new_doppler_count), else the smooth frequency d + x1f (+ w). */
   int32_t idx[ON_DRIFT_TERMS_MAX];
@@ -145,12 +147,13 @@ void on_filter_update_solution(on_filter* f) {
   for (int32_t i = 0; i < nd; ++i) drift += x[idx[i]];
   const int32_t gs = on_config_gsens_state(&f->cfg);
   if (gs >= 0) { /* the g-induced frequency at this sample, from the current estimate */
-    const on_real fp[3] = {(on_real)s->f_ned[0], (on_real)s->f_ned[1], (on_real)s->f_ned[2]};
+    const on_real fp[3] = {on_real_of_double(s->f_ned[0]), on_real_of_double(s->f_ned[1]),
+                           on_real_of_double(s->f_ned[2])};
     on_real fb[3];
     on_filter_body_from_platform(on_filter_body_dcm(f, s->attitude), fp, fb);
     for (int k = 0; k < 3; ++k) drift += fb[k] * x[gs + k];
   }
-  o->clock_drift = (double)drift;
+  o->clock_drift = on_double_of_real(drift);
   o->num_states = f->n;
   for (int32_t i = 0; i < f->n; ++i) o->state[i] = x[i];
   int32_t flags = f->diag.num_excluded > 0 ? ON_FLAG_EXCLUDED : 0;

@@ -123,7 +123,7 @@ void on_ss_follow(on_filter* f, const int32_t* sel, int32_t num_sel) {
 
 /* One gated scalar update of sub-filter s (the filter's gate and noise). */
 static void sub_update(on_filter* f, on_subfilter* s, double z, on_real r2) {
-  const on_real nu = (on_real)z - on_sparse_dot(&f->scratch_h, s->x);
+  const on_real nu = on_real_of_double(z) - on_sparse_dot(&f->scratch_h, s->x);
   const on_real sv =
       on_ud_innovation_variance(&s->ud, f->n, &f->scratch_h, r2, f->scratch_f, f->scratch_v);
   if (!on_finite_r(nu) || !(sv > ON_R(0.0)) || nu * nu > f->cfg.gate_chi2 * sv) return;
@@ -202,6 +202,6 @@ void on_ss_protection_levels(on_filter* f, const int32_t* sel, int32_t num_sel) 
     if (v_i > vpl) vpl = v_i;
   }
   f->pl_unavailable = !ok;
-  f->sol.hpl = ok ? (double)hpl : (double)NAN;
-  f->sol.vpl = ok ? (double)vpl : (double)NAN;
+  f->sol.hpl = ok ? on_double_of_real(hpl) : (double)NAN;
+  f->sol.vpl = ok ? on_double_of_real(vpl) : (double)NAN;
 }

@@ -84,15 +84,15 @@ static on_status update_scalar_row(on_filter* f, int32_t prn, int32_t type, cons
   const on_real r2 =
       type == ON_MEAS_PR ? on_pr_variance(&f->cfg, u_ned) : f->cfg.r_prr * f->cfg.r_prr;
   const on_sparse_row* h = &f->scratch_h;
-  const on_real nu = (on_real)z - on_sparse_dot(h, f->x);
+  const on_real nu = on_real_of_double(z) - on_sparse_dot(h, f->x);
   const on_real s = on_ud_innovation_variance(&f->ud, f->n, h, r2, f->scratch_f, f->scratch_v);
   on_diagnostics* d = &f->diag;
   const int32_t k = d->num_meas++;
   *row = k;
   d->meas_prn[k] = prn;
   d->meas_type[k] = type;
-  d->meas_z[k] = (on_real)z;
-  for (int i = 0; i < 3; ++i) d->meas_los[k][i] = (on_real)u_ned[i];
+  d->meas_z[k] = on_real_of_double(z);
+  for (int i = 0; i < 3; ++i) d->meas_los[k][i] = on_real_of_double(u_ned[i]);
   d->innovation[k] = nu;
   d->innovation_sigma[k] = on_sqrt_r(s);
   d->accepted[k] = 0;

@@ -18,14 +18,15 @@ static on_real gravity_from_s2(on_real s2, on_real h) {
 }
 
 void on_local_earth_at(double lat, double h, on_local_earth* e) {
-  const on_real s = on_sin_r((on_real)lat);
+  const on_real lat_r = on_real_of_double(lat), h_r = on_real_of_double(h);
+  const on_real s = on_sin_r(lat_r);
   const on_real d = ON_R(1.0) - (on_real)ON_WGS84_E2 * s * s;
   const on_real sd = on_sqrt_r(d);
   e->sin_lat = s;
-  e->cos_lat = on_cos_r((on_real)lat);
-  e->rm = (on_real)ON_WGS84_A * (ON_R(1.0) - (on_real)ON_WGS84_E2) / (d * sd) + (on_real)h;
-  e->rn = (on_real)ON_WGS84_A / sd + (on_real)h;
-  e->g = gravity_from_s2(s * s, (on_real)h);
+  e->cos_lat = on_cos_r(lat_r);
+  e->rm = (on_real)ON_WGS84_A * (ON_R(1.0) - (on_real)ON_WGS84_E2) / (d * sd) + h_r;
+  e->rn = (on_real)ON_WGS84_A / sd + h_r;
+  e->g = gravity_from_s2(s * s, h_r);
 }
 
 void on_navigation_rates(const on_local_earth* e, const on_real v_ned[3], on_real w_ie[3],

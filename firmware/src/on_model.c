@@ -285,15 +285,15 @@ void on_model_h_pr(const on_config* cfg, int32_t n, const double u[3], int32_t b
   h->col[1] = ON_S_RE;
   h->col[2] = ON_S_H;
   h->col[3] = ON_S_B;
-  h->val[0] = (on_real)u[0];
-  h->val[1] = (on_real)u[1];
-  h->val[2] = (on_real)(-u[2]);
+  h->val[0] = on_real_of_double(u[0]);
+  h->val[1] = on_real_of_double(u[1]);
+  h->val[2] = -on_real_of_double(u[2]);
   h->val[3] = ON_R(1.0);
   /* after the clock phase, ionosphere before the slots: the row stays ascending */
   const int32_t iono = on_config_iono_state(cfg);
   if (iono > ON_S_B && iono < n) {
     h->col[h->nnz] = (uint8_t)iono;
-    h->val[h->nnz++] = (on_real)on_config_obliquity(u);
+    h->val[h->nnz++] = on_config_obliquity(u);
   }
   if (bias_col > ON_S_B && bias_col > iono && bias_col < n) {
     h->col[h->nnz] = (uint8_t)bias_col;
@@ -306,7 +306,7 @@ void on_model_h_prr(const on_config* cfg, int32_t n, const double u[3], const on
   /* z_prr = u . x_v + (the clock frequency: d + x1f (+ w) (+ the count's common clock noise)) */
   for (int32_t q = 0; q < 3; ++q) {
     h->col[q] = (uint8_t)(ON_S_VN + q);
-    h->val[q] = (on_real)u[q];
+    h->val[q] = on_real_of_double(u[q]);
   }
   int32_t idx[ON_DRIFT_TERMS_MAX];
   const int32_t dop = on_config_doppler_state(cfg);

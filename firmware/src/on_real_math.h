@@ -87,6 +87,90 @@ static inline int on_isinf_r(on_real x) {
 }
 #endif
 
+/* A double rounded to the filter's precision (on_real_of_double) and an on_real widened to
+ * double (on_double_of_real): in the float build by their bit patterns, integer operations with
+ * the answers of the casts (round to nearest even, subnormals, Inf and NaN as the casts have
+ * them); the casts themselves in the double build. On the float build's Cortex-M4F each cast
+ * is a soft-float call (__aeabi_d2f, __aeabi_f2d): these sit where the filter meets the API's
+ * double fields on every epoch (lines of sight, residuals, coordinates, the solution). */
+static inline double on_double_of_bits(uint64_t u) {
+  union {
+    uint64_t u;
+    double d;
+  } b;
+  b.u = u;
+  return b.d;
+}
+#ifdef OSCNAV_USE_FLOAT
+static inline float on_float_of_bits(uint32_t u) {
+  union {
+    uint32_t u;
+    float f;
+  } b;
+  b.u = u;
+  return b.f;
+}
+/* The rare cases of on_real_of_double (Inf, NaN, overflow, results below float's normal
+ * range), out of the common path. */
+static inline on_real on_real_of_double_rare(uint64_t b) {
+  const uint32_t sign = (uint32_t)(b >> 32) & 0x80000000u;
+  const int32_t e = (int32_t)((b >> 52) & 0x7ffu);
+  const uint64_t m = b & 0xfffffffffffffULL;
+  if (e == 0x7ff) /* Inf, or NaN kept quiet with its payload's top bits */
+    return on_float_of_bits(sign | 0x7f800000u | (m ? 0x400000u | (uint32_t)(m >> 29) : 0u));
+  const int32_t fe = e - 1023 + 127; /* float's biased exponent */
+  if (fe >= 255) return on_float_of_bits(sign | 0x7f800000u);
+  if (fe < -23) return on_float_of_bits(sign); /* below half the smallest subnormal */
+  /* the significand shifted to the float's 23 fraction bits, or for a float subnormal to
+   * 2^-149 units, rounded to nearest even (a carry moves into the exponent, as it should; the
+   * normal case is the common path's, repeated so that this function stands alone) */
+  const uint64_t full = m | (1ULL << 52);
+  const int32_t shift = fe > 0 ? 29 : 30 - fe; /* 29 .. 53 */
+  const uint64_t rest = full & ((1ULL << shift) - 1u), half = 1ULL << (shift - 1);
+  uint32_t out = (uint32_t)(full >> shift);
+  if (fe > 0) out = ((uint32_t)fe << 23) | (out & 0x7fffffu);
+  if (rest > half || (rest == half && (out & 1u))) out += 1u;
+  return on_float_of_bits(sign | out);
+}
+static inline on_real on_real_of_double(double x) {
+  const uint64_t b = on_double_bits(x);
+  const uint32_t hi = (uint32_t)(b >> 32);
+  const uint32_t fe = ((hi >> 20) & 0x7ffu) - 896u; /* float's biased exponent (wraps if < 0) */
+  if (fe - 1u >= 254u) return on_real_of_double_rare(b); /* not a normal float */
+  /* the top 23 fraction bits, rounded to nearest even on the 29 below; a carry out of the
+   * fraction moves into the exponent, as it should (up to Inf) */
+  const uint32_t lo = (uint32_t)b;
+  uint32_t out = (hi & 0x80000000u) | (fe << 23) | ((hi & 0xfffffu) << 3) | (lo >> 29);
+  const uint32_t rest = lo & 0x1fffffffu;
+  if (rest > 0x10000000u || (rest == 0x10000000u && (out & 1u))) out += 1u;
+  return on_float_of_bits(out);
+}
+/* The rare cases of on_double_of_real (zero, float subnormals, Inf, NaN). */
+static inline double on_double_of_real_rare(uint32_t u) {
+  const uint64_t sign = (uint64_t)(u & 0x80000000u) << 32;
+  uint64_t m = u & 0x7fffffu;
+  if ((u & 0x7f800000u) == 0x7f800000u)
+    return on_double_of_bits(sign | ON_DOUBLE_EXP_BITS | (m << 29));
+  if (m == 0u) return on_double_of_bits(sign);
+  int32_t p = 22; /* a float subnormal m 2^-149: its leading bit p, then normalised */
+  while (p > 0 && !(m >> p)) --p;
+  m = (m << (23 - p)) & 0x7fffffu;
+  return on_double_of_bits(sign | ((uint64_t)(p - 149 + 1023) << 52) | (m << 29));
+}
+static inline double on_double_of_real(on_real x) {
+  const uint32_t u = on_real_bits(x);
+  const uint32_t e = (u >> 23) & 0xffu;
+  if (e - 1u >= 254u) return on_double_of_real_rare(u);
+  /* sign, exponent rebiased by 1023 - 127, fraction: the high word; the fraction's last 3
+   * bits open the low word */
+  const uint32_t hi = (u & 0x80000000u) | ((e + 896u) << 20) | ((u & 0x7fffffu) >> 3);
+  return on_double_of_bits(((uint64_t)hi << 32) | ((uint64_t)(u & 7u) << 29));
+}
+#else
+static inline on_real on_real_of_double(double x) { return x; }
+static inline double on_double_of_real(on_real x) { return x; }
+#endif
+
 /* |x| < limit, |x| <= limit for a finite limit > 0: the patterns of non-negative doubles order
  * like their values, and those of Inf and NaN lie above every finite one, so a non-finite x
  * fails (as fabs(x) < limit does). */

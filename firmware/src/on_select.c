@@ -55,7 +55,7 @@ static on_real gdop_r(const on_real u[][3], const int32_t* idx, int32_t k) {
 }
 
 double on_gdop(const on_real u[][3], const int32_t* idx, int32_t k) {
-  return (double)gdop_r(u, idx, k);
+  return on_double_of_real(gdop_r(u, idx, k));
 }
 
 /* The best-GDOP four (k = 4, the paper's receiver): exactly the subset the exhaustive search
@@ -139,7 +139,7 @@ static on_status best_four(const on_real u[][3], int32_t m, int32_t* sel, double
       }
   }
   if (b.g < ON_R(0.0)) return ON_ERR_NUMERIC;
-  *gdop = (double)b.g;
+  *gdop = on_double_of_real(b.g);
   return ON_OK;
 }
 
@@ -176,6 +176,6 @@ on_status on_select_best_gdop(const on_real u[][3], int32_t m, int32_t k, int32_
   }
   if (best < ON_R(0.0)) return ON_ERR_NUMERIC;
   *num_sel = k;
-  *gdop = (double)best;
+  *gdop = on_double_of_real(best);
   return ON_OK;
 }

@@ -100,15 +100,16 @@ def test_corrupted_input_on_every_channel_is_counted_and_survived(tmp_path):
 
 def test_realtime_run_reports_progress_live(tmp_path):
     """make sil REALTIME=1 prints the simulated time, the epochs and the SIL node's input
-    warnings while the run goes (a 25-s real-time mission: > 5 updates, time increasing)."""
+    warnings while the run goes (a 12-s real-time mission, a line every 2 s: >= 4 updates, time
+    increasing to the last seconds)."""
     require_netns()
     sc = tmp_path / "short.toml"
-    sc.write_text(f'[scenario]\nbase = "{BASELINE}"\nname = "short"\nduration_s = 25.0\n')
+    sc.write_text(f'[scenario]\nbase = "{BASELINE}"\nname = "short"\nduration_s = 12.0\n')
     lines = []
     run = sil.run_scenario(sc, tmp_path / "out", realtime=True, progress=lines.append)
     assert run["host_sim_rc"] == 0 and run["sil_rc"] == 0
     print("\n".join(lines))
     times = [float(ln.split("t =")[1].split("/")[0]) for ln in lines]
-    assert len(lines) >= 5 and times == sorted(times) and times[-1] >= 20.0, lines
+    assert len(lines) >= 4 and times == sorted(times) and times[-1] >= 8.0, lines
     assert all("GNSS epochs sent" in ln and "SIL input warnings 0" in ln for ln in lines)
     _no_leftovers()

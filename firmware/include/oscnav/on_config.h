@@ -225,7 +225,7 @@ int32_t on_config_first_slot(const on_config* cfg);
 
 /* IS-GPS-200 20.3.3.5.2.6 obliquity factor F = 1 + 16 (0.53 - E)^3, E the elevation in
  * semicircles, from the unit line of sight u_ned (sin el = -u_down, floored at 0). */
-double on_config_obliquity(const double u_ned[3]);
+on_real on_config_obliquity(const double u_ned[3]);
 
 #ifdef __cplusplus
 }
