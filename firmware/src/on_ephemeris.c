@@ -23,18 +23,6 @@ static int within(const double* v, const double* lim, int n) {
   return 1;
 }
 
-/* lo < x < hi for 0 < lo < hi (a negative x's pattern has the sign bit: above hi's). */
-static int in_open(double x, double lo, double hi) {
-  const uint64_t b = on_double_bits(x);
-  return b > on_double_bits(lo) && b < on_double_bits(hi);
-}
-
-/* 0 <= x < hi for hi > 0 (-0 included, as the double compare has it). */
-static int in_from_zero(double x, double hi) {
-  const uint64_t b = on_double_bits(x);
-  return b < on_double_bits(hi) || b == 0x8000000000000000ULL;
-}
-
 #define ON_PI 3.14159265358979323846
 
 on_status on_ephemeris_check(const on_ephemeris* e) {
@@ -45,11 +33,11 @@ on_status on_ephemeris_check(const on_ephemeris* e) {
   if (!finite_all(v, (int)(sizeof v / sizeof v[0]))) return ON_ERR_BAD_EPHEMERIS;
   if (e->prn < 1 || e->prn > ON_MAX_SV) return ON_ERR_BAD_EPHEMERIS;
   if (e->week < 0 || e->week > 9999) return ON_ERR_BAD_EPHEMERIS;
-  if (e->health < 0 || e->health > 63) return ON_ERR_BAD_EPHEMERIS;     /* 6-bit summary */
-  if (!in_open(e->sqrt_a, 5000.0, 5400.0)) return ON_ERR_BAD_EPHEMERIS; /* ~20200 km */
-  if (!in_from_zero(e->e, 0.05)) return ON_ERR_BAD_EPHEMERIS;           /* GPS: e <= 0.03 */
-  if (!in_from_zero(e->toe, ON_SECONDS_PER_WEEK)) return ON_ERR_BAD_EPHEMERIS;
-  if (!in_from_zero(e->toc, ON_SECONDS_PER_WEEK)) return ON_ERR_BAD_EPHEMERIS;
+  if (e->health < 0 || e->health > 63) return ON_ERR_BAD_EPHEMERIS;        /* 6-bit summary */
+  if (!on_in_open(e->sqrt_a, 5000.0, 5400.0)) return ON_ERR_BAD_EPHEMERIS; /* ~20200 km */
+  if (!on_in_from_zero(e->e, 0.05)) return ON_ERR_BAD_EPHEMERIS;           /* GPS: e <= 0.03 */
+  if (!on_in_from_zero(e->toe, ON_SECONDS_PER_WEEK)) return ON_ERR_BAD_EPHEMERIS;
+  if (!on_in_from_zero(e->toc, ON_SECONDS_PER_WEEK)) return ON_ERR_BAD_EPHEMERIS;
   /* Every other element within the range its LNAV field can carry (IS-GPS-200 Tables 20-I
    * and 20-III: bits x scale factor), so no accepted ephemeris makes the orbit or the clock
    * absurd: angles +-1 semicircle; delta_n 16 bits x 2^-43 sc/s; IDOT 14 x 2^-43 sc/s;
@@ -78,7 +66,7 @@ on_status on_ephemeris_check(const on_ephemeris* e) {
                         128.0 * 0x1p-55,
                         128.0 * 0x1p-31};
   if (!within(lim_v, lim, (int)(sizeof lim / sizeof lim[0]))) return ON_ERR_BAD_EPHEMERIS;
-  if (!in_open(e->i0, 0.8, 1.2)) return ON_ERR_BAD_EPHEMERIS;
+  if (!on_in_open(e->i0, 0.8, 1.2)) return ON_ERR_BAD_EPHEMERIS;
   return ON_OK;
 }
 

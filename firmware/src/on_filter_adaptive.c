@@ -12,26 +12,27 @@ on_status on_filter_adapt_frequency(on_filter* f, const int32_t* sel, int32_t nu
   on_diagnostics* d = &f->diag;
   d->freq_test = ON_R(0.0);
   d->freq_alarm = 0;
-  double u_mean[3] = {0.0, 0.0, 0.0}, z_mean = 0.0;
+  on_real u_sum[3] = {ON_R(0.0), ON_R(0.0), ON_R(0.0)}, z_sum = ON_R(0.0);
   int32_t m = 0;
   for (int32_t k = 0; k < num_sel; ++k) {
     const on_geometry* g = &f->geo[sel[k]];
     if (!(g->flags & ON_CH_PRR_VALID) || on_fde_excluded(&f->fde, g->prn)) continue;
-    for (int i = 0; i < 3; ++i) u_mean[i] += g->u_ned[i];
-    z_mean += g->z_prr;
+    for (int i = 0; i < 3; ++i) u_sum[i] += on_real_of_double(g->u_ned[i]);
+    z_sum += on_real_of_double(g->z_prr);
     ++m;
   }
   if (m == 0) return ON_OK;
-  for (int i = 0; i < 3; ++i) u_mean[i] /= (double)m;
-  z_mean /= (double)m;
+  double u_mean[3];
+  for (int i = 0; i < 3; ++i) u_mean[i] = on_double_of_real(u_sum[i] / (on_real)m);
+  const on_real z_mean = z_sum / (on_real)m;
   /* the mean row: the velocity part is the mean line of sight, the clock part is shared */
   on_model_h_prr(&f->cfg, f->n, u_mean, f->f_body, &f->scratch_h);
-  const on_real nu = (on_real)z_mean - on_sparse_dot(&f->scratch_h, f->x);
+  const on_real nu = z_mean - on_sparse_dot(&f->scratch_h, f->x);
   const on_real r2 = f->cfg.r_prr * f->cfg.r_prr / (on_real)m;
   const on_real sv =
       on_ud_innovation_variance(&f->ud, f->n, &f->scratch_h, r2, f->scratch_f, f->scratch_v);
   if (!on_finite_r(nu) || !(sv > ON_R(0.0))) return ON_OK; /* no statistic this epoch */
-  d->freq_test = nu / (on_real)sqrt((double)sv);
+  d->freq_test = nu / on_sqrt_r(sv);
   d->freq_alarm =
       on_cusum_step(&f->freq_cusum, d->freq_test, f->cfg.adapt_drift, f->cfg.adapt_threshold);
   d->freq_cusum = on_cusum_value(&f->freq_cusum);

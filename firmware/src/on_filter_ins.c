@@ -41,11 +41,12 @@ static on_status check_ins_values(const on_ins_sample* s, on_reject_reason* why)
 /* Horizontal and vertical distance [m] between two INS positions (flat-Earth, enough to tell
  * a discontinuity from motion), in on_real: in float the latitude and height differences of the
  * rounded coordinates are within 0.4 m and 8 mm (an ulp of 1.5 rad and of 100 km), far inside
- * the test's ON_INS_TRACK_SLACK_M; the longitude difference is wrapped in double. */
+ * the test's ON_INS_TRACK_SLACK_M; the longitude difference is formed and wrapped in on_wide. */
 static on_real ins_distance(const on_ins_fix* a, const on_local_earth* le, const on_ins_sample* b) {
-  const on_real dn = ((on_real)b->lat - (on_real)a->lat) * le->rm;
-  const on_real de = (on_real)on_wrap_lon(b->lon - a->lon) * le->rn * le->cos_lat;
-  const on_real dh = (on_real)b->h - (on_real)a->h;
+  const on_real dn = (on_real_of_double(b->lat) - on_real_of_double(a->lat)) * le->rm;
+  const on_real dlon = on_w_real(on_wrap_lon_w(on_w_sub(on_w_d(b->lon), on_w_d(a->lon))));
+  const on_real de = dlon * le->rn * le->cos_lat;
+  const on_real dh = on_real_of_double(b->h) - on_real_of_double(a->h);
   return on_sqrt_r(dn * dn + de * de + dh * dh);
 }
 

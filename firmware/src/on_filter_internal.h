@@ -18,6 +18,7 @@
 #include <math.h>
 
 #include "on_real_math.h"
+#include "on_wide.h"
 #include "oscnav/on_filter.h"
 
 #ifdef __cplusplus
@@ -71,6 +72,15 @@ static inline double on_wrap_lon(double lon) {
   if (on_abs_below(lon, ON_PI)) return lon; /* the usual case, without a double compare */
   for (int i = 0; i < 4 && lon >= ON_PI; ++i) lon -= 2.0 * ON_PI;
   for (int i = 0; i < 4 && lon < -ON_PI; ++i) lon += 2.0 * ON_PI;
+  return lon;
+}
+
+/* on_wrap_lon in on_wide (on_wide.h: double in the double build, where it is on_wrap_lon). */
+static inline on_wide on_wrap_lon_w(on_wide lon) {
+  for (int i = 0; i < 4 && on_w_real(lon) >= (on_real)ON_PI; ++i)
+    lon = on_w_sub(lon, ON_W_CONST(2.0 * ON_PI));
+  for (int i = 0; i < 4 && on_w_real(lon) < -(on_real)ON_PI; ++i)
+    lon = on_w_add(lon, ON_W_CONST(2.0 * ON_PI));
   return lon;
 }
 

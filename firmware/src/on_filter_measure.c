@@ -10,12 +10,12 @@
 on_status on_filter_validate_epoch(const on_filter* f, const on_gnss_epoch* e,
                                    on_reject_reason* why) {
   *why = ON_REJ_RANGE;
-  if (!isfinite(e->rx_tow)) {
+  if (!on_finite_d(e->rx_tow)) {
     *why = ON_REJ_NONFINITE;
     return ON_ERR_NONFINITE;
   }
   if (e->num_channels < 0 || e->num_channels > ON_MAX_CHANNELS || e->rx_week < 0 ||
-      e->rx_week > ON_LIM_WEEK_MAX || e->rx_tow < 0.0 || e->rx_tow >= ON_SECONDS_PER_WEEK)
+      e->rx_week > ON_LIM_WEEK_MAX || !on_in_from_zero(e->rx_tow, ON_SECONDS_PER_WEEK))
     return ON_ERR_RANGE;
   for (int32_t i = 0; i < e->num_channels; ++i) {
     const on_channel* c = &e->ch[i];
@@ -24,8 +24,9 @@ on_status on_filter_validate_epoch(const on_filter* f, const on_gnss_epoch* e,
       *why = ON_REJ_NONFINITE;
       return ON_ERR_NONFINITE;
     }
-    if (c->prn < 1 || c->prn > ON_MAX_SV || c->pr < ON_LIM_PR_MIN_M || c->pr > ON_LIM_PR_MAX_M ||
-        fabs(c->prr) > ON_LIM_PRR_MPS || c->cn0 < 0.0 || c->cn0 > ON_LIM_CN0_MAX_DBHZ)
+    if (c->prn < 1 || c->prn > ON_MAX_SV ||
+        !on_in_closed(c->pr, ON_LIM_PR_MIN_M, ON_LIM_PR_MAX_M) ||
+        !on_abs_at_most(c->prr, ON_LIM_PRR_MPS) || !on_in_zero_to(c->cn0, ON_LIM_CN0_MAX_DBHZ))
       return ON_ERR_RANGE;
     for (int32_t j = 0; j < i; ++j)
       if (e->ch[j].prn == c->prn) {
@@ -37,7 +38,7 @@ on_status on_filter_validate_epoch(const on_filter* f, const on_gnss_epoch* e,
     *why = ON_REJ_TIME_BACKWARDS;
     return ON_ERR_TIME_BACKWARDS;
   }
-  if (fabs((double)on_time_diff_us(e->utime, f->ins.utime)) * 1e-6 > (double)f->cfg.max_epoch_lag) {
+  if (on_span_exceeds(on_abs_us(on_time_diff_us(e->utime, f->ins.utime)), f->cfg.max_epoch_lag)) {
     *why = ON_REJ_TIME_GAP;
     return ON_ERR_TIME_GAP;
   }
@@ -64,14 +65,6 @@ typedef struct {
   on_real cen[9];       /* [-] ECEF-to-NED rotation at the corrected position */
 } receiver_geometry;
 
-/* Longitude into [-pi, pi) (the INS keeps it there; the correction can step across). */
-static on_wide wrap_lon(on_wide lon) {
-  const on_real l = on_w_real(lon);
-  if (l >= (on_real)ON_PI) return on_w_sub(lon, ON_W_CONST(2.0 * ON_PI));
-  if (l < -(on_real)ON_PI) return on_w_add(lon, ON_W_CONST(2.0 * ON_PI));
-  return lon;
-}
-
 static ON_OUT_OF_LINE void receiver_at_epoch(on_filter* f, receiver_geometry* r) {
   const on_ins_sample* s = &f->ins;
   const on_local_earth* le = on_filter_local_earth(f, s->lat, s->h);
@@ -79,7 +72,7 @@ static ON_OUT_OF_LINE void receiver_at_epoch(on_filter* f, receiver_geometry* r)
   r->xr[2] = -f->x[ON_S_H];
   for (int i = 0; i < 3; ++i) r->xv[i] = f->x[ON_S_VN + i];
   const on_wide lat = on_w_sub_r(on_w_d(s->lat), r->xr[0] / le->rm);
-  const on_wide lon = wrap_lon(on_w_sub_r(on_w_d(s->lon), r->xr[1] / (le->rn * le->cos_lat)));
+  const on_wide lon = on_wrap_lon_w(on_w_sub_r(on_w_d(s->lon), r->xr[1] / (le->rn * le->cos_lat)));
   on_geodetic_trig t;
   on_geodetic_trig_at(lat, lon, &t);
   on_geodetic_to_ecef_w(&t, on_w_add_r(on_w_d(s->h), r->xr[2]), r->ru);

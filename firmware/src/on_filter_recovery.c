@@ -5,15 +5,15 @@
 #include "on_filter_internal.h"
 
 /* Median of n <= ON_MAX_CHANNELS values (insertion sort of a copy). */
-static double median_of(const double* v, int32_t n) {
-  double w[ON_MAX_CHANNELS] = {0.0};
-  if (n <= 0 || n > ON_MAX_CHANNELS) return 0.0;
+static on_real median_of(const on_real* v, int32_t n) {
+  on_real w[ON_MAX_CHANNELS] = {ON_R(0.0)};
+  if (n <= 0 || n > ON_MAX_CHANNELS) return ON_R(0.0);
   for (int32_t i = 0; i < n; ++i) {
     int32_t j = i;
     for (; j > 0 && w[j - 1] > v[i]; --j) w[j] = w[j - 1];
     w[j] = v[i];
   }
-  return (n % 2) ? w[n / 2] : 0.5 * (w[n / 2 - 1] + w[n / 2]);
+  return (n % 2) ? w[n / 2] : ON_R(0.5) * (w[n / 2 - 1] + w[n / 2]);
 }
 
 static int is_nav_state(int32_t i) {
@@ -27,16 +27,16 @@ static int is_nav_state(int32_t i) {
  * biases) keep their estimate and at least their initial sigma; all correlations are dropped
  * (U = I). Needs 4 pseudo-ranges; otherwise it stays pending. */
 void on_filter_reanchor(on_filter* f, const int32_t* sel, int32_t num_sel) {
-  double zb[ON_MAX_CHANNELS], zd[ON_MAX_CHANNELS];
+  on_real zb[ON_MAX_CHANNELS], zd[ON_MAX_CHANNELS];
   int32_t nb = 0, nd = 0;
   for (int32_t k = 0; k < num_sel; ++k) {
     const on_geometry* g = &f->geo[sel[k]];
-    if (g->flags & ON_CH_PR_VALID) zb[nb++] = g->z_pr;
-    if (g->flags & ON_CH_PRR_VALID) zd[nd++] = g->z_prr;
+    if (g->flags & ON_CH_PR_VALID) zb[nb++] = on_real_of_double(g->z_pr);
+    if (g->flags & ON_CH_PRR_VALID) zd[nd++] = on_real_of_double(g->z_prr);
   }
   if (nb < 4) return;
-  double scale = 1.0;
-  for (int32_t l = 0; l < f->reanchor_level && l < ON_REANCHOR_MAX_LEVEL; ++l) scale *= 4.0;
+  on_real scale = ON_R(1.0); /* 4^level: exact */
+  for (int32_t l = 0; l < f->reanchor_level && l < ON_REANCHOR_MAX_LEVEL; ++l) scale *= ON_R(4.0);
   on_real sigma[ON_MAX_STATES];
   for (int32_t i = 0; i < f->n; ++i) {
     if (i >= f->nb) { /* g-sensitivity, ionosphere, range biases: their prior (slots keep their
@@ -45,17 +45,17 @@ void on_filter_reanchor(on_filter* f, const int32_t* sel, int32_t num_sel) {
       f->x[i] = ON_R(0.0);
       continue;
     }
-    const double p0 = (double)f->cfg.p0_sigma[i];
+    const on_real p0 = f->cfg.p0_sigma[i];
     if (is_nav_state(i)) {
-      sigma[i] = (on_real)(p0 * scale);
+      sigma[i] = p0 * scale;
       f->x[i] = ON_R(0.0);
     } else {
-      const double var = (double)on_ud_variance(&f->ud, f->n, i);
-      sigma[i] = (on_real)(var > p0 * p0 ? sqrt(var) : p0);
+      const on_real var = on_ud_variance(&f->ud, f->n, i);
+      sigma[i] = var > p0 * p0 ? on_sqrt_r(var) : p0;
     }
   }
-  f->x[ON_S_B] = (on_real)median_of(zb, nb);
-  if (nd > 0) f->x[ON_S_D] = (on_real)median_of(zd, nd);
+  f->x[ON_S_B] = median_of(zb, nb);
+  if (nd > 0) f->x[ON_S_D] = median_of(zd, nd);
   on_ud_init_diag(&f->ud, f->n, sigma);
   on_ss_clear(f); /* the sub-filters start again from the re-anchored filter */
   for (int32_t i = 0; i < f->n; ++i) {

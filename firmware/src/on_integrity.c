@@ -39,16 +39,16 @@ static on_real window_statistic(on_fde_state* st, int32_t k, int32_t c, int32_t 
   st->w[k][c][st->head[k][c]] = (float)w;
   st->head[k][c] = (int8_t)((st->head[k][c] + 1) % window);
   if (st->count[k][c] < window) st->count[k][c]++;
-  double sum = 0.0, best = 0.0;
+  on_real sum = ON_R(0.0), best = ON_R(0.0); /* a window of unit-variance terms: float is ample */
   int32_t j_slot = st->head[k][c];
   for (int32_t j = 1; j <= st->count[k][c]; ++j) { /* newest first */
     j_slot = (j_slot + window - 1) % window;
-    sum += (double)st->w[k][c][j_slot];
-    const double q = sum / sqrt((double)j);
-    if (fabs(q) > fabs(best)) best = q;
+    sum += (on_real)st->w[k][c][j_slot];
+    const on_real q = sum / on_sqrt_r((on_real)j);
+    if (on_fabs_r(q) > on_fabs_r(best)) best = q;
   }
-  *full = st->count[k][c] == window ? (on_real)fabs(sum / sqrt((double)window)) : ON_R(1e30);
-  return (on_real)best;
+  *full = st->count[k][c] == window ? on_fabs_r(sum / on_sqrt_r((on_real)window)) : ON_R(1e30);
+  return best;
 }
 
 /* Frees the slots of satellites not measured this epoch and gives new satellites a free

@@ -187,4 +187,39 @@ static inline int on_positive_at_most(double x, double limit) {
   return on_double_bits(x) - 1u < on_double_bits(limit);
 }
 
+/* lo < x < hi and lo <= x <= hi for finite 0 < lo < hi (a negative x's pattern has the sign bit
+ * set: above hi's; NaN's lie above Inf's); 0 <= x < hi and 0 <= x <= hi for a finite hi > 0, -0
+ * included (as the double compares have it). */
+static inline int on_in_open(double x, double lo, double hi) {
+  const uint64_t b = on_double_bits(x);
+  return b > on_double_bits(lo) && b < on_double_bits(hi);
+}
+static inline int on_in_closed(double x, double lo, double hi) {
+  const uint64_t b = on_double_bits(x);
+  return b >= on_double_bits(lo) && b <= on_double_bits(hi);
+}
+static inline int on_in_from_zero(double x, double hi) {
+  const uint64_t b = on_double_bits(x);
+  return b < on_double_bits(hi) || b == 0x8000000000000000ULL;
+}
+static inline int on_in_zero_to(double x, double hi) {
+  const uint64_t b = on_double_bits(x);
+  return b <= on_double_bits(hi) || b == 0x8000000000000000ULL;
+}
+
+/* span > limit [s] for a span of microseconds: in the double build the double expression it
+ * replaces (span 1e-6 > limit), in the float build in float (the Cortex-M4F's soft-float double
+ * multiply and compare avoided; the decision moves only within a float's rounding of the span,
+ * 6e-8 of it). on_abs_us: |span| (INT64_MIN saturates). */
+static inline int on_span_exceeds(int64_t span_us, on_real limit_s) {
+#ifdef OSCNAV_USE_FLOAT
+  return (float)span_us * 1e-6f > limit_s;
+#else
+  return (double)span_us * 1e-6 > limit_s;
+#endif
+}
+static inline int64_t on_abs_us(int64_t span_us) {
+  return span_us >= 0 ? span_us : (span_us == INT64_MIN ? INT64_MAX : -span_us);
+}
+
 #endif

@@ -150,8 +150,9 @@ on_status on_select_best_gdop(const on_real u[][3], int32_t m, int32_t k, int32_
   if (m <= k) {
     for (int32_t i = 0; i < m; ++i) sel[i] = i;
     *num_sel = m;
-    *gdop = on_gdop(u, sel, m);
-    return *gdop > 0.0 ? ON_OK : ON_ERR_NUMERIC;
+    const on_real g = gdop_r(u, sel, m);
+    *gdop = on_double_of_real(g);
+    return g > ON_R(0.0) ? ON_OK : ON_ERR_NUMERIC;
   }
   if (k == 4) {
     const on_status st = best_four(u, m, sel, gdop);
