@@ -62,25 +62,24 @@ static void clock_output_step(on_clock_output* o, int nc) {
     clock_output_step_n(o, NC);
 }
 
-on_status on_clock_output_propagate(on_clock_output* o, const on_config* cfg, double dt,
+on_status on_clock_output_propagate(on_clock_output* o, const on_config* cfg, on_real dt,
                                     on_clock_scratch* c) {
   if (!o || !cfg || !c) return ON_ERR_NULL;
   /* A bridged INS gap goes in equal sub-steps of at most ON_CLOCK_STEP_MAX_S, as the filter's
    * own time update does: the Van Loan exponential of a long step loses the flicker poles. An
    * INS interval (0 < dt <= the step) is one step of dt, told by an integer compare. */
   int32_t steps = 1;
-  double h = dt;
-  if (!on_positive_at_most(dt, ON_CLOCK_STEP_MAX_S)) {
-    if (!(dt > 0.0) || !isfinite(dt)) return ON_ERR_RANGE;
-    const double steps_d = ceil(dt / ON_CLOCK_STEP_MAX_S);
-    if (steps_d > (double)ON_CLOCK_SUBSTEPS_MAX) return ON_ERR_RANGE;
+  on_real h = dt;
+  if (!(dt > ON_R(0.0) && dt <= (on_real)ON_CLOCK_STEP_MAX_S)) {
+    if (!(dt > ON_R(0.0)) || !on_finite_r(dt)) return ON_ERR_RANGE;
+    const on_real steps_d = on_ceil_r(dt / (on_real)ON_CLOCK_STEP_MAX_S);
+    if (steps_d > (on_real)ON_CLOCK_SUBSTEPS_MAX) return ON_ERR_RANGE;
     steps = (int32_t)steps_d;
-    h = dt / (double)steps;
+    h = dt / (on_real)steps;
   }
-  /* the cached step when h is bitwise the same (h > 0, so step_dt > 0 and |h - step_dt| = 0):
-   * an integer compare instead of three double operations at every INS sample */
-  if (on_double_bits(h) != on_double_bits(o->step_dt) &&
-      (!(o->step_dt > 0.0) || fabs(h - o->step_dt) > ON_CLOCK_STEP_RTOL * o->step_dt)) {
+  /* the cached step when h is bitwise the same (h > 0, so step_dt > 0 and |h - step_dt| = 0) */
+  if (h != o->step_dt && (!(o->step_dt > ON_R(0.0)) ||
+                          on_fabs_r(h - o->step_dt) > (on_real)ON_CLOCK_STEP_RTOL * o->step_dt)) {
     const on_status st = on_model_clock_step(cfg, h, o->phi, o->qd, c);
     if (st != ON_OK) return st;
     o->step_dt = h;

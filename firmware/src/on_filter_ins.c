@@ -25,8 +25,9 @@ static on_status check_ins_values(const on_ins_sample* s, on_reject_reason* why)
     return ON_ERR_NONFINITE;
   }
   int ok = on_abs_below(s->lat, ON_LAT_LIMIT) &&
-           on_abs_at_most(s->lon, ON_LIM_LON_TURNS * 2.0 * ON_PI) && s->h > ON_LIM_H_MIN_M &&
-           s->h < ON_LIM_H_MAX_M && on_abs_below(s->baro_alt, ON_LIM_H_MAX_M);
+           on_abs_at_most(s->lon, ON_LIM_LON_TURNS * 2.0 * ON_PI) &&
+           on_in_open_across_zero(s->h, ON_LIM_H_MIN_M, ON_LIM_H_MAX_M) &&
+           on_abs_below(s->baro_alt, ON_LIM_H_MAX_M);
   for (int i = 0; i < 3; ++i)
     ok = ok && on_abs_below(s->v_ned[i], ON_LIM_SPEED_MPS) &&
          on_abs_below(s->f_ned[i], ON_LIM_FORCE_MPS2) &&
@@ -53,9 +54,8 @@ static on_real ins_distance(const on_ins_fix* a, const on_local_earth* le, const
 /* 1 if b is reachable from a (le: the local Earth at a) in dt [s] at the configured INS
  * speed limit (+ the slack). */
 static int ins_continuous(const on_filter* f, const on_ins_fix* a, const on_local_earth* le,
-                          const on_ins_sample* b, double dt) {
-  return ins_distance(a, le, b) <=
-         f->cfg.max_ins_speed * (on_real)dt + (on_real)ON_INS_TRACK_SLACK_M;
+                          const on_ins_sample* b, on_real dt) {
+  return ins_distance(a, le, b) <= f->cfg.max_ins_speed * dt + (on_real)ON_INS_TRACK_SLACK_M;
 }
 
 #define ON_JUMP_CONFIRM 3 /* [-] consecutive consistent samples that confirm a discontinuity */
@@ -72,23 +72,22 @@ static on_status validate_ins(on_filter* f, const on_ins_sample* s, on_reject_re
   *timing = ON_INS_NEXT;
   if (!f->have_ins) return ON_OK;
   const int64_t dt_us = on_time_diff_us(s->utime, f->ins.utime);
-  const double dt = (double)dt_us * 1e-6;
-  if (dt_us <= 0 && -dt <= (double)f->cfg.max_ins_backstep) { /* duplicate or out of order */
+  const on_real dt = on_seconds_of_us(dt_us);
+  if (dt_us <= 0 && -dt <= f->cfg.max_ins_backstep) { /* duplicate or out of order */
     *why = ON_REJ_TIME_BACKWARDS;
     return ON_ERR_TIME_BACKWARDS;
   }
-  const on_real dt_r = (on_real)dt; /* against the limits in their own precision */
-  const int time_jump = dt_us <= 0 || dt_r > f->cfg.max_coast_s;
+  const int time_jump = dt_us <= 0 || dt > f->cfg.max_coast_s;
   if (!time_jump) {
-    if (dt_r > f->cfg.max_ins_gap) *timing = ON_INS_GAP;
+    if (dt > f->cfg.max_ins_gap) *timing = ON_INS_GAP;
     const on_ins_fix last = {f->ins.utime, f->ins.lat, f->ins.lon, f->ins.h};
     if (ins_continuous(f, &last, on_filter_local_earth(f, last.lat, last.h), s, dt)) {
       f->jump_count = 0;
       return ON_OK;
     }
   }
-  const double dt_c = (double)on_time_diff_us(s->utime, f->jump_candidate.utime) * 1e-6;
-  int confirms = f->jump_count > 0 && dt_c > 0.0 && dt_c <= (double)f->cfg.max_ins_gap;
+  const on_real dt_c = on_seconds_of_us(on_time_diff_us(s->utime, f->jump_candidate.utime));
+  int confirms = f->jump_count > 0 && dt_c > ON_R(0.0) && dt_c <= f->cfg.max_ins_gap;
   if (confirms) { /* the candidate's own local Earth (not the filter's cache: rare) */
     on_local_earth le;
     on_local_earth_at(f->jump_candidate.lat, f->jump_candidate.h, &le);
@@ -127,23 +126,26 @@ static void euler_step(on_filter* f, const on_real* xd, on_real h) {
 
 /* The output state across dt [s] by Euler steps (<= 1 s each) of the model's own continuous
  * error dynamics F (on_model_f_build / on_model_f_apply), frozen at sample s. */
-static on_status propagate_output(on_filter* f, const on_ins_sample* s, double dt) {
+static on_status propagate_output(on_filter* f, const on_ins_sample* s, on_real dt) {
   /* one step at the INS rate (ceil(dt / 1 s) = 1 for 0 < dt <= 1 s, without the division) */
-  int32_t steps =
-      on_positive_at_most(dt, ON_OUT_STEP_MAX_S) ? 1 : (int32_t)ceil(dt / ON_OUT_STEP_MAX_S);
+  int32_t steps = dt > ON_R(0.0) && dt <= (on_real)ON_OUT_STEP_MAX_S
+                      ? 1
+                      : (int32_t)on_ceil_r(dt / (on_real)ON_OUT_STEP_MAX_S);
   if (steps < 1) steps = 1;
   if (steps > 4000) steps = 4000; /* dt <= max_coast_s <= 3600 s */
   on_model_context ctx = {s->lat,
                           s->h,
-                          {(on_real)s->v_ned[0], (on_real)s->v_ned[1], (on_real)s->v_ned[2]},
-                          {(on_real)s->f_ned[0], (on_real)s->f_ned[1], (on_real)s->f_ned[2]},
+                          {on_real_of_double(s->v_ned[0]), on_real_of_double(s->v_ned[1]),
+                           on_real_of_double(s->v_ned[2])},
+                          {on_real_of_double(s->f_ned[0]), on_real_of_double(s->f_ned[1]),
+                           on_real_of_double(s->f_ned[2])},
                           {ON_R(0.0), ON_R(0.0), ON_R(0.0)},
                           on_filter_local_earth(f, s->lat, s->h)};
   if (on_config_gsens_state(&f->cfg) >= 0)
     on_filter_body_from_platform(on_filter_body_dcm(f, s->attitude), ctx.f_ned, ctx.f_body);
   on_f_rows* fr = &f->work.model.f; /* epoch scratch, not live between calls */
   if (on_model_f_build(&f->cfg, &ctx, fr) != ON_OK) return ON_ERR_NUMERIC; /* F row overflow */
-  const on_real h = steps == 1 ? (on_real)dt : (on_real)(dt / (double)steps);
+  const on_real h = steps == 1 ? dt : dt / (on_real)steps;
   on_real xd[ON_MAX_STATES];
   for (int32_t k = 0; k < steps; ++k) {
     on_model_f_apply(&f->cfg, f->n, fr, f->x_out, xd);
@@ -175,11 +177,11 @@ on_status on_ins_sample_in(on_filter* f, const on_ins_sample* s) {
     f->epoch_utime = s->utime; /* P0 holds at the first INS sample */
   } else if (timing == ON_INS_JUMP) {
     const int64_t dt_us = on_time_diff_us(s->utime, f->ins.utime);
-    if (dt_us <= 0 || (double)dt_us * 1e-6 > (double)f->cfg.max_coast_s)
+    if (dt_us <= 0 || on_span_exceeds(dt_us, f->cfg.max_coast_s))
       f->diag.events[ON_EVT_TIME_JUMP]++;
     restart_time(f, s);
   } else {
-    const double dt = (double)on_time_diff_us(s->utime, f->ins.utime) * 1e-6;
+    const on_real dt = on_seconds_of_us(on_time_diff_us(s->utime, f->ins.utime));
     ON_PROFILE_MARK(ON_PROF_INS_STATE);
     if (propagate_output(f, s, dt) != ON_OK)
       return on_filter_reject(f, ON_REJ_NUMERIC, ON_ERR_NUMERIC);
@@ -193,7 +195,7 @@ on_status on_ins_sample_in(on_filter* f, const on_ins_sample* s) {
       f->recover_epochs = ON_RECOVER_EPOCHS;
     }
   }
-  for (int i = 0; i < 3; ++i) f->f_sum[i] += (on_real)s->f_ned[i];
+  for (int i = 0; i < 3; ++i) f->f_sum[i] += on_real_of_double(s->f_ned[i]);
   f->f_count++;
   f->ins = *s; /* the accepted sample, its longitude wrapped */
   f->ins.lon = on_wrap_lon(s->lon);

@@ -67,11 +67,26 @@ static inline int64_t on_time_diff_us(int64_t b, int64_t a) {
   return b - a;
 }
 
-/* Longitude into [-pi, pi) (the input is bounded, so one or two turns at most). */
+/* lon + turns 2 pi [rad], turns = +-1: in the float build by two exact-rounding additions of
+ * 2 pi's two float parts (on_double_add_real: no soft-float; within 1e-15 rad of the double
+ * sum's), in the double build the double sum. */
+static inline double on_add_turn(double lon, int turns) {
+#ifdef OSCNAV_USE_FLOAT
+  const float hi = (float)(2.0 * ON_PI), lo = (float)(2.0 * ON_PI - (double)hi);
+  return on_double_add_real(on_double_add_real(lon, (float)turns * hi), (float)turns * lo);
+#else
+  return turns > 0 ? lon + 2.0 * ON_PI : lon - 2.0 * ON_PI;
+#endif
+}
+
+/* Longitude into [-pi, pi) (the input is bounded, so one or two turns at most); the compares on
+ * the bit patterns (lon >= pi: sign clear and |lon| >= pi; lon < -pi: sign set, |lon| > pi). */
 static inline double on_wrap_lon(double lon) {
-  if (on_abs_below(lon, ON_PI)) return lon; /* the usual case, without a double compare */
-  for (int i = 0; i < 4 && lon >= ON_PI; ++i) lon -= 2.0 * ON_PI;
-  for (int i = 0; i < 4 && lon < -ON_PI; ++i) lon += 2.0 * ON_PI;
+  if (on_abs_below(lon, ON_PI)) return lon; /* the usual case */
+  for (int i = 0; i < 4 && !(on_double_bits(lon) >> 63) && !on_abs_below(lon, ON_PI); ++i)
+    lon = on_add_turn(lon, -1);
+  for (int i = 0; i < 4 && (on_double_bits(lon) >> 63) && !on_abs_at_most(lon, ON_PI); ++i)
+    lon = on_add_turn(lon, 1);
   return lon;
 }
 

@@ -121,12 +121,13 @@ void on_filter_update_solution(on_filter* f) {
   const on_real dlat = x[ON_S_RN] / le->rm;
   const on_real dlon = x[ON_S_RE] / (le->rn * le->cos_lat);
   o->utime = s->utime;
-  o->lat = s->lat - (double)dlat;
-  o->lon = on_wrap_lon(s->lon - (double)dlon);
+  o->lat = on_double_add_real(s->lat, -dlat);
+  o->lon = on_wrap_lon(on_double_add_real(s->lon, -dlon));
   /* height and velocity in on_real too: the float's 6e-8 is 6 mm at 100 km, 6e-5 m/s at
    * 1,000 m/s (the input limits), far inside any INS error; latitude and longitude need double */
-  o->h = (double)((on_real)s->h - x[ON_S_H]);
-  for (int i = 0; i < 3; ++i) o->v_ned[i] = (double)((on_real)s->v_ned[i] - x[ON_S_VN + i]);
+  o->h = on_double_of_real(on_real_of_double(s->h) - x[ON_S_H]);
+  for (int i = 0; i < 3; ++i)
+    o->v_ned[i] = on_double_of_real(on_real_of_double(s->v_ned[i]) - x[ON_S_VN + i]);
   /* Platform-to-true-NED angle phi = psi + dtheta; C_bn = (I + [phi x]) C_bp. */
   const on_real phi[3] = {x[ON_S_PSIN] + dlon * le->cos_lat, x[ON_S_PSIE] - dlat,
                           x[ON_S_PSID] - dlon * le->sin_lat};

@@ -6,7 +6,7 @@
 #include "oscnav/on_profile.h"
 
 /* One discretisation step of dt [s]: covariance and estimate. */
-static on_status propagate_step(on_filter* f, const on_model_context* ctx, double dt) {
+static on_status propagate_step(on_filter* f, const on_model_context* ctx, on_real dt) {
   on_status st = on_model_discretize(&f->cfg, f->n, ctx, dt, &f->clock, &f->work.model, &f->model);
   if (st != ON_OK) return st;
   st = on_ud_time_update(&f->ud, f->n, ON_MODEL_DYN_SPLIT, ON_MODEL_DYN_STATES, f->model.phi,
@@ -22,31 +22,33 @@ static on_status propagate_step(on_filter* f, const on_model_context* ctx, doubl
 on_status on_propagate(on_filter* f) {
   if (!f) return ON_ERR_NULL;
   if (!f->initialized || !f->have_ins) return ON_ERR_NOT_INIT;
-  const double dt = (double)on_time_diff_us(f->ins.utime, f->epoch_utime) * 1e-6;
-  if (!(dt > 0.0)) return ON_OK;
+  const on_real dt = on_seconds_of_us(on_time_diff_us(f->ins.utime, f->epoch_utime));
+  if (!(dt > ON_R(0.0))) return ON_OK;
   on_model_context ctx;
   ctx.lat = f->ins.lat;
   ctx.h = f->ins.h;
   ctx.le = on_filter_local_earth(f, ctx.lat, ctx.h);
   for (int i = 0; i < 3; ++i) {
-    ctx.v_ned[i] = (on_real)f->ins.v_ned[i];
-    ctx.f_ned[i] = f->f_count > 0 ? f->f_sum[i] / (on_real)f->f_count : (on_real)f->ins.f_ned[i];
+    ctx.v_ned[i] = on_real_of_double(f->ins.v_ned[i]);
+    ctx.f_ned[i] =
+        f->f_count > 0 ? f->f_sum[i] / (on_real)f->f_count : on_real_of_double(f->ins.f_ned[i]);
     ctx.f_body[i] = ON_R(0.0);
     f->f_body[i] = ON_R(0.0);
   }
   if (on_config_gsens_state(&f->cfg) >= 0) { /* the interval's mean, and the epoch's own */
     const on_real* c_bp = on_filter_body_dcm(f, f->ins.attitude);
-    const on_real f_now[3] = {(on_real)f->ins.f_ned[0], (on_real)f->ins.f_ned[1],
-                              (on_real)f->ins.f_ned[2]};
+    const on_real f_now[3] = {on_real_of_double(f->ins.f_ned[0]),
+                              on_real_of_double(f->ins.f_ned[1]),
+                              on_real_of_double(f->ins.f_ned[2])};
     on_filter_body_from_platform(c_bp, ctx.f_ned, ctx.f_body);
     on_filter_body_from_platform(c_bp, f_now, f->f_body);
   }
   /* Intervals longer than one discretisation step (a GNSS outage, a bridged gap) go in equal
    * sub-steps, so the truncated series of Phi stays accurate. */
-  int32_t steps = (int32_t)ceil(dt / ON_PROP_STEP_MAX_S);
+  int32_t steps = (int32_t)on_ceil_r(dt / (on_real)ON_PROP_STEP_MAX_S);
   if (steps < 1) steps = 1;
   if (steps > ON_PROP_SUBSTEPS_MAX) return ON_ERR_TIME_GAP; /* the caller re-anchors instead */
-  const double h = dt / (double)steps;
+  const on_real h = dt / (on_real)steps;
   for (int32_t k = 0; k < steps; ++k) {
     const on_status st = propagate_step(f, &ctx, h);
     if (st != ON_OK) return st;

@@ -137,12 +137,12 @@ static on_status ins_bias_phi_rows(const on_f_rows* fr, on_real h, on_real h2, o
   return ON_OK;
 }
 
-static void set_unit_noise(on_noise_col* col, int32_t state, double dq) {
+static void set_unit_noise(on_noise_col* col, int32_t state, on_real dq) {
   col->row = state;
   col->len = 1;
   col->g[0] = ON_R(1.0);
   for (int i = 1; i < ON_NOISE_LEN; ++i) col->g[i] = ON_R(0.0);
-  col->dq = (on_real)dq;
+  col->dq = dq;
 }
 
 /* The clock block's rows of Phi (upper triangular, exact zeros above the diagonal skipped). */
@@ -162,11 +162,11 @@ static void clock_phi_rows(const on_clock_cache* cache, int nc, on_sparse_row* p
  * clock phase row gains dt f_b at the three G columns (later columns than every clock state:
  * the row stays ascending and the transition upper triangular); G's own rows are identity,
  * without process noise (random constants). */
-static void gsens_phi_rows(int32_t gs, const on_real f_body[3], double dt, on_sparse_row* phi) {
+static void gsens_phi_rows(int32_t gs, const on_real f_body[3], on_real dt, on_sparse_row* phi) {
   on_sparse_row* b = &phi[ON_S_B];
   for (int32_t k = 0; k < 3; ++k) {
     b->col[b->nnz] = (uint8_t)(gs + k);
-    b->val[b->nnz++] = (on_real)dt * f_body[k];
+    b->val[b->nnz++] = dt * f_body[k];
     on_sparse_row* g = &phi[gs + k];
     g->nnz = 1;
     g->col[0] = (uint8_t)(gs + k);
@@ -175,10 +175,10 @@ static void gsens_phi_rows(int32_t gs, const on_real f_body[3], double dt, on_sp
 }
 
 on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_context* ctx,
-                              double dt, on_clock_cache* cache, on_model_scratch* scratch,
+                              on_real dt, on_clock_cache* cache, on_model_scratch* scratch,
                               on_model_discrete* out) {
   if (!cfg || !ctx || !cache || !scratch || !out) return ON_ERR_NULL;
-  if (!(dt > 0.0) || !isfinite(dt)) return ON_ERR_RANGE;
+  if (!(dt > ON_R(0.0)) || !on_finite_r(dt)) return ON_ERR_RANGE;
   /* The clock block first: its Van Loan scratch shares memory with the sparse F below. */
   ON_PROFILE_MARK(ON_PROF_MODEL_CLOCK);
   if (cache->dt != dt) on_model_clock_block(cfg, dt, cache, &scratch->clock);
@@ -187,7 +187,7 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
   ins_block_f(cfg, ctx, fr);
   if (fr->overflow) return ON_ERR_NUMERIC;
   /* Phi_ins = I + F dt + F^2 dt^2 / 2 over the sparse rows of F, straight into sparse rows. */
-  const on_real h = (on_real)dt, h2 = (on_real)(0.5 * dt * dt);
+  const on_real h = dt, h2 = ON_R(0.5) * dt * dt;
   ON_PROFILE_MARK(ON_PROF_MODEL_PHI);
   if (ins_dynamic_phi_rows(fr, h, h2, out->phi) != ON_OK) return ON_ERR_NUMERIC;
   if (ins_bias_phi_rows(fr, h, h2, out->phi) != ON_OK) return ON_ERR_NUMERIC;
@@ -201,11 +201,9 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
   /* Process noise: INS block diagonal (velocity random walk, gyro random walk, baro Markov),
    * clock block exact (UD factor from the cache). */
   int q = 0;
-  for (int i = 0; i < 3; ++i)
-    set_unit_noise(&out->noise[q++], ON_S_VN + i, (double)cfg->q_accel * dt);
-  for (int i = 0; i < 3; ++i)
-    set_unit_noise(&out->noise[q++], ON_S_EPSN + i, (double)cfg->q_gyro_rw * dt);
-  set_unit_noise(&out->noise[q++], ON_S_BARO, (double)cache->baro_dq);
+  for (int i = 0; i < 3; ++i) set_unit_noise(&out->noise[q++], ON_S_VN + i, cfg->q_accel * dt);
+  for (int i = 0; i < 3; ++i) set_unit_noise(&out->noise[q++], ON_S_EPSN + i, cfg->q_gyro_rw * dt);
+  set_unit_noise(&out->noise[q++], ON_S_BARO, cache->baro_dq);
   for (int j = 0; j < cache->nq; ++j) { /* a column of the clock's unit upper UD factor */
     on_noise_col* col = &out->noise[q++];
     int last = 0;
@@ -227,7 +225,7 @@ on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_co
     row->col[0] = (uint8_t)i;
     row->val[0] = i == iono ? cache->iono_phi : (i == dop ? ON_R(1.0) : cache->bias_phi);
     if (i == dop) continue; /* constant between epochs: the filter resets it at each one */
-    set_unit_noise(&out->noise[q++], i, (double)(i == iono ? cache->iono_dq : cache->bias_dq));
+    set_unit_noise(&out->noise[q++], i, i == iono ? cache->iono_dq : cache->bias_dq);
   }
   out->nq = q;
   return ON_OK;

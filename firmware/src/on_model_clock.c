@@ -3,6 +3,8 @@
 #include <math.h>
 
 #include "on_model_internal.h"
+#include "on_real_math.h"
+#include "on_wide.h"
 
 #define NC ON_CLOCK_STATES
 #define NV (2 * ON_CLOCK_STATES)
@@ -17,17 +19,17 @@ static int vl_structural_zero(int i, int j) {
   return (i >= NC && j < NC) || (i < NC && j < NC && i > j) || (i >= NC && j >= NC && j > i);
 }
 
-static double vl_entry(const double x[NV][NV], const double y[NV][NV], int i, int j) {
-  double a = 0.0;
+static on_wide vl_entry(const on_wide (*x)[NV], const on_wide (*y)[NV], int i, int j) {
+  on_wide a = ON_W_CONST(0.0);
   if (i < NC && j < NC) { /* U U */
-    for (int l = i; l <= j; ++l) a += x[i][l] * y[l][j];
+    for (int l = i; l <= j; ++l) a = on_w_add(a, on_w_mul(x[i][l], y[l][j]));
   } else if (i >= NC && j >= NC) { /* L L */
     /* i, j < NV: the callers' loops (cppcheck cannot see them). */
     // cppcheck-suppress arrayIndexOutOfBoundsCond
-    for (int l = j; l <= i; ++l) a += x[i][l] * y[l][j];
+    for (int l = j; l <= i; ++l) a = on_w_add(a, on_w_mul(x[i][l], y[l][j]));
   } else if (i < NC) { /* U F + F L */
-    for (int l = i; l < NC; ++l) a += x[i][l] * y[l][j];
-    for (int l = j; l < NV; ++l) a += x[i][l] * y[l][j];
+    for (int l = i; l < NC; ++l) a = on_w_add(a, on_w_mul(x[i][l], y[l][j]));
+    for (int l = j; l < NV; ++l) a = on_w_add(a, on_w_mul(x[i][l], y[l][j]));
   }
   return a;
 }
@@ -35,39 +37,40 @@ static double vl_entry(const double x[NV][NV], const double y[NV][NV], int i, in
 /* expm of the 10 x 10 Van Loan matrix: Taylor series to order ON_VAN_LOAN_ORDER after scaling
  * by 2^-s so that the norm is <= 0.5, then s squarings. */
 static void expm10(on_clock_scratch* c) {
-  double norm = 0.0;
+  on_real norm = ON_R(0.0); /* the scaling's choice only: the filter's precision is enough */
   for (int i = 0; i < NV; ++i) {
-    double row = 0.0;
-    for (int j = 0; j < NV; ++j) row += fabs(c->m[i][j]);
+    on_real row = ON_R(0.0);
+    for (int j = 0; j < NV; ++j) row += on_fabs_r(on_w_real(c->m[i][j]));
     if (row > norm) norm = row;
   }
   int s = 0;
-  double scale = 1.0;
-  while (norm * scale > 0.5 && s < 40) {
-    scale *= 0.5;
+  on_real scale = ON_R(1.0); /* a power of two: exact */
+  while (norm * scale > ON_R(0.5) && s < 40) {
+    scale *= ON_R(0.5);
     ++s;
   }
   for (int i = 0; i < NV; ++i)
     for (int j = 0; j < NV; ++j) {
-      c->m[i][j] *= scale;
-      c->e[i][j] = (i == j) ? 1.0 : 0.0;
+      c->m[i][j] = on_w_mul_r(c->m[i][j], scale);
+      c->e[i][j] = (i == j) ? ON_W_CONST(1.0) : ON_W_CONST(0.0);
       c->t[i][j] = c->e[i][j];
     }
-  double tmp[NV];
+  on_wide tmp[NV];
   for (int k = 1; k <= ON_VAN_LOAN_ORDER; ++k) { /* t <- t m / k; e += t */
     for (int i = 0; i < NV; ++i) {
       for (int j = 0; j < NV; ++j)
-        tmp[j] = vl_structural_zero(i, j) ? 0.0 : vl_entry(c->t, c->m, i, j) / (double)k;
+        tmp[j] = vl_structural_zero(i, j) ? ON_W_CONST(0.0)
+                                          : on_w_div_r(vl_entry(c->t, c->m, i, j), (on_real)k);
       for (int j = 0; j < NV; ++j) {
         c->t[i][j] = tmp[j];
-        c->e[i][j] += tmp[j];
+        c->e[i][j] = on_w_add(c->e[i][j], tmp[j]);
       }
     }
   }
   for (int q = 0; q < s; ++q) { /* e <- e e, row by row via t as scratch */
     for (int i = 0; i < NV; ++i)
       for (int j = 0; j < NV; ++j)
-        c->t[i][j] = vl_structural_zero(i, j) ? 0.0 : vl_entry(c->e, c->e, i, j);
+        c->t[i][j] = vl_structural_zero(i, j) ? ON_W_CONST(0.0) : vl_entry(c->e, c->e, i, j);
     for (int i = 0; i < NV; ++i)
       for (int j = 0; j < NV; ++j) c->e[i][j] = c->t[i][j];
   }
@@ -76,28 +79,31 @@ static void expm10(on_clock_scratch* c) {
 /* UD factorisation of a symmetric PSD 5 x 5 matrix q (in c->t[0..4][0..4]); writes G (unit
  * upper) and dq to the cache; drops columns with dq <= 0 (noise-free directions). */
 static void factor_clock_q(on_clock_scratch* c, on_clock_cache* out) {
-  double(*p)[NC] = c->p;
-  double(*u)[NC] = c->u;
+  on_wide(*p)[NC] = c->p;
+  on_wide(*u)[NC] = c->u;
+  const on_wide half = ON_W_CONST(0.5), zero = ON_W_CONST(0.0);
   for (int i = 0; i < NC; ++i)
     for (int j = 0; j < NC; ++j) {
-      p[i][j] = 0.5 * (c->t[i][j] + c->t[j][i]);
-      u[i][j] = 0.0;
+      p[i][j] = on_w_mul(half, on_w_add(c->t[i][j], c->t[j][i]));
+      u[i][j] = zero;
     }
-  double d[NC] = {0};
+  on_wide d[NC];
+  for (int j = 0; j < NC; ++j) d[j] = zero;
   for (int j = NC - 1; j >= 0; --j) {
     d[j] = p[j][j];
-    u[j][j] = 1.0;
-    const double inv = d[j] > 0.0 ? 1.0 / d[j] : 0.0;
+    u[j][j] = ON_W_CONST(1.0);
+    const on_wide inv = on_w_real(d[j]) > ON_R(0.0) ? on_w_div(ON_W_CONST(1.0), d[j]) : zero;
     for (int i = 0; i < j; ++i) {
-      u[i][j] = p[i][j] * inv;
-      for (int k = 0; k <= i; ++k) p[k][i] -= u[k][j] * d[j] * u[i][j];
+      u[i][j] = on_w_mul(p[i][j], inv);
+      for (int k = 0; k <= i; ++k)
+        p[k][i] = on_w_sub(p[k][i], on_w_mul(on_w_mul(u[k][j], d[j]), u[i][j]));
     }
   }
   out->nq = 0;
   for (int j = 0; j < NC; ++j) {
-    if (!(d[j] > 0.0)) continue;
-    for (int i = 0; i < NC; ++i) out->g[i][out->nq] = (on_real)u[i][j];
-    out->dq[out->nq] = (on_real)d[j];
+    if (!(on_w_real(d[j]) > ON_R(0.0))) continue;
+    for (int i = 0; i < NC; ++i) out->g[i][out->nq] = on_w_real(u[i][j]);
+    out->dq[out->nq] = on_w_real(d[j]);
     out->nq++;
   }
 }
@@ -118,68 +124,68 @@ void on_model_clock_continuous(const on_config* cfg, on_real a[NC][NC]) {
 
 /* Van Loan (Brown & Hwang 3.9): M = [[-A, Qc], [0, A']] dt; Phi = E22', Qd = Phi E12. Leaves
  * exp(M) in c->e and Qd in c->t[0..NC-1][0..NC-1]. */
-static void clock_van_loan(const on_config* cfg, double dt, on_clock_scratch* c) {
-  double(*a)[NC] = c->a;
+static void clock_van_loan(const on_config* cfg, on_real dt, on_clock_scratch* c) {
+  on_wide(*a)[NC] = c->a;
   on_real a_model[NC][NC]; /* in the filter's precision (the output step's A, on_model_f_apply) */
   on_model_clock_continuous(cfg, a_model);
   for (int i = 0; i < NC; ++i)
-    for (int j = 0; j < NC; ++j) a[i][j] = (double)a_model[i][j];
-  const double qc[NC] = {(double)cfg->q_b, (double)cfg->q_d, (double)cfg->q_x1f, (double)cfg->q_x2f,
-                         0.0};
+    for (int j = 0; j < NC; ++j) a[i][j] = on_w_r(a_model[i][j]);
+  const on_wide qc[NC] = {on_w_r(cfg->q_b), on_w_r(cfg->q_d), on_w_r(cfg->q_x1f),
+                          on_w_r(cfg->q_x2f), ON_W_CONST(0.0)};
   for (int i = 0; i < NV; ++i)
-    for (int j = 0; j < NV; ++j) c->m[i][j] = 0.0;
+    for (int j = 0; j < NV; ++j) c->m[i][j] = ON_W_CONST(0.0);
   for (int i = 0; i < NC; ++i) {
     for (int j = 0; j < NC; ++j) {
-      c->m[i][j] = -a[i][j] * dt;
-      c->m[NC + i][NC + j] = a[j][i] * dt;
+      c->m[i][j] = on_w_mul_r(on_w_neg(a[i][j]), dt);
+      c->m[NC + i][NC + j] = on_w_mul_r(a[j][i], dt);
     }
-    c->m[i][NC + i] = qc[i] * dt;
+    c->m[i][NC + i] = on_w_mul_r(qc[i], dt);
   }
   expm10(c);
   for (int i = 0; i < NC; ++i)
     for (int j = 0; j < NC; ++j) {
-      double s = 0.0;
-      for (int k = 0; k < NC; ++k) s += c->e[NC + k][NC + i] * c->e[k][NC + j];
+      on_wide s = ON_W_CONST(0.0);
+      for (int k = 0; k < NC; ++k) s = on_w_add(s, on_w_mul(c->e[NC + k][NC + i], c->e[k][NC + j]));
       c->t[i][j] = s;
     }
 }
 
-on_status on_model_clock_step(const on_config* cfg, double dt, on_real phi[][ON_CLOCK_STATES],
+on_status on_model_clock_step(const on_config* cfg, on_real dt, on_real phi[][ON_CLOCK_STATES],
                               on_real qd[][ON_CLOCK_STATES], on_clock_scratch* c) {
   if (!cfg || !phi || !qd || !c) return ON_ERR_NULL;
-  if (!(dt > 0.0) || !isfinite(dt)) return ON_ERR_RANGE;
+  if (!(dt > ON_R(0.0)) || !on_finite_r(dt)) return ON_ERR_RANGE;
   clock_van_loan(cfg, dt, c);
   for (int i = 0; i < NC; ++i)
     for (int j = 0; j < NC; ++j) {
-      phi[i][j] = (on_real)c->e[NC + j][NC + i];
-      qd[i][j] = (on_real)(0.5 * (c->t[i][j] + c->t[j][i]));
+      phi[i][j] = on_w_real(c->e[NC + j][NC + i]);
+      qd[i][j] = on_w_real(on_w_mul(ON_W_CONST(0.5), on_w_add(c->t[i][j], c->t[j][i])));
     }
   return ON_OK;
 }
 
-void on_model_clock_block(const on_config* cfg, double dt, on_clock_cache* out,
+void on_model_clock_block(const on_config* cfg, on_real dt, on_clock_cache* out,
                           on_clock_scratch* c) {
   clock_van_loan(cfg, dt, c);
   for (int i = 0; i < NC; ++i)
-    for (int j = 0; j < NC; ++j) out->phi[i][j] = (on_real)c->e[NC + j][NC + i];
+    for (int j = 0; j < NC; ++j) out->phi[i][j] = on_w_real(c->e[NC + j][NC + i]);
   factor_clock_q(c, out);
   /* baro Markov error over dt: sigma^2 (1 - exp(-2 dt / tau)) */
-  const double sb = (double)cfg->baro_sigma;
-  out->baro_dq = (on_real)(sb * sb * (1.0 - exp(-2.0 * dt / (double)cfg->baro_tau)));
+  const on_real sb = cfg->baro_sigma;
+  out->baro_dq = sb * sb * on_one_minus_exp_r(ON_R(-2.0) * dt / cfg->baro_tau);
   /* range biases: the same exact first-order Markov step (Brown & Hwang 4.2) */
   out->bias_phi = ON_R(1.0);
   out->bias_dq = ON_R(0.0);
   if (cfg->range_bias_slots > 0) {
-    const double sr = (double)cfg->range_bias_sigma, e = exp(-dt / (double)cfg->range_bias_tau);
-    out->bias_phi = (on_real)e;
-    out->bias_dq = (on_real)(sr * sr * (1.0 - e * e));
+    const on_real sr = cfg->range_bias_sigma, e = on_exp_r(-dt / cfg->range_bias_tau);
+    out->bias_phi = e;
+    out->bias_dq = sr * sr * (ON_R(1.0) - e * e);
   }
   out->iono_phi = ON_R(1.0);
   out->iono_dq = ON_R(0.0);
   if (on_config_iono_state(cfg) >= 0) {
-    const double si = (double)cfg->iono_sigma, e = exp(-dt / (double)cfg->iono_tau);
-    out->iono_phi = (on_real)e;
-    out->iono_dq = (on_real)(si * si * (1.0 - e * e));
+    const on_real si = cfg->iono_sigma, e = on_exp_r(-dt / cfg->iono_tau);
+    out->iono_phi = e;
+    out->iono_dq = si * si * (ON_R(1.0) - e * e);
   }
   out->dt = dt;
 }

@@ -9,7 +9,7 @@ void on_model_clock_continuous(const on_config* cfg, on_real a[ON_CLOCK_STATES][
 
 /* The cache's constants for an interval dt [s]: the clock block's Phi and the UD factor of its
  * Qd (Van Loan), the baro, range-bias and ionosphere Markov steps. */
-void on_model_clock_block(const on_config* cfg, double dt, on_clock_cache* out,
+void on_model_clock_block(const on_config* cfg, on_real dt, on_clock_cache* out,
                           on_clock_scratch* c);
 
 #endif

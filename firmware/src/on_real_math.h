@@ -21,6 +21,18 @@ static inline on_real on_sin_r(on_real x) { return ON_LIBM(sin)(x); }
 static inline on_real on_cos_r(on_real x) { return ON_LIBM(cos)(x); }
 static inline on_real on_asin_r(on_real x) { return ON_LIBM(asin)(x); }
 static inline on_real on_atan2_r(on_real y, on_real x) { return ON_LIBM(atan2)(y, x); }
+static inline on_real on_exp_r(on_real x) { return ON_LIBM(exp)(x); }
+static inline on_real on_ceil_r(on_real x) { return ON_LIBM(ceil)(x); }
+/* 1 - exp(x) for x <= 0 (a Markov step's variance factor): as written in the double build;
+ * in float by expm1f, which keeps its relative precision where 1 - expf(x) would cancel (x of
+ * -0.01 would leave 6e-6 of it). */
+static inline on_real on_one_minus_exp_r(on_real x) {
+#ifdef OSCNAV_USE_FLOAT
+  return -expm1f(x);
+#else
+  return 1.0 - exp(x);
+#endif
+}
 
 /* sum += inc with the rounding error carried in comp (Kahan's compensated summation, Higham,
  * Accuracy and Stability of Numerical Algorithms, 4.3): the sum keeps about one rounding of its
@@ -166,9 +178,74 @@ static inline double on_double_of_real(on_real x) {
   const uint32_t hi = (u & 0x80000000u) | ((e + 896u) << 20) | ((u & 0x7fffffu) >> 3);
   return on_double_of_bits(((uint64_t)hi << 32) | ((uint64_t)(u & 7u) << 29));
 }
+/* x + d rounded to nearest even, as the double addition x + (double)d gives it, in integer
+ * arithmetic: the corrected coordinates (latitude and longitude in double plus a correction in
+ * float) without a soft-float add. Both operands as 53-bit significands with 10 guard bits,
+ * the smaller shifted right with a sticky bit, added or subtracted, normalised and rounded.
+ * For finite x and d whose sum is a normal double (coordinates and their corrections); a
+ * non-finite operand gives NaN, a result below 2^-1022 a signed zero. */
+static inline void on_double_split(uint64_t b, int32_t* e, uint64_t* m) {
+  *e = (int32_t)((b >> 52) & 0x7ffu);
+  *m = b & 0xfffffffffffffULL;
+  if (*e)
+    *m |= 1ULL << 52;
+  else
+    *e = 1; /* a subnormal: the same scale as the smallest normal, no leading 1 */
+}
+static inline double on_double_add_real(double x, on_real d) {
+  uint64_t bx = on_double_bits(x), bd = on_double_bits(on_double_of_real(d));
+  if ((bx & ON_DOUBLE_EXP_BITS) == ON_DOUBLE_EXP_BITS ||
+      (bd & ON_DOUBLE_EXP_BITS) == ON_DOUBLE_EXP_BITS)
+    return on_double_of_bits(0x7ff8000000000000ULL);
+  if ((bd & ON_DOUBLE_ABS_BITS) == 0u) /* x + 0: x, but -0 + +0 = +0 */
+    return (bx & ON_DOUBLE_ABS_BITS) ? x : on_double_of_bits(bx & bd);
+  if ((bx & ON_DOUBLE_ABS_BITS) == 0u) return on_double_of_bits(bd);
+  if ((bx & ON_DOUBLE_ABS_BITS) < (bd & ON_DOUBLE_ABS_BITS)) { /* a: the larger magnitude */
+    const uint64_t t = bx;
+    bx = bd;
+    bd = t;
+  }
+  int32_t ea, eb;
+  uint64_t ma, mb;
+  on_double_split(bx, &ea, &ma);
+  on_double_split(bd, &eb, &mb);
+  const uint64_t a = ma << 10;
+  const int32_t shift = ea - eb;
+  uint64_t b = 0u;
+  if (shift < 63) {
+    const uint64_t full = mb << 10;
+    b = full >> shift;
+    if (shift > 0 && (full & ((1ULL << shift) - 1u))) b |= 1u; /* sticky */
+  } else {
+    b = 1u; /* mb != 0: far below a's last bit, only its sign of rounding counts */
+  }
+  const uint64_t sum = ((bx ^ bd) >> 63) ? a - b : a + b;
+  if (sum == 0u) return 0.0; /* exact cancellation: +0 under round to nearest */
+  int32_t p = 63;            /* the sum's leading bit */
+  while (!(sum >> p)) --p;
+  int32_t e = ea + p - 62; /* biased exponent of the result */
+  uint64_t m;
+  if (p > 52) {
+    const int32_t r = p - 52;
+    m = sum >> r;
+    const uint64_t rest = sum & ((1ULL << r) - 1u), half = 1ULL << (r - 1);
+    if (rest > half || (rest == half && (m & 1u))) m += 1u;
+    if (m >> 53) {
+      m >>= 1;
+      ++e;
+    }
+  } else {
+    m = sum << (52 - p);
+  }
+  const uint64_t sign = bx & 0x8000000000000000ULL;
+  if (e >= 0x7ff) return on_double_of_bits(sign | ON_DOUBLE_EXP_BITS);
+  if (e <= 0) return on_double_of_bits(sign);
+  return on_double_of_bits(sign | ((uint64_t)e << 52) | (m & 0xfffffffffffffULL));
+}
 #else
 static inline on_real on_real_of_double(double x) { return x; }
 static inline double on_double_of_real(on_real x) { return x; }
+static inline double on_double_add_real(double x, on_real d) { return x + d; }
 #endif
 
 /* |x| < limit, |x| <= limit for a finite limit > 0: the patterns of non-negative doubles order
@@ -198,6 +275,12 @@ static inline int on_in_closed(double x, double lo, double hi) {
   const uint64_t b = on_double_bits(x);
   return b >= on_double_bits(lo) && b <= on_double_bits(hi);
 }
+/* lo < x < hi for finite lo < 0 < hi: a negative x against |lo|, a positive one against hi. */
+static inline int on_in_open_across_zero(double x, double lo, double hi) {
+  const uint64_t b = on_double_bits(x);
+  return (b >> 63) ? (b & ON_DOUBLE_ABS_BITS) < (on_double_bits(lo) & ON_DOUBLE_ABS_BITS)
+                   : b < on_double_bits(hi);
+}
 static inline int on_in_from_zero(double x, double hi) {
   const uint64_t b = on_double_bits(x);
   return b < on_double_bits(hi) || b == 0x8000000000000000ULL;
@@ -216,6 +299,16 @@ static inline int on_span_exceeds(int64_t span_us, on_real limit_s) {
   return (float)span_us * 1e-6f > limit_s;
 #else
   return (double)span_us * 1e-6 > limit_s;
+#endif
+}
+/* A span of microseconds in seconds, in the filter's precision: (double)us 1e-6 in the double
+ * build (as it was written), (float)us 1e-6f in the float build (exact below 2^24 us = 16.8 s,
+ * then within a float's rounding: the steps' lengths, not times of day). */
+static inline on_real on_seconds_of_us(int64_t span_us) {
+#ifdef OSCNAV_USE_FLOAT
+  return (float)span_us * 1e-6f;
+#else
+  return (double)span_us * 1e-6;
 #endif
 }
 static inline int64_t on_abs_us(int64_t span_us) {

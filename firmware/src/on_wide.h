@@ -21,9 +21,7 @@
 
 #ifdef OSCNAV_USE_FLOAT
 
-typedef struct {
-  float hi, lo; /* value hi + lo, |lo| <= ulp(hi) */
-} on_wide;
+/* on_wide (on_types.h): the value hi + lo, |lo| <= ulp(hi) */
 
 static inline on_wide on_w_pair(float hi, float lo) {
   on_wide w;
@@ -105,6 +103,7 @@ static inline on_wide on_w_sqrt(on_wide a) {
 }
 /* The value in the filter's precision (one rounding of hi + lo). */
 static inline on_real on_w_real(on_wide a) { return a.hi + a.lo; }
+static inline on_wide on_w_r(on_real a) { return on_w_pair(a, 0.0f); }
 
 /* A double as double-single by its bit pattern (integer operations: no soft-float call): hi
  * is the double's top 24 significand bits, lo the next 29 rounded to 24; within 2^-48 of the
@@ -151,7 +150,6 @@ void on_w_sin_cos(on_wide a, on_wide* s, on_wide* c);
 
 #else /* double build: on_wide is double */
 
-typedef double on_wide;
 #define ON_W_CONST(x) ((double)(x))
 static inline on_wide on_w_add(on_wide a, on_wide b) { return a + b; }
 static inline on_wide on_w_neg(on_wide a) { return -a; }
@@ -164,6 +162,7 @@ static inline on_wide on_w_div(on_wide a, on_wide b) { return a / b; }
 static inline on_wide on_w_div_r(on_wide a, on_real b) { return a / b; }
 static inline on_wide on_w_sqrt(on_wide a) { return sqrt(a); }
 static inline on_real on_w_real(on_wide a) { return a; }
+static inline on_wide on_w_r(on_real a) { return a; }
 static inline on_wide on_w_d(double x) { return x; }
 static inline on_wide on_w_i(int32_t v) { return (double)v; }
 static inline double on_w_to_double(on_wide a) { return a; }

@@ -191,7 +191,8 @@ TEST(ClockOutput, ClockTransitionIsUpperTriangular) {
 // The Van Loan exponential skips the products' structural zeros (on_model.c, vl_entry): Phi_c
 // and Qd_c must equal, bit for bit, the same Taylor series and squarings written out with full
 // 10 x 10 products, with A read back from the model's own continuous rate (on_model_f_apply on
-// unit vectors) and Qc = diag(q_b, q_d, q_x1f, q_x2f, 0) (Brown & Hwang 3.9).
+// unit vectors) and Qc = diag(q_b, q_d, q_x1f, q_x2f, 0) (Brown & Hwang 3.9). In the float
+// build, whose series runs in double-single, within one float rounding of it.
 TEST(ClockOutput, VanLoanEqualsTheFullProductsBitForBit) {
   constexpr int nc = ON_CLOCK_STATES, nv = 2 * ON_CLOCK_STATES;
   for (const char* rx : {"paper", "modified"}) {
@@ -208,7 +209,10 @@ TEST(ClockOutput, VanLoanEqualsTheFullProductsBitForBit) {
       for (int i = 0; i < nc && ON_S_B + i < n; ++i) a[i][j] = (double)xd[ON_S_B + i];
     }
     const double qc[nc] = {(double)c.q_b, (double)c.q_d, (double)c.q_x1f, (double)c.q_x2f, 0.0};
-    for (double dt : {0.02, 1.0, 10.0, 10.000001, (double)ON_CLOCK_STEP_MAX_S}) {
+    for (double dt_asked : {0.02, 1.0, 10.0, 10.000001, (double)ON_CLOCK_STEP_MAX_S}) {
+      // the step the firmware is given (in the float build a float), and the reference at it
+      const on_real dt_fw = (on_real)dt_asked;
+      const double dt = (double)dt_fw;
       // the series to `order` terms and the squarings, with full products, into e
       auto van_loan = [&](int order, double(&e)[nv][nv]) {
         double m[nv][nv] = {}, t[nv][nv] = {};
@@ -260,7 +264,7 @@ TEST(ClockOutput, VanLoanEqualsTheFullProductsBitForBit) {
       van_loan(16, e16);
       on_real phi[nc][nc], qd[nc][nc];
       static on_clock_scratch scratch;
-      ASSERT_EQ(on_model_clock_step(&c, dt, phi, qd, &scratch), ON_OK);
+      ASSERT_EQ(on_model_clock_step(&c, dt_fw, phi, qd, &scratch), ON_OK);
       double q12[nc][nc], q12_16[nc][nc];
       for (int i = 0; i < nc; ++i)
         for (int j = 0; j < nc; ++j) {
@@ -272,9 +276,19 @@ TEST(ClockOutput, VanLoanEqualsTheFullProductsBitForBit) {
         }
       for (int i = 0; i < nc; ++i)
         for (int j = 0; j < nc; ++j) {
+#ifdef OSCNAV_USE_FLOAT
+          // the float build's series runs in double-single (48 bits, on_wide.h), then rounds to
+          // float: within one float rounding of the double series' rounded result
+          const double phi_ref = e[nc + j][nc + i], qd_ref = 0.5 * (q12[i][j] + q12[j][i]);
+          EXPECT_LE(std::fabs((double)phi[i][j] - phi_ref), 1.2e-7 * std::fabs(phi_ref))
+              << rx << " dt " << dt << " " << i << j;
+          EXPECT_LE(std::fabs((double)qd[i][j] - qd_ref), 1.2e-7 * std::fabs(qd_ref))
+              << rx << " dt " << dt << " " << i << j;
+#else
           EXPECT_EQ(phi[i][j], (on_real)e[nc + j][nc + i]) << rx << " dt " << dt << " " << i << j;
           EXPECT_EQ(qd[i][j], (on_real)(0.5 * (q12[i][j] + q12[j][i])))
               << rx << " dt " << dt << " " << i << j;
+#endif
           // the float build's shorter series (ON_VAN_LOAN_ORDER 9): within two float roundings
           // of the 16-term one (the double build: the same series)
           const double ref = e16[nc + j][nc + i];

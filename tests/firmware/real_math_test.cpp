@@ -95,6 +95,39 @@ TEST(RealMath, CastsByBitPatternsGiveTheCastsAnswers) {
   (void)bits_of(1.0f);
 }
 
+// x + d in integer arithmetic (the corrected coordinates) against the double addition, bit for
+// bit: coordinates and their corrections, equal and opposite operands (exact cancellation),
+// operands far apart (the sticky bit), random magnitudes over the normal range.
+TEST(RealMath, DoublePlusRealByIntegersIsTheDoubleAddition) {
+  std::mt19937_64 rng(20261223);
+  std::uniform_real_distribution<double> u(-1.0, 1.0), ex(-30.0, 30.0);
+  int bad = 0, n = 0;
+  auto check = [&](double x, on_real d) {
+    ++n;
+    const double want = x + static_cast<double>(d), got = on_double_add_real(x, d);
+    if (!same(got, want)) {
+      if (bad < 5) std::printf("x %.17g d %.9g: %.17g, want %.17g\n", x, double(d), got, want);
+      ++bad;
+    }
+  };
+  for (int k = 0; k < 300000; ++k) {
+    const double x = 3.2 * u(rng);                                             // a latitude
+    check(x, static_cast<on_real>(1e-5 * u(rng)));                             // its correction
+    check(x, static_cast<on_real>(u(rng) * std::pow(10.0, ex(rng))));          // any size
+    check(x, static_cast<on_real>(-x));                                        // cancellation
+    check(x, static_cast<on_real>(x * (1.0 + 1e-7 * u(rng))));                 // near doubling
+    check(u(rng) * std::pow(2.0, ex(rng) * 3), static_cast<on_real>(u(rng)));  // any x
+  }
+  check(0.0, static_cast<on_real>(1.5f));
+  check(-0.0, static_cast<on_real>(0.0f));
+  check(1.0, static_cast<on_real>(0x1p-60f));
+  check(1.0, static_cast<on_real>(-0x1p-60f));
+  check(1.0, static_cast<on_real>(0x1p-53f));
+  check(1.0 + 0x1p-52, static_cast<on_real>(0x1p-53f));
+  EXPECT_EQ(bad, 0) << "of " << n << " sums";
+  EXPECT_TRUE(std::isnan(on_double_add_real(std::nan(""), static_cast<on_real>(1.0f))));
+}
+
 #ifdef OSCNAV_USE_FLOAT
 // sin and cos of a double-single angle against libm's at the same angle in double, over the
 // angles the geometry meets (|a| < 100 rad): within 5e-14, the Taylor remainder at pi/4

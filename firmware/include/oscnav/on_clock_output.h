@@ -29,7 +29,7 @@ extern "C" {
 typedef struct {
   on_real p[ON_CLOCK_STATES][ON_CLOCK_STATES];   /* [m^2, m^2/s, m^2/s^2] P_c of (b [m], d, x1f,
                                                     x2f, w [m/s]) at the output time */
-  double step_dt;                                /* [s] interval phi, qd hold; <= 0 = none */
+  on_real step_dt;                               /* [s] interval phi, qd hold; <= 0 = none */
   on_real phi[ON_CLOCK_STATES][ON_CLOCK_STATES]; /* [-, s] Phi_c(step_dt) */
   on_real qd[ON_CLOCK_STATES][ON_CLOCK_STATES];  /* [m^2, m^2/s, m^2/s^2] Qd_c(step_dt) */
 } on_clock_output;
@@ -41,7 +41,7 @@ void on_clock_output_from_ud(on_clock_output* o, const on_ud* ud, int32_t n, int
 /* P_c across dt [s] (> 0, finite, <= 3600 s: ON_ERR_RANGE otherwise) in equal sub-steps of at
  * most ON_CLOCK_STEP_MAX_S; the step's Phi_c, Qd_c are cached and reused while it stays within
  * ON_CLOCK_STEP_RTOL (the INS rate). scratch c is clobbered. */
-on_status on_clock_output_propagate(on_clock_output* o, const on_config* cfg, double dt,
+on_status on_clock_output_propagate(on_clock_output* o, const on_config* cfg, on_real dt,
                                     on_clock_scratch* c);
 
 /* Variance [m^2/s^2] of the total clock drift d + x1f (+ w, modified filter): h P_c h', plus,

@@ -43,9 +43,8 @@ typedef struct {
 /* Taylor order of the clock block's Van Loan exponential, after scaling its matrix to a norm
  * <= 0.5, so that the remainder is below 0.5^(K+1) / (K+1)! of the result: 16 in the double
  * build (7e-19, under double's 1.1e-16), 9 in the float build (2.7e-10: the filter keeps the
- * result in float, eps 6e-8, with room for the squarings). The series runs in double on both;
- * on a Cortex-M4F that is software, and the seven terms the float build leaves out were 0.3M
- * instructions of the epoch that computes it (the first, and any whose interval changes). */
+ * result in float, eps 6e-8, with room for the squarings). The series runs in on_wide: double,
+ * or double-single in the float build (no soft-float double on a Cortex-M4F). */
 #ifdef OSCNAV_USE_FLOAT
 #define ON_VAN_LOAN_ORDER 9
 #else
@@ -53,7 +52,7 @@ typedef struct {
 #endif
 
 typedef struct {
-  double dt;                                     /* [s] dt the cache holds, < 0 = empty */
+  on_real dt;                                    /* [s] dt the cache holds, < 0 = empty */
   on_real phi[ON_CLOCK_STATES][ON_CLOCK_STATES]; /* clock-block transition */
   on_real g[ON_CLOCK_STATES][ON_CLOCK_STATES];   /* Qd = G diag(dq) G' (UD factor of Qd) */
   on_real dq[ON_CLOCK_STATES];
@@ -69,12 +68,12 @@ typedef struct {
  * clock block and the sparse rows of the INS-block F are never live at the same time, so they
  * share memory; the filter also overlays this with the UD workspace (on_filter.work). */
 typedef struct {
-  double m[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES]; /* Van Loan matrix (10 x 10) */
-  double t[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES]; /* series term / squaring scratch */
-  double e[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES]; /* its exponential */
-  double a[ON_CLOCK_STATES][ON_CLOCK_STATES];         /* continuous clock model */
-  double p[ON_CLOCK_STATES][ON_CLOCK_STATES];         /* Qd being factorised */
-  double u[ON_CLOCK_STATES][ON_CLOCK_STATES];         /* its UD factor */
+  on_wide m[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES]; /* Van Loan matrix (10 x 10) */
+  on_wide t[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES]; /* series term / squaring scratch */
+  on_wide e[2 * ON_CLOCK_STATES][2 * ON_CLOCK_STATES]; /* its exponential */
+  on_wide a[ON_CLOCK_STATES][ON_CLOCK_STATES];         /* continuous clock model */
+  on_wide p[ON_CLOCK_STATES][ON_CLOCK_STATES];         /* Qd being factorised */
+  on_wide u[ON_CLOCK_STATES][ON_CLOCK_STATES];         /* its UD factor */
 } on_clock_scratch;
 
 typedef struct {
@@ -99,14 +98,14 @@ typedef struct {
 
 /* Builds Phi, G, dq for the interval dt [s] (> 0); scratch is clobbered. */
 on_status on_model_discretize(const on_config* cfg, int32_t n, const on_model_context* ctx,
-                              double dt, on_clock_cache* cache, on_model_scratch* scratch,
+                              on_real dt, on_clock_cache* cache, on_model_scratch* scratch,
                               on_model_discrete* out);
 
 /* The clock block alone over dt [s] (> 0): dense transition phi and process-noise covariance
  * qd of (b, d, x1f, x2f, w), the same Van Loan discretisation on_model_discretize uses. The
  * clock rows of F depend on the clock states only, so the clock block's marginal covariance
  * propagates exactly with these (on_clock_output.h). scratch c is clobbered. */
-on_status on_model_clock_step(const on_config* cfg, double dt, on_real phi[][ON_CLOCK_STATES],
+on_status on_model_clock_step(const on_config* cfg, on_real dt, on_real phi[][ON_CLOCK_STATES],
                               on_real qd[][ON_CLOCK_STATES], on_clock_scratch* c);
 
 /* The continuous-time error dynamics F of the same model, at ctx: on_model_f_build fills the

@@ -12,9 +12,15 @@ extern "C" {
 #ifdef OSCNAV_USE_FLOAT
 typedef float on_real; /* filter arithmetic precision (float build option) */
 #define ON_R(x) ((on_real)(x##f))
+/* wide precision where float is not enough (geometry, the clock block's exponential): the
+ * unevaluated sum hi + lo of two floats, its arithmetic private to the core (on_wide.h) */
+typedef struct {
+  float hi, lo;
+} on_wide;
 #else
 typedef double on_real; /* filter arithmetic precision (default) */
 #define ON_R(x) ((on_real)(x))
+typedef double on_wide; /* wide precision: double (on_wide.h) */
 #endif
 
 #define ON_MAX_CHANNELS 12    /* [-] receiver channels */
