@@ -6,7 +6,8 @@ sqrt, ...) runs in software. This walks the linked image's call graph (objdump) 
 API's per-epoch entry points and lists the firmware functions that call such a routine directly,
 with the routines they call. Prints a report; exits 0 (a measurement for `make bench`).
 
-Usage: python tools/soft_double_report.py build/firmware/m4f/oscnav_pil.elf
+Usage: python tools/soft_double_report.py build/firmware/m4f/oscnav_pil.elf [--check]
+  --check: exit 1 if any is found (the M4F's symbol test, tests/python/test_pil.py)
 """
 
 import re
@@ -16,7 +17,9 @@ from collections import defaultdict, deque
 
 ENTRIES = ("on_gnss_epoch_in", "on_ins_sample_in")
 # libgcc's double-precision soft-float entry points (AEABI names and the GCC ones they alias)
-SOFT_DOUBLE = re.compile(r"^(__aeabi_[dl]?d\w*|__aeabi_[fi]2d|__aeabi_d2\w+|__\w+df\d?)$")
+# (AEABI: dadd, dsub, drsub, dmul, ddiv, dneg, [c]dcmp*, cdrcmple, d2*; f2d, [u]i2d, [u]l2d;
+# GCC: __adddf3, __floatsidf, __extendsfdf2, __truncdfsf2, __fixdfsi, __unorddf2, ...)
+SOFT_DOUBLE = re.compile(r"^(__aeabi_(c?d\w+|\w*2d)|__\w*df\w*)$")
 LIBM_DOUBLE = {
     "sin", "cos", "tan", "asin", "acos", "atan", "atan2", "sqrt", "exp", "log", "pow",
     "floor", "ceil", "fabs", "fmod", "sincos", "__ieee754_sqrt", "__ieee754_atan2",
@@ -46,7 +49,13 @@ def is_double(name: str) -> bool:
 
 
 def main() -> int:
-    calls = call_graph(sys.argv[1])
+    args = sys.argv[1:]
+    check = "--check" in args
+    elfs = [a for a in args if a != "--check"]
+    if len(elfs) != 1:
+        print("usage: soft_double_report.py ELF [--check]", file=sys.stderr)
+        return 2
+    calls = call_graph(elfs[0])
     seen, queue = set(), deque(ENTRIES)
     while queue:
         f = queue.popleft()
@@ -62,7 +71,7 @@ def main() -> int:
           "(target: none)")  # fmt: skip
     for f, cs in users.items():
         print(f"  {f}: {' '.join(cs)}")
-    return 0
+    return 1 if check and users else 0
 
 
 if __name__ == "__main__":

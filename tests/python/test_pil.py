@@ -7,6 +7,7 @@ with the epoch count, and every output is compared."""
 import json
 import shutil
 import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -24,11 +25,12 @@ FW = BUILD / "tests" / "firmware"
 # divergence (a different gate decision, a different branch, a wrong struct layout).
 STATE_TOL_SIGMA = 1e-6
 SIGMA_TOL_REL = 1e-9
-# The float build computes its INS-path sin/cos/atan2/asin in single precision (issue 25):
-# newlib's sinf/atan2f and glibc's differ by up to an ulp (6e-8 relative, where the double
-# functions rounded to float agreed), and the filter carries that into its state: measured
-# 3.8e-6 sigma, and 5.9e-7 of the sigmas themselves (the float eps 6e-8 carried through the
-# time updates).
+# The float build computes its INS-path sin/cos/atan2/asin and the clock block's Markov steps
+# (expf, expm1f) in single precision (issue 25): newlib's float functions and glibc's differ by
+# up to an ulp (6e-8 relative, where the double functions rounded to float agreed), and the
+# filter carries that into its state: measured 1.2e-5 sigma (consistent ranging on the
+# satellite outage; 6.6e-6 on the baseline), and 4.9e-7 of the sigmas themselves (the float
+# eps 6e-8 carried through the time updates).
 M4F_STATE_TOL_SIGMA = 2e-5
 M4F_SIGMA_TOL_REL = 5e-6
 
@@ -153,10 +155,10 @@ def test_pil_detects_a_truncated_tape(tmp_path):
 def test_cortex_m4f_float_build_matches_host_float_build(tmp_path, scenario, receiver, states):
     """The Cortex-M4F port (single-precision FPU; make firmware builds it with -DOSCNAV_USE_FLOAT
     for the MPS2 AN386) against the host float build (fw_replay_float) on the same tape. Both
-    round every float operation to IEEE single (no contraction: the
-    builds use -ffp-contract=off) and the double parts are IEEE double on both (soft-float on
-    the M4F), so the agreement is limited by the two libms' sin/cos/atan2 only (their float
-    functions on the INS path: M4F_STATE_TOL_SIGMA)."""
+    round every float operation to IEEE single (no contraction: the builds use
+    -ffp-contract=off; the double-single parts' products by fused multiply-add, exact on both),
+    so the agreement is limited by the two libms' float functions (sinf, cosf, atan2f, expf,
+    expm1f: M4F_STATE_TOL_SIGMA)."""
     res, host, _ = run_pil(tmp_path, scenario, 600, receiver, target="m4f")
     console = res.stdout + res.stderr
     print(console)
@@ -184,3 +186,22 @@ def test_cortex_m4f_float_build_matches_host_float_build(tmp_path, scenario, rec
         print(f"M4F cost {key}: {now}")
         bad = cost_regressions(now, reference[key])
         assert not bad, f"{key}: M4F cost regression beyond 3 %: " + "; ".join(bad)
+
+
+def test_cortex_m4f_epoch_path_calls_no_double_precision_routine():
+    """The symbol test of the M4F port (issue 25, item 3): from on_gnss_epoch_in and
+    on_ins_sample_in, the linked image's call graph reaches no double-precision routine (libgcc's
+    soft-float __aeabi_d*, __*df*, conversions to double, libm's double functions). The same
+    walk over the Cortex-M7 image, whose double build calls libm's sin, cos, asin, atan2, exp,
+    finds them: the check sees what it looks for."""
+    tool = ROOT / "tools" / "soft_double_report.py"
+    res = subprocess.run([sys.executable, str(tool), str(ELF_M4F), "--check"],
+                         capture_output=True, text=True, timeout=120)  # fmt: skip
+    print(res.stdout)
+    assert res.returncode == 0, res.stdout + res.stderr
+    assert "0 routines, called from 0 firmware functions" in res.stdout
+    m7 = subprocess.run([sys.executable, str(tool), str(ELF), "--check"],
+                        capture_output=True, text=True, timeout=120)  # fmt: skip
+    assert m7.returncode == 1 and " sin" in m7.stdout and "on_filter_body_dcm" in m7.stdout, (
+        m7.stdout
+    )
