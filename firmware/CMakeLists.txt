@@ -14,6 +14,7 @@ set(FW_SOURCES
   src/on_filter_slots.c
   src/on_filter_ss.c
   src/on_filter_update.c
+  src/on_float_math.c
   src/on_geodesy.c
   src/on_integrity.c
   src/on_model.c

@@ -11,8 +11,10 @@
 static void dcm_from_euler(const double rpy[3], on_real c[9]) {
   const on_real r = on_real_of_double(rpy[0]), p = on_real_of_double(rpy[1]);
   const on_real y = on_real_of_double(rpy[2]);
-  const on_real cr = on_cos_r(r), sr = on_sin_r(r), cp = on_cos_r(p), sp = on_sin_r(p);
-  const on_real cy = on_cos_r(y), sy = on_sin_r(y);
+  on_real cr, sr, cp, sp, cy, sy;
+  on_sin_cos_r(r, &sr, &cr);
+  on_sin_cos_r(p, &sp, &cp);
+  on_sin_cos_r(y, &sy, &cy);
   c[0] = cp * cy;
   c[1] = sr * sp * cy - cr * sy;
   c[2] = cr * sp * cy + sr * sy;

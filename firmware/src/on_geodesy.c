@@ -19,11 +19,12 @@ static on_real gravity_from_s2(on_real s2, on_real h) {
 
 void on_local_earth_at(double lat, double h, on_local_earth* e) {
   const on_real lat_r = on_real_of_double(lat), h_r = on_real_of_double(h);
-  const on_real s = on_sin_r(lat_r);
+  on_real s, cl;
+  on_sin_cos_r(lat_r, &s, &cl);
   const on_real d = ON_R(1.0) - (on_real)ON_WGS84_E2 * s * s;
   const on_real sd = on_sqrt_r(d);
   e->sin_lat = s;
-  e->cos_lat = on_cos_r(lat_r);
+  e->cos_lat = cl;
   e->rm = (on_real)ON_WGS84_A * (ON_R(1.0) - (on_real)ON_WGS84_E2) / (d * sd) + h_r;
   e->rn = (on_real)ON_WGS84_A / sd + h_r;
   e->g = gravity_from_s2(s * s, h_r);

@@ -1,7 +1,7 @@
 /* <math.h> in the filter's precision (on_real): the float build's single-precision FPU does
- * sqrtf and fabsf in one instruction each and newlib's sinf/cosf/atan2f/asinf in float, where
- * a double call would run in software (soft-float) on a Cortex-M4F. The double build calls the
- * double functions, so its results do not change. */
+ * sqrtf and fabsf in one instruction each and its own sin/cos/atan2/asin/exp/expm1 in float
+ * (on_float_math.c), where a double call would run in software (soft-float) on a Cortex-M4F.
+ * The double build calls the double functions, so its results do not change. */
 #ifndef OSCNAV_ON_REAL_MATH_H
 #define OSCNAV_ON_REAL_MATH_H
 
@@ -17,22 +17,40 @@
 #endif
 static inline on_real on_sqrt_r(on_real x) { return ON_LIBM(sqrt)(x); }
 static inline on_real on_fabs_r(on_real x) { return ON_LIBM(fabs)(x); }
-static inline on_real on_sin_r(on_real x) { return ON_LIBM(sin)(x); }
-static inline on_real on_cos_r(on_real x) { return ON_LIBM(cos)(x); }
-static inline on_real on_asin_r(on_real x) { return ON_LIBM(asin)(x); }
-static inline on_real on_atan2_r(on_real y, on_real x) { return ON_LIBM(atan2)(y, x); }
-static inline on_real on_exp_r(on_real x) { return ON_LIBM(exp)(x); }
 static inline on_real on_ceil_r(on_real x) { return ON_LIBM(ceil)(x); }
-/* 1 - exp(x) for x <= 0 (a Markov step's variance factor): as written in the double build;
- * in float by expm1f, which keeps its relative precision where 1 - expf(x) would cancel (x of
- * -0.01 would leave 6e-6 of it). */
-static inline on_real on_one_minus_exp_r(on_real x) {
 #ifdef OSCNAV_USE_FLOAT
-  return -expm1f(x);
+/* The float build's own sin, cos, atan2, asin, exp, expm1 (on_float_math.c): the same bits on
+ * the host and on the Cortex-M4F, where the libms' float functions differ by an ulp; sqrtf,
+ * fabsf and ceilf are exact in both. */
+void on_float_sin_cos(float x, float* s, float* c);
+float on_float_sin(float x);
+float on_float_cos(float x);
+float on_float_atan2(float y, float x);
+float on_float_asin(float s);
+float on_float_exp(float x);
+float on_float_expm1(float x);
+static inline on_real on_sin_r(on_real x) { return on_float_sin(x); }
+static inline void on_sin_cos_r(on_real x, on_real* s, on_real* c) { on_float_sin_cos(x, s, c); }
+static inline on_real on_cos_r(on_real x) { return on_float_cos(x); }
+static inline on_real on_asin_r(on_real x) { return on_float_asin(x); }
+static inline on_real on_atan2_r(on_real y, on_real x) { return on_float_atan2(y, x); }
+static inline on_real on_exp_r(on_real x) { return on_float_exp(x); }
+/* 1 - exp(x) for x <= 0 (a Markov step's variance factor): in float by expm1, which keeps its
+ * relative precision where 1 - exp(x) would cancel (x of -0.01 would leave 6e-6 of it); as
+ * written in the double build. */
+static inline on_real on_one_minus_exp_r(on_real x) { return -on_float_expm1(x); }
 #else
-  return 1.0 - exp(x);
-#endif
+static inline on_real on_sin_r(on_real x) { return sin(x); }
+static inline void on_sin_cos_r(on_real x, on_real* s, on_real* c) {
+  *s = sin(x);
+  *c = cos(x);
 }
+static inline on_real on_cos_r(on_real x) { return cos(x); }
+static inline on_real on_asin_r(on_real x) { return asin(x); }
+static inline on_real on_atan2_r(on_real y, on_real x) { return atan2(y, x); }
+static inline on_real on_exp_r(on_real x) { return exp(x); }
+static inline on_real on_one_minus_exp_r(on_real x) { return 1.0 - exp(x); }
+#endif
 
 /* sum += inc with the rounding error carried in comp (Kahan's compensated summation, Higham,
  * Accuracy and Stability of Numerical Algorithms, 4.3): the sum keeps about one rounding of its

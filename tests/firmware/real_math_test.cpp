@@ -175,3 +175,57 @@ TEST(Wide, DoublesDivisionAndRootKeepDoubleSinglePrecision) {
   EXPECT_LT(worst_r, 0x1p-44);
 }
 #endif
+
+#ifdef OSCNAV_USE_FLOAT
+namespace {
+// |got - want| in units of the float spacing at want (an ulp of the correctly rounded result).
+double ulps(float got, double want) {
+  const float w = static_cast<float>(want);
+  const double ulp = std::fabs(static_cast<double>(std::nextafter(w, INFINITY)) - w);
+  return std::fabs(static_cast<double>(got) - want) / (ulp > 0.0 ? ulp : 1e-45);
+}
+}  // namespace
+
+// The float build's own sin, cos, atan2, asin, exp and expm1 (on_float_math.c: the same bits on
+// the host and the M4F) against the double functions over the filter's arguments (angles and
+// latitudes within 4 pi, rotation-matrix entries, Markov exponents down to -20): sin, cos, exp
+// and expm1 within 2 ulp, atan2 and asin within 3 (the quotient and the root each round once
+// before the series; 3 ulp of an Euler angle is 2e-7 rad, against attitude sigmas of 1e-4).
+TEST(FloatMath, OwnFunctionsWithinAFewUlpOfTheTrueOnes) {
+  std::mt19937_64 rng(20261224);
+  std::uniform_real_distribution<float> ang(-12.6f, 12.6f), unit(-1.0f, 1.0f), ex(-20.0f, 5.0f);
+  double w_sin = 0.0, w_cos = 0.0, w_atan2 = 0.0, w_asin = 0.0, w_exp = 0.0, w_expm1 = 0.0;
+  int pair_mismatch = 0;  // sin and cos alone give the pair's bits
+  for (int k = 0; k < 300000; ++k) {
+    const float a = ang(rng);
+    float sa, ca;
+    on_float_sin_cos(a, &sa, &ca);
+    if (sa != on_float_sin(a) || ca != on_float_cos(a)) ++pair_mismatch;
+    w_sin = std::fmax(w_sin, ulps(on_float_sin(a), std::sin(static_cast<double>(a))));
+    w_cos = std::fmax(w_cos, ulps(on_float_cos(a), std::cos(static_cast<double>(a))));
+    const float y = unit(rng), x = unit(rng);
+    w_atan2 = std::fmax(w_atan2, ulps(on_float_atan2(y, x), std::atan2(double(y), double(x))));
+    w_asin = std::fmax(w_asin, ulps(on_float_asin(y), std::asin(static_cast<double>(y))));
+    const float e = ex(rng), small = 0.01f * unit(rng);
+    w_exp = std::fmax(w_exp, ulps(on_float_exp(e), std::exp(static_cast<double>(e))));
+    w_expm1 = std::fmax(w_expm1, ulps(on_float_expm1(e), std::expm1(static_cast<double>(e))));
+    w_expm1 = std::fmax(w_expm1, ulps(on_float_expm1(small), std::expm1(double(small))));
+  }
+  std::printf(
+      "own float functions, worst ulp: sin %.2f cos %.2f atan2 %.2f asin %.2f exp %.2f "
+      "expm1 %.2f\n",
+      w_sin, w_cos, w_atan2, w_asin, w_exp, w_expm1);
+  EXPECT_EQ(pair_mismatch, 0);
+  EXPECT_LE(w_sin, 2.0);
+  EXPECT_LE(w_cos, 2.0);
+  EXPECT_LE(w_atan2, 3.0);
+  EXPECT_LE(w_asin, 3.0);
+  EXPECT_LE(w_exp, 2.0);
+  EXPECT_LE(w_expm1, 2.0);
+  EXPECT_EQ(on_float_atan2(0.0f, -0.0f), static_cast<float>(M_PI));
+  EXPECT_TRUE(std::signbit(on_float_atan2(-0.0f, 1.0f)));
+  EXPECT_EQ(on_float_exp(-200.0f), 0.0f);
+  EXPECT_TRUE(std::isinf(on_float_exp(100.0f)));
+  EXPECT_TRUE(std::isnan(on_float_sin(NAN)) && std::isnan(on_float_asin(1.5f)));
+}
+#endif

@@ -25,14 +25,11 @@ FW = BUILD / "tests" / "firmware"
 # divergence (a different gate decision, a different branch, a wrong struct layout).
 STATE_TOL_SIGMA = 1e-6
 SIGMA_TOL_REL = 1e-9
-# The float build computes its INS-path sin/cos/atan2/asin and the clock block's Markov steps
-# (expf, expm1f) in single precision (issue 25): newlib's float functions and glibc's differ by
-# up to an ulp (6e-8 relative, where the double functions rounded to float agreed), and the
-# filter carries that into its state: measured 1.2e-5 sigma (consistent ranging on the
-# satellite outage; 6.6e-6 on the baseline), and 4.9e-7 of the sigmas themselves (the float
-# eps 6e-8 carried through the time updates).
-M4F_STATE_TOL_SIGMA = 2e-5
-M4F_SIGMA_TOL_REL = 5e-6
+# The M4F and the host float build compute the same bits (no contraction, exact fused
+# multiply-adds, the float build's own sin/cos/atan2/asin/exp/expm1: on_float_math.c; measured:
+# 0 difference), so the M7's tolerances hold for it as they are.
+M4F_STATE_TOL_SIGMA = STATE_TOL_SIGMA
+M4F_SIGMA_TOL_REL = SIGMA_TOL_REL
 
 
 QEMU = ["qemu-system-arm", "-M", "mps2-an500", "-cpu", "cortex-m7", "-nographic", "-monitor",
@@ -157,8 +154,9 @@ def test_cortex_m4f_float_build_matches_host_float_build(tmp_path, scenario, rec
     for the MPS2 AN386) against the host float build (fw_replay_float) on the same tape. Both
     round every float operation to IEEE single (no contraction: the builds use
     -ffp-contract=off; the double-single parts' products by fused multiply-add, exact on both),
-    so the agreement is limited by the two libms' float functions (sinf, cosf, atan2f, expf,
-    expm1f: M4F_STATE_TOL_SIGMA)."""
+    and the float build's transcendental functions are its own (on_float_math.c, not the two
+    libms' sinf/atan2f/expf, which differ by an ulp): the two compute the same bits, held to the
+    M7's tolerances."""
     res, host, _ = run_pil(tmp_path, scenario, 600, receiver, target="m4f")
     console = res.stdout + res.stderr
     print(console)
