@@ -184,6 +184,96 @@ float on_float_expm1(float x) {
   return ON_FMAF(x * x, p, x);
 }
 
+static void on_double_split(uint64_t b, int32_t* e, uint64_t* m) {
+  *e = (int32_t)((b >> 52) & 0x7ffu);
+  *m = b & 0xfffffffffffffULL;
+  if (*e)
+    *m |= 1ULL << 52;
+  else
+    *e = 1; /* a subnormal: the same scale as the smallest normal, no leading 1 */
+}
+double on_double_add_real(double x, on_real d) {
+  uint64_t bx = on_double_bits(x), bd = on_double_bits(on_double_of_real(d));
+  if ((bx & ON_DOUBLE_EXP_BITS) == ON_DOUBLE_EXP_BITS ||
+      (bd & ON_DOUBLE_EXP_BITS) == ON_DOUBLE_EXP_BITS)
+    return on_double_of_bits(0x7ff8000000000000ULL);
+  if ((bd & ON_DOUBLE_ABS_BITS) == 0u) /* x + 0: x, but -0 + +0 = +0 */
+    return (bx & ON_DOUBLE_ABS_BITS) ? x : on_double_of_bits(bx & bd);
+  if ((bx & ON_DOUBLE_ABS_BITS) == 0u) return on_double_of_bits(bd);
+  if ((bx & ON_DOUBLE_ABS_BITS) < (bd & ON_DOUBLE_ABS_BITS)) { /* a: the larger magnitude */
+    const uint64_t t = bx;
+    bx = bd;
+    bd = t;
+  }
+  int32_t ea, eb;
+  uint64_t ma, mb;
+  on_double_split(bx, &ea, &ma);
+  on_double_split(bd, &eb, &mb);
+  const uint64_t a = ma << 10;
+  const int32_t shift = ea - eb;
+  uint64_t b = 0u;
+  if (shift < 63) {
+    const uint64_t full = mb << 10;
+    b = full >> shift;
+    if (shift > 0 && (full & ((1ULL << shift) - 1u))) b |= 1u; /* sticky */
+  } else {
+    b = 1u; /* mb != 0: far below a's last bit, only its sign of rounding counts */
+  }
+  const uint64_t sum = ((bx ^ bd) >> 63) ? a - b : a + b;
+  if (sum == 0u) return 0.0; /* exact cancellation: +0 under round to nearest */
+  int32_t p = 63;            /* the sum's leading bit */
+  while (!(sum >> p)) --p;
+  int32_t e = ea + p - 62; /* biased exponent of the result */
+  uint64_t m;
+  if (p > 52) {
+    const int32_t r = p - 52;
+    m = sum >> r;
+    const uint64_t rest = sum & ((1ULL << r) - 1u), half = 1ULL << (r - 1);
+    if (rest > half || (rest == half && (m & 1u))) m += 1u;
+    if (m >> 53) {
+      m >>= 1;
+      ++e;
+    }
+  } else {
+    m = sum << (52 - p);
+  }
+  const uint64_t sign = bx & 0x8000000000000000ULL;
+  if (e >= 0x7ff) return on_double_of_bits(sign | ON_DOUBLE_EXP_BITS);
+  if (e <= 0) return on_double_of_bits(sign);
+  return on_double_of_bits(sign | ((uint64_t)e << 52) | (m & 0xfffffffffffffULL));
+}
+/* The rare cases of on_real_of_double and on_double_of_real (on_real_math.h). */
+on_real on_real_of_double_rare(uint64_t b) {
+  const uint32_t sign = (uint32_t)(b >> 32) & 0x80000000u;
+  const int32_t e = (int32_t)((b >> 52) & 0x7ffu);
+  const uint64_t m = b & 0xfffffffffffffULL;
+  if (e == 0x7ff) /* Inf, or NaN kept quiet with its payload's top bits */
+    return on_float_of_bits(sign | 0x7f800000u | (m ? 0x400000u | (uint32_t)(m >> 29) : 0u));
+  const int32_t fe = e - 1023 + 127; /* float's biased exponent */
+  if (fe >= 255) return on_float_of_bits(sign | 0x7f800000u);
+  if (fe < -23) return on_float_of_bits(sign); /* below half the smallest subnormal */
+  /* the significand shifted to the float's 23 fraction bits, or for a float subnormal to
+   * 2^-149 units, rounded to nearest even (a carry moves into the exponent, as it should; the
+   * normal case is the common path's, repeated so that this function stands alone) */
+  const uint64_t full = m | (1ULL << 52);
+  const int32_t shift = fe > 0 ? 29 : 30 - fe; /* 29 .. 53 */
+  const uint64_t rest = full & ((1ULL << shift) - 1u), half = 1ULL << (shift - 1);
+  uint32_t out = (uint32_t)(full >> shift);
+  if (fe > 0) out = ((uint32_t)fe << 23) | (out & 0x7fffffu);
+  if (rest > half || (rest == half && (out & 1u))) out += 1u;
+  return on_float_of_bits(sign | out);
+}
+double on_double_of_real_rare(uint32_t u) {
+  const uint64_t sign = (uint64_t)(u & 0x80000000u) << 32;
+  uint64_t m = u & 0x7fffffu;
+  if ((u & 0x7f800000u) == 0x7f800000u)
+    return on_double_of_bits(sign | ON_DOUBLE_EXP_BITS | (m << 29));
+  if (m == 0u) return on_double_of_bits(sign);
+  int32_t p = 22; /* a float subnormal m 2^-149: its leading bit p, then normalised */
+  while (p > 0 && !(m >> p)) --p;
+  m = (m << (23 - p)) & 0x7fffffu;
+  return on_double_of_bits(sign | ((uint64_t)(p - 149 + 1023) << 52) | (m << 29));
+}
 #else
 typedef int on_float_math_double_build_has_nothing_here; /* ISO C: no empty translation unit */
 #endif

@@ -19,6 +19,14 @@
 
 #include "on_real_math.h"
 
+/* A function of wide arithmetic called from several places, kept out of line: each wide
+ * operation is a dozen float instructions inline, and the copies would double the core's code. */
+#if defined(__GNUC__)
+#define ON_W_OUT_OF_LINE __attribute__((noinline))
+#else
+#define ON_W_OUT_OF_LINE
+#endif
+
 #ifdef OSCNAV_USE_FLOAT
 
 /* on_wide (on_types.h): the value hi + lo, |lo| <= ulp(hi) */
