@@ -28,11 +28,7 @@ import signal
 import sys
 from pathlib import Path
 
-from oscnav_tools.analysis import faults
 from oscnav_tools.core import paths
-from oscnav_tools.montecarlo import filter_design, integrity
-from oscnav_tools.realdata import replay
-from oscnav_tools.report import suite_report as report
 from oscnav_tools.sil.chain import (
     DISK_ERRNOS,
     InputFileError,
@@ -52,6 +48,8 @@ def _reference_runs(ok: list, runs: dict, url: str, failed: list) -> list:
     """Runs what the verdicts of the runs in ok are judged against (report.references: the
     baseline, the paper's filter in the all-environment world), lockstep, same seed; returns
     the reference names that ran (those in ok not repeated)."""
+    from oscnav_tools.report import suite_report as report
+
     needed = []
     for n in ok:
         for world, rx, ref in report.references(n):
@@ -126,6 +124,13 @@ def main(argv=None) -> int:
         except InputFileError as e:
             print(f"make sil: {e}", file=sys.stderr)
             return 2
+    # The analysis, campaigns and report (scipy, matplotlib: ~2 s to import) only now, so that a
+    # bad argument or file above is refused at once.
+    from oscnav_tools.analysis import faults
+    from oscnav_tools.montecarlo import filter_design, integrity
+    from oscnav_tools.realdata import replay
+    from oscnav_tools.report import suite_report as report
+
     with_faults = not args.scenario and not args.no_faults and not args.realtime
     with_replay = not args.scenario and not args.no_replay and not args.realtime
     with_design = not args.scenario and not args.no_filter_design and not args.realtime
