@@ -11,7 +11,7 @@
 #include "oscnav/on_types.h"
 
 #ifdef OSCNAV_USE_FLOAT
-#define ON_LIBM(name) name##f /* the float function of <math.h>: sqrtf, sinf, ... */
+#define ON_LIBM(name) name##f /* the float function of <math.h>: sqrtf, fabsf, ceilf */
 #else
 #define ON_LIBM(name) name
 #endif
