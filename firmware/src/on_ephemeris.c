@@ -77,7 +77,7 @@ on_status on_ephemeris_check(const on_ephemeris* e) {
 
 /* sin and cos of a small angle |d| <= 0.06 rad by their series to d^9 / d^10 (the first omitted
  * term below 3e-22): the corrections of Kepler's iteration, the harmonic corrections. */
-static ON_W_OUT_OF_LINE void sin_cos_small(on_wide d, on_wide* s, on_wide* c) {
+static void sin_cos_small(on_wide d, on_wide* s, on_wide* c) {
   const on_wide one = ON_W_CONST(1.0);
   const on_wide d2 = on_w_mul(d, d);
   on_wide t = on_w_sub(one, on_w_div_r(d2, ON_R(72.0)));
@@ -92,7 +92,7 @@ static ON_W_OUT_OF_LINE void sin_cos_small(on_wide d, on_wide* s, on_wide* c) {
 }
 
 /* E - d with its sine and cosine by angle addition: sin(E - d) = sin E cos d - cos E sin d. */
-static ON_W_OUT_OF_LINE void step_back(on_wide d, on_wide* ek, on_wide* se, on_wide* ce) {
+static void step_back(on_wide d, on_wide* ek, on_wide* se, on_wide* ce) {
   on_wide s = ON_W_CONST(0.0), c = ON_W_CONST(0.0);
   sin_cos_small(d, &s, &c);
   const on_wide sn = on_w_sub(on_w_mul(*se, c), on_w_mul(*ce, s));
@@ -111,8 +111,7 @@ static ON_W_OUT_OF_LINE void step_back(on_wide d, on_wide* ek, on_wide* se, on_w
 /* Kepler's equation M = E - e sin E (IS-GPS-200 Table 20-IV) for e < 0.05: Newton steps from
  * E = *e_k (with its sine and cosine), sin E and cos E carried by angle addition (no
  * transcendental call); quadratic convergence, at most 8 steps. */
-static ON_W_OUT_OF_LINE void kepler_newton(on_wide mk, on_wide e, on_wide* e_k, on_wide* se,
-                                           on_wide* ce) {
+static void kepler_newton(on_wide mk, on_wide e, on_wide* e_k, on_wide* se, on_wide* ce) {
   const on_wide one = ON_W_CONST(1.0);
   for (int i = 0; i < 8; ++i) {
     const on_wide d =
@@ -148,8 +147,7 @@ static on_wide since(int32_t dweek, on_wide tow, double t_ref) {
   return on_w_add(on_w_i(dweek * 604800), on_w_sub(tow, W(t_ref)));
 }
 
-static ON_W_OUT_OF_LINE on_status orbit_times(const on_ephemeris* eph, int32_t week, on_wide tow,
-                                              orbit_time* o) {
+static on_status orbit_times(const on_ephemeris* eph, int32_t week, on_wide tow, orbit_time* o) {
   const int32_t dweek = week - eph->week;
   if (dweek > 1 || dweek < -1) return ON_ERR_EPHEMERIS_STALE;
   o->tk = since(dweek, tow, eph->toe);
@@ -158,8 +156,7 @@ static ON_W_OUT_OF_LINE on_status orbit_times(const on_ephemeris* eph, int32_t w
   return ON_OK;
 }
 
-static ON_W_OUT_OF_LINE on_status orbit_at(const on_ephemeris* eph, int32_t week, on_wide tow,
-                                           orbit_time* o) {
+static on_status orbit_at(const on_ephemeris* eph, int32_t week, on_wide tow, orbit_time* o) {
   o->a = on_w_mul(W(eph->sqrt_a), W(eph->sqrt_a));
   o->n = on_w_add(on_w_sqrt(on_w_div(ON_W_CONST(ON_GM), on_w_mul(on_w_mul(o->a, o->a), o->a))),
                   W(eph->delta_n));
@@ -171,7 +168,7 @@ static ON_W_OUT_OF_LINE on_status orbit_at(const on_ephemeris* eph, int32_t week
 
 /* The SV clock offset [s] (polynomial, relativistic term; (dt_SV)_L1 = dt_SV - T_GD for an L1
  * C/A user, IS-GPS-200 20.3.3.3.3.1-2). */
-static ON_W_OUT_OF_LINE on_wide sv_clock(const on_ephemeris* eph, const orbit_time* o) {
+static on_wide sv_clock(const on_ephemeris* eph, const orbit_time* o) {
   const on_wide poly = on_w_add(on_w_add(W(eph->af0), on_w_mul(W(eph->af1), o->tc)),
                                 on_w_mul(on_w_mul(W(eph->af2), o->tc), o->tc));
   const on_wide rel =
@@ -248,8 +245,7 @@ static void plane_from_orbit(const on_ephemeris* eph, const orbit_time* o, orbit
 
 /* ECEF position and velocity: the orbital plane turned by the inclination and the node's
  * longitude, corrected for the Earth's rotation since the week began (IS-GPS-200 Table 20-IV). */
-static ON_W_OUT_OF_LINE void state_from_orbit(const on_ephemeris* eph, const orbit_time* o,
-                                              on_sat_state_w* s) {
+static void state_from_orbit(const on_ephemeris* eph, const orbit_time* o, on_sat_state_w* s) {
   orbit_plane p;
   plane_from_orbit(eph, o, &p);
   const on_wide omega_e = ON_W_CONST(ON_OMEGA_E);

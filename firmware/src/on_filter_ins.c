@@ -177,7 +177,7 @@ on_status on_ins_sample_in(on_filter* f, const on_ins_sample* s) {
     f->epoch_utime = s->utime; /* P0 holds at the first INS sample */
   } else if (timing == ON_INS_JUMP) {
     const int64_t dt_us = on_time_diff_us(s->utime, f->ins.utime);
-    if (dt_us <= 0 || on_span_exceeds(dt_us, f->cfg.max_coast_s))
+    if (dt_us <= 0 || on_seconds_of_us(dt_us) > f->cfg.max_coast_s)
       f->diag.events[ON_EVT_TIME_JUMP]++;
     restart_time(f, s);
   } else {

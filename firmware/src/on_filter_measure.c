@@ -38,7 +38,7 @@ on_status on_filter_validate_epoch(const on_filter* f, const on_gnss_epoch* e,
     *why = ON_REJ_TIME_BACKWARDS;
     return ON_ERR_TIME_BACKWARDS;
   }
-  if (on_span_exceeds(on_abs_us(on_time_diff_us(e->utime, f->ins.utime)), f->cfg.max_epoch_lag)) {
+  if (on_seconds_of_us(on_abs_us(on_time_diff_us(e->utime, f->ins.utime))) > f->cfg.max_epoch_lag) {
     *why = ON_REJ_TIME_GAP;
     return ON_ERR_TIME_GAP;
   }

@@ -125,7 +125,7 @@ on_status on_update_scalar(on_filter* f, int32_t prn, int32_t type, const double
 }
 
 on_status on_filter_predict_to_epoch(on_filter* f) {
-  if (on_span_exceeds(on_time_diff_us(f->ins.utime, f->epoch_utime), f->cfg.max_coast_s)) {
+  if (on_seconds_of_us(on_time_diff_us(f->ins.utime, f->epoch_utime)) > f->cfg.max_coast_s) {
     f->diag.events[ON_EVT_GNSS_GAP]++; /* bridged in sub-steps; health degraded a while */
     f->recover_epochs = ON_RECOVER_EPOCHS;
   }

@@ -190,12 +190,6 @@ static inline int on_abs_at_most(double x, double limit) {
   return (on_double_bits(x) & ON_DOUBLE_ABS_BITS) <= on_double_bits(limit);
 }
 
-/* 0 < x <= limit for a finite limit > 0 (x = +0 has the pattern 0, negative x, Inf and NaN lie
- * above every finite positive pattern in unsigned order). */
-static inline int on_positive_at_most(double x, double limit) {
-  return on_double_bits(x) - 1u < on_double_bits(limit);
-}
-
 /* lo < x < hi and lo <= x <= hi for finite 0 < lo < hi (a negative x's pattern has the sign bit
  * set: above hi's; NaN's lie above Inf's); 0 <= x < hi and 0 <= x <= hi for a finite hi > 0, -0
  * included (as the double compares have it). */
@@ -222,20 +216,10 @@ static inline int on_in_zero_to(double x, double hi) {
   return b <= on_double_bits(hi) || b == 0x8000000000000000ULL;
 }
 
-/* span > limit [s] for a span of microseconds: in the double build the double expression it
- * replaces (span 1e-6 > limit), in the float build in float (the Cortex-M4F's soft-float double
- * multiply and compare avoided; the decision moves only within a float's rounding of the span,
- * 6e-8 of it). on_abs_us: |span| (INT64_MIN saturates). */
-static inline int on_span_exceeds(int64_t span_us, on_real limit_s) {
-#ifdef OSCNAV_USE_FLOAT
-  return (float)span_us * 1e-6f > limit_s;
-#else
-  return (double)span_us * 1e-6 > limit_s;
-#endif
-}
 /* A span of microseconds in seconds, in the filter's precision: (double)us 1e-6 in the double
  * build (as it was written), (float)us 1e-6f in the float build (exact below 2^24 us = 16.8 s,
- * then within a float's rounding: the steps' lengths, not times of day). */
+ * then within a float's rounding: the steps' lengths and the time limits' tests, not times of
+ * day). on_abs_us: |span| (INT64_MIN saturates). */
 static inline on_real on_seconds_of_us(int64_t span_us) {
 #ifdef OSCNAV_USE_FLOAT
   return (float)span_us * 1e-6f;

@@ -19,14 +19,6 @@
 
 #include "on_real_math.h"
 
-/* A function of wide arithmetic called from several places, kept out of line: each wide
- * operation is a dozen float instructions inline, and the copies would double the core's code. */
-#if defined(__GNUC__)
-#define ON_W_OUT_OF_LINE __attribute__((noinline))
-#else
-#define ON_W_OUT_OF_LINE
-#endif
-
 #ifdef OSCNAV_USE_FLOAT
 
 /* on_wide (on_types.h): the value hi + lo, |lo| <= ulp(hi) */
@@ -117,28 +109,20 @@ static inline on_wide on_w_r(on_real a) { return on_w_pair(a, 0.0f); }
  * is the double's top 24 significand bits, lo the next 29 rounded to 24; within 2^-48 of the
  * double. Magnitudes below float's normal range (2^-126, far below any input of the
  * geometry) give 0, above it Inf; Inf and NaN stay Inf and NaN. */
-static inline float on_w_float_of_bits(uint32_t b) {
-  union {
-    uint32_t u;
-    float f;
-  } v;
-  v.u = b;
-  return v.f;
-}
 static inline on_wide on_w_d(double x) {
   const uint64_t b = on_double_bits(x);
   const uint32_t sign = (uint32_t)(b >> 32) & 0x80000000u;
   const int32_t e = (int32_t)((b >> 52) & 0x7ffu); /* biased exponent */
   const uint64_t m = b & 0xfffffffffffffULL;       /* 52 fraction bits */
   if (e == 0x7ff)
-    return on_w_pair(on_w_float_of_bits(sign | 0x7f800000u | (m ? 0x400000u : 0u)), 0.0f);
+    return on_w_pair(on_float_of_bits(sign | 0x7f800000u | (m ? 0x400000u : 0u)), 0.0f);
   const int32_t fe = e - 1023 + 127; /* float's biased exponent */
-  if (fe <= 0) return on_w_pair(on_w_float_of_bits(sign), 0.0f);
-  if (fe >= 255) return on_w_pair(on_w_float_of_bits(sign | 0x7f800000u), 0.0f);
-  const float hi = on_w_float_of_bits(sign | ((uint32_t)fe << 23) | (uint32_t)(m >> 29));
+  if (fe <= 0) return on_w_pair(on_float_of_bits(sign), 0.0f);
+  if (fe >= 255) return on_w_pair(on_float_of_bits(sign | 0x7f800000u), 0.0f);
+  const float hi = on_float_of_bits(sign | ((uint32_t)fe << 23) | (uint32_t)(m >> 29));
   const int32_t le = e - 1075 + 127; /* the exponent of the fraction's lowest bit, as a float's */
   if (le <= 0) return on_w_pair(hi, 0.0f);
-  const float lo = (float)(uint32_t)(m & 0x1fffffffULL) * on_w_float_of_bits((uint32_t)le << 23);
+  const float lo = (float)(uint32_t)(m & 0x1fffffffULL) * on_float_of_bits((uint32_t)le << 23);
   return on_w_pair(hi, sign ? -lo : lo);
 }
 static inline on_wide on_w_i(int32_t v) {

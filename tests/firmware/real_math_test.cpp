@@ -28,11 +28,6 @@ double double_of(uint64_t u) {
   std::memcpy(&x, &u, sizeof x);
   return x;
 }
-uint32_t bits_of(float x) {
-  uint32_t u;
-  std::memcpy(&u, &x, sizeof u);
-  return u;
-}
 float float_of(uint32_t u) {
   float x;
   std::memcpy(&x, &u, sizeof x);
@@ -92,7 +87,6 @@ TEST(RealMath, CastsByBitPatternsGiveTheCastsAnswers) {
   }
   EXPECT_EQ(bad, 0) << "of " << n << " reals widened to double";
   EXPECT_EQ(bits_of(on_double_of_real(static_cast<on_real>(-0.0f))), bits_of(-0.0));
-  (void)bits_of(1.0f);
 }
 
 // x + d in integer arithmetic (the corrected coordinates) against the double addition, bit for
