@@ -16,13 +16,10 @@ target_link_libraries(firmware_tests PRIVATE fw_io GTest::gtest_main)
 target_compile_definitions(firmware_tests PRIVATE OSCNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(firmware_tests PRIVATE -Wall -Wextra -Werror -Wno-dangling-else)
 gtest_discover_tests(firmware_tests DISCOVERY_TIMEOUT 60)
-# real_math_test.cpp tests the core's private arithmetic headers (firmware/src).
-target_include_directories(firmware_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware/src)
 target_sources(firmware_tests PRIVATE reference_test.cpp matched_model_test.cpp ud_test.cpp
                                       select_test.cpp fault_campaign_test.cpp recovery_test.cpp
                                       input_guard_test.cpp receiver_test.cpp
-                                      linearisation_test.cpp clock_output_test.cpp ephemeris_test.cpp
-                                      real_math_test.cpp)
+                                      linearisation_test.cpp clock_output_test.cpp ephemeris_test.cpp)
 
 # Float build of the firmware: the same tests in float arithmetic (tolerances scale with the
 # precision where they compare numbers).
@@ -39,6 +36,7 @@ target_link_libraries(firmware_tests_float PRIVATE fw_io_float GTest::gtest_main
 target_compile_definitions(firmware_tests_float PRIVATE OSCNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_compile_options(firmware_tests_float PRIVATE -Wall -Wextra -Werror -Wno-dangling-else)
 gtest_discover_tests(firmware_tests_float TEST_PREFIX "float." DISCOVERY_TIMEOUT 60)
+# real_math_test.cpp tests the float build's private arithmetic (firmware/src).
 target_include_directories(firmware_tests_float PRIVATE ${PROJECT_SOURCE_DIR}/firmware/src)
 
 add_executable(fw_replay_float fw_replay.cpp)

@@ -1,7 +1,8 @@
-// The firmware's private arithmetic helpers (firmware/src/on_real_math.h, on_wide.h), built in
-// both test binaries: the casts by bit patterns give the casts' answers bit for bit (the float
-// build's are integer code, the double build's are the casts), and the float build's
-// double-single sin/cos agree with libm's double sin/cos at the double-single argument.
+// The float build's private arithmetic (firmware/src/on_real_math.h, on_wide.h,
+// on_float_math.c): the casts and the coordinate addition by bit patterns give the casts' and
+// the double addition's answers bit for bit, the double-single operations and sin/cos keep
+// their precision, the own float functions their ulps. In the double build each of these is the
+// plain double expression itself (nothing to compare), so the tests run in the float binary only.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +11,10 @@
 #include <limits>
 #include <random>
 #include <vector>
+
+#ifndef OSCNAV_USE_FLOAT
+#error "real_math_test.cpp tests the float build (firmware_tests_float only)"
+#endif
 
 extern "C" {
 #include "on_real_math.h"
@@ -122,7 +127,6 @@ TEST(RealMath, DoublePlusRealByIntegersIsTheDoubleAddition) {
   EXPECT_TRUE(std::isnan(on_double_add_real(std::nan(""), static_cast<on_real>(1.0f))));
 }
 
-#ifdef OSCNAV_USE_FLOAT
 // sin and cos of a double-single angle against libm's at the same angle in double, over the
 // angles the geometry meets (|a| < 100 rad): within 5e-14, the Taylor remainder at pi/4
 // (2e-14) and the reduction's and the arithmetic's roundings (a few 2^-48); 5e-14 rad is 1.3 um
@@ -168,9 +172,7 @@ TEST(Wide, DoublesDivisionAndRootKeepDoubleSinglePrecision) {
   EXPECT_LT(worst_q, 0x1p-44);
   EXPECT_LT(worst_r, 0x1p-44);
 }
-#endif
 
-#ifdef OSCNAV_USE_FLOAT
 namespace {
 // |got - want| in units of the float spacing at want (an ulp of the correctly rounded result).
 double ulps(float got, double want) {
@@ -222,4 +224,3 @@ TEST(FloatMath, OwnFunctionsWithinAFewUlpOfTheTrueOnes) {
   EXPECT_TRUE(std::isinf(on_float_exp(100.0f)));
   EXPECT_TRUE(std::isnan(on_float_sin(NAN)) && std::isnan(on_float_asin(1.5f)));
 }
-#endif
