@@ -55,7 +55,7 @@ add_executable(oscnav_sil ports/sil/sil_node.cpp)
 target_link_libraries(oscnav_sil PRIVATE oscnav_sil_port)
 target_compile_options(oscnav_sil PRIVATE -Wall -Wextra -Werror)
 add_executable(oscnav_recorder ports/sil/recorder.cpp)
-target_link_libraries(oscnav_recorder PRIVATE lcm)
+target_link_libraries(oscnav_recorder PRIVATE oscnav_lcm_cpp)
 target_compile_options(oscnav_recorder PRIVATE -Wall -Wextra -Werror)
 
 # The integration guide's minimal example (firmware/README.md): a C11 program on the core alone.

@@ -31,6 +31,7 @@ struct Options {
   bool quiet = false;
   bool check = false;  // --check: validate the scenario file and exit (0 ok, 2 not)
   bool lockstep = false;
+  bool lockstep_recorder = false;  // --lockstep-recorder: wait for the recorder's log instead
   double lockstep_timeout_s = 10.0;
   int lockstep_window = 4;
 };
@@ -40,13 +41,15 @@ void usage() {
       stderr,
       "usage: host_sim --scenario FILE [--mode fast|realtime|log] [--log FILE]\n"
       "                [--url LCM_URL] [--rate X] [--seed N] [--quiet] [--lockstep "
-      "[--lockstep-timeout S]]\n"
+      "[--lockstep-timeout S] [--lockstep-window N]]\n"
       "                [--gnss-replay FILE] [--check]\n"
       "  fast      publish on LCM as fast as possible\n"
       "  realtime  publish paced at X times wall-clock rate (--rate, default 1)\n"
       "  log       write an LCM event log (--log) stamped with simulated time\n"
       "  --lockstep  (fast mode) flow control: wait for the SIL node's NAV_SOLUTION of the\n"
       "              INS sample --lockstep-window (default 4, 1 = strict) samples back\n"
+      "  --lockstep-recorder  lockstep through the recorder (oscnav_recorder --ack): wait until\n"
+      "              that solution is in the log, so a slow recorder cannot lose messages\n"
       "  --gnss-replay  GPS_EPHEM and GPS_MEAS from a recording (oscnav_tools.realdata.replay)\n"
       "  --check     validate the scenario file (and its base chain) and exit: 0 ok, 2 not\n");
 }
@@ -100,6 +103,8 @@ bool parse(int argc, char** argv, Options& o) {
       o.check = true;
     } else if (a == "--lockstep") {
       o.lockstep = true;
+    } else if (a == "--lockstep-recorder") {
+      o.lockstep = o.lockstep_recorder = true;
     } else if (a == "--lockstep-window") {
       if (!(v = value("--lockstep-window"))) return false;
       o.lockstep_window = std::atoi(v);
@@ -138,10 +143,21 @@ bool parse(int argc, char** argv, Options& o) {
 }
 
 // Lockstep hook: only the live LCM sink can wait for the SIL's answer.
-inline bool lockstep_wait(oscnav::sim::LcmPublishSink& sink, const Options& o) {
-  return !o.lockstep || sink.wait_for_solution(o.lockstep_timeout_s, o.lockstep_window);
+inline bool lockstep_wait(oscnav::sim::LcmPublishSink& sink, const Options& o, int window) {
+  return !o.lockstep || sink.wait_for_solution(o.lockstep_timeout_s, window);
 }
-inline bool lockstep_wait(oscnav::sim::LcmLogSink&, const Options&) { return true; }
+inline bool lockstep_wait(oscnav::sim::LcmLogSink&, const Options&, int) { return true; }
+inline const char* lockstep_channel(const oscnav::sim::LcmPublishSink& sink) {
+  return sink.lockstep_channel();
+}
+inline const char* lockstep_channel(const oscnav::sim::LcmLogSink&) { return ""; }
+
+template <typename Sink>
+int lockstep_timeout(const Sink& sink, const oscnav::sim::Simulator& sim, const Options& o) {
+  std::fprintf(stderr, "host_sim: error: lockstep: no %s for t = %.2f s within %.1f s\n",
+               lockstep_channel(sink), sim.time(), o.lockstep_timeout_s);
+  return 4;
+}
 
 template <typename Sink>
 int run(oscnav::sim::Simulator& sim, Sink& sink, const Options& o,
@@ -155,12 +171,7 @@ int run(oscnav::sim::Simulator& sim, Sink& sink, const Options& o,
   int last_decile = -1;
   bool more = true;
   while (more) {
-    if (!lockstep_wait(sink, o)) {
-      std::fprintf(stderr,
-                   "host_sim: error: lockstep: no NAV_SOLUTION for t = %.2f s within %.1f s\n",
-                   sim.time(), o.lockstep_timeout_s);
-      return 4;
-    }
+    if (!lockstep_wait(sink, o, o.lockstep_window)) return lockstep_timeout(sink, sim, o);
     more = sim.step(out);
     if (o.mode == "realtime") {
       const auto due = wall0 + std::chrono::duration<double>(sim.time() / o.rate);
@@ -177,6 +188,8 @@ int run(oscnav::sim::Simulator& sim, Sink& sink, const Options& o,
       last_print = now;
     }
   }
+  // The last sample's answer too: the run ends with everything it sent answered (and logged).
+  if (!lockstep_wait(sink, o, 1)) return lockstep_timeout(sink, sim, o);
   const double wall = std::chrono::duration<double>(clock::now() - wall0).count();
   if (!o.quiet) {
     std::fprintf(stderr, "[host_sim] done: %.1f s simulated in %.3f s wall;", duration, wall);
@@ -241,7 +254,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "host_sim: error: cannot open LCM URL '%s'\n", o.url.c_str());
       return 3;
     }
-    if (o.lockstep) sink.enable_lockstep();
+    if (o.lockstep) sink.enable_lockstep(o.lockstep_recorder);
     with_replay(sink);
     return run(sim, sink, o, replay.get());
   } catch (const oscnav::sim::ReplayError& e) {

@@ -4,20 +4,31 @@
 #include <chrono>
 
 #include "oscnav/nav_solution_t.hpp"
+#include "oscnav/recorder_status_t.hpp"
 
 namespace oscnav::sim {
 
 LcmPublishSink::LcmPublishSink(const std::string& url) : lcm_(url) {}
 
-void LcmPublishSink::on_solution(const lcm::ReceiveBuffer* rb, const std::string&) {
-  oscnav::nav_solution_t m;
-  if (m.decode(rb->data, 0, static_cast<int>(rb->data_size)) >= 0 && m.utime > last_solution_utime_)
-    last_solution_utime_ = m.utime;
+// The answer that releases the next step: the SIL node's NAV_SOLUTION, or the recorder's
+// RECORDER_STATUS (the utime of the latest solution it has logged).
+void LcmPublishSink::on_answer(const lcm::ReceiveBuffer* rb, const std::string&) {
+  const int n = static_cast<int>(rb->data_size);
+  int64_t utime = -1;
+  if (through_recorder_) {
+    oscnav::recorder_status_t m;
+    if (m.decode(rb->data, 0, n) >= 0) utime = m.utime;
+  } else {
+    oscnav::nav_solution_t m;
+    if (m.decode(rb->data, 0, n) >= 0) utime = m.utime;
+  }
+  if (utime > last_solution_utime_) last_solution_utime_ = utime;
 }
 
-void LcmPublishSink::enable_lockstep() {
+void LcmPublishSink::enable_lockstep(bool through_recorder) {
   if (solution_sub_) return;
-  solution_sub_ = lcm_.subscribe("NAV_SOLUTION", &LcmPublishSink::on_solution, this);
+  through_recorder_ = through_recorder;
+  solution_sub_ = lcm_.subscribe(lockstep_channel(), &LcmPublishSink::on_answer, this);
   solution_sub_->setQueueCapacity(100000);
 }
 

@@ -12,6 +12,7 @@ from oscnav import (  # noqa: E402  (generated LCM types)
     gps_measurement_t,
     ins_t,
     nav_solution_t,
+    recorder_status_t,
     sim_status_t,
     truth_t,
 )
@@ -26,6 +27,9 @@ TYPES = {
     "FILTER_DIAG": filter_diag_t,
     "CAN_TX": can_frame_t,
 }
+# The channels a live listener sees: the logged ones and the recorder's acknowledgements,
+# which the recorder does not log (oscnav_recorder --ack).
+LIVE_TYPES = {**TYPES, "RECORDER_STATUS": recorder_status_t}
 
 
 @dataclass

@@ -530,10 +530,10 @@ def build(
     errs, summ, info, allan = {}, {}, {}, {}
     for n in names:
         log = lcmlog.read(paths.OUT / "sil" / n / "run.lcmlog")
-        counts = check_log(log, n)
+        run = runs[n]
+        counts = check_log(log, n, run)
         e = analysis.errors(log)
         errs[n] = e
-        run = runs[n]
         info[n] = _scenario_info(run, n)
         fig = info[n]["paper_figure"]
         figures.scenario_figure(
@@ -563,7 +563,7 @@ def build(
     for r in refs:
         if r not in errs:  # a reference run is checked like the others (dropped messages)
             ref_log = lcmlog.read(paths.OUT / "sil" / r / "run.lcmlog")
-            check_log(ref_log, r)
+            check_log(ref_log, r, runs.get(r))
             errs[r] = analysis.errors(ref_log)
     figures.comparison_figure(summ, REPORT / "comparison.png")
     figures.allan_figure(allan, REPORT / "allan.png")

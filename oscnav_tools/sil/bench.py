@@ -12,7 +12,7 @@ def main() -> int:
     out = paths.OUT / "bench" / "sil"
     run = sil.run_scenario(paths.SCENARIOS / "baseline.toml", out / "lockstep")
     log = lcmlog.read(out / "lockstep" / "run.lcmlog")
-    counts = sil.check_log(log, "baseline")
+    counts = sil.check_log(log, "baseline", run)
     n = sum(counts.values())
     print(
         f"SIL baseline 480 s lockstep: {run['sim_wall_s']:.2f} s wall for the simulation "

@@ -157,12 +157,15 @@ def run_inner(
         # Lockstep bursts: lcm-logger keeps LCM's default 30-message subscription queue and lost
         # 5-140 messages per run here (2 cores), so lockstep runs record with oscnav_recorder
         # (same log format, unbounded queue); real-time runs use lcm-logger. Both run at
-        # real-time priority where allowed (root / CAP_SYS_NICE).
+        # real-time priority where allowed (root / CAP_SYS_NICE). Without it (an unprivileged
+        # user) a descheduled recorder still lost ~1 % of a run in the kernel's socket buffer
+        # (CI, 2 cores), so the lockstep goes through the recorder: host_sim waits for its
+        # RECORDER_STATUS (--ack), and no process can fall more than 4 samples behind.
         prio = ["chrt", "-f", "20"] if _can_chrt() else []
         if realtime:
             logger_cmd = [str(paths.LCM_BIN / "lcm-logger"), f"--lcm-url={big}", "-q", str(log)]
         else:
-            logger_cmd = [str(paths.RECORDER), "--url", big, str(log)]
+            logger_cmd = [str(paths.RECORDER), "--url", big, "--ack", str(log)]
         procs["logger"] = subprocess.Popen(
             [*prio, *logger_cmd], stdout=logger_err, stderr=subprocess.STDOUT
         )
@@ -178,12 +181,17 @@ def run_inner(
                 + (["--attack"] if inject == "attack" else []),
                 stderr=(out / "inject.err").open("w"),
             )
-        deadline = time.monotonic() + 5.0
-        while not log.exists() and time.monotonic() < deadline:
-            time.sleep(0.02)
-        time.sleep(0.2)  # the logger has opened its file; give it time to join the group
+        if realtime:
+            deadline = time.monotonic() + 5.0
+            while not log.exists() and time.monotonic() < deadline:
+                time.sleep(0.02)
+            time.sleep(0.2)  # the logger has opened its file; give it time to join the group
+        else:  # the recorder says when it is subscribed (host_sim waits for its answers)
+            wait_for(out / "logger.err", "[recorder] ready", procs["logger"], 10.0)
         mode = (
-            ["--mode", "realtime", "--rate", "1"] if realtime else ["--mode", "fast", "--lockstep"]
+            ["--mode", "realtime", "--rate", "1"]
+            if realtime
+            else ["--mode", "fast", "--lockstep-recorder"]
         )
         sim_err = (out / "host_sim.err").open("w")
         t_sim = time.monotonic()
@@ -193,6 +201,7 @@ def run_inner(
             stderr=sim_err,
         )
         result["host_sim_rc"] = procs["host_sim"].wait()
+        result["host_sim_sent"] = sent_counts(out / "host_sim.err")
         if "injector" in procs:
             result["injector_rc"] = procs["injector"].wait(timeout=30)
         result["sim_wall_s"] = time.monotonic() - t_sim
@@ -418,14 +427,36 @@ def run_scenario(
     return run
 
 
-def check_log(log, name: str) -> dict:
-    """Zero dropped messages, by sequence numbers, on every channel of the log."""
+def sent_counts(host_sim_err: Path) -> dict:
+    """host_sim's count of messages published per channel, from its closing line
+    ("[host_sim] done: ... s wall; INS=24001 ..."); {} when it did not get that far."""
+    text = host_sim_err.read_text(errors="replace") if host_sim_err.exists() else ""
+    done = [ln for ln in text.splitlines() if ln.startswith("[host_sim] done:")]
+    if not done:
+        return {}
+    pairs = (w.split("=", 1) for w in done[-1].split(";", 1)[-1].split() if "=" in w)
+    return {ch: int(n) for ch, n in pairs}
+
+
+def check_log(log, name: str, run: dict | None = None) -> dict:
+    """Zero dropped messages on every channel of the log: no gap in the sequence numbers and,
+    given the run, no tail missing either: every message host_sim says it sent is in the log,
+    and one NAV_SOLUTION for every INS sample the SIL node accepted (a log cut short has no gap
+    to show)."""
     problems = log.sequence_problems()
+    counts = {ch: len(m) for ch, m in log.messages.items()}
+    if run is not None:
+        for ch, n in run.get("host_sim_sent", {}).items():
+            if counts.get(ch, 0) != n:
+                problems[ch] = {"logged": counts.get(ch, 0), "sent": n}
+        accepted = ((run.get("sil_summary") or {}).get("INS") or {}).get("accepted")
+        if accepted is not None and counts["NAV_SOLUTION"] != accepted:
+            problems["NAV_SOLUTION"] = {"logged": counts["NAV_SOLUTION"], "sent": accepted}
     if problems or log.undecodable:
         raise RunError(
             f"{name}: messages dropped or undecodable in the log: {problems} {log.undecodable}"
         )
-    return {ch: len(m) for ch, m in log.messages.items()}
+    return counts
 
 
 def main(argv=None) -> int:

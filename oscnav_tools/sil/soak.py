@@ -56,7 +56,7 @@ def run_inner(scenario: Path, out: Path, missions: int, url: str, receiver: Path
     logger_err = out / "logger.err"
     try:
         procs["logger"] = subprocess.Popen(
-            [str(paths.RECORDER), "--url", big, str(log)],
+            [str(paths.RECORDER), "--url", big, "--ack", str(log)],
             stdout=logger_err.open("w"),
             stderr=subprocess.STDOUT,
         )
@@ -72,7 +72,7 @@ def run_inner(scenario: Path, out: Path, missions: int, url: str, receiver: Path
         for k in range(missions):
             rc = subprocess.run(
                 [str(paths.HOST_SIM), "--scenario", str(scenario), "--url", url, "--quiet"]
-                + ["--mode", "fast", "--lockstep"],
+                + ["--mode", "fast", "--lockstep-recorder"],
                 stderr=(out / f"host_sim_{k}.err").open("w"),
             ).returncode
             result["sim_rc"].append(rc)

@@ -9,6 +9,7 @@
 #include "oscnav_gps_measurement_t.h"
 #include "oscnav_ins_t.h"
 #include "oscnav_nav_solution_t.h"
+#include "oscnav_recorder_status_t.h"
 #include "oscnav_sim_status_t.h"
 #include "oscnav_truth_t.h"
 
@@ -21,6 +22,7 @@ int main(void) {
   PRINT(gps_measurement_t);
   PRINT(ins_t);
   PRINT(nav_solution_t);
+  PRINT(recorder_status_t);
   PRINT(sim_status_t);
   PRINT(truth_t);
   return 0;

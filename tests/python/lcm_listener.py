@@ -10,7 +10,7 @@ from pathlib import Path
 
 import lcm
 
-from oscnav_tools.core.lcmlog import TYPES  # one table of channel -> type
+from oscnav_tools.core.lcmlog import LIVE_TYPES as TYPES  # one table of channel -> type
 
 
 def main() -> int:

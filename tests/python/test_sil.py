@@ -1,9 +1,12 @@
 """End to end over real LCM (private network namespace): truth simulator -> SIL node
 (firmware core) -> logger, in lockstep, then the analysis. Baseline errors stay inside the
 filter's 3 sigma; every process exits; corrupted input on every channel is counted and
-survived."""
+survived; a recorder stopped mid-run loses nothing."""
 
 import os
+import signal
+import threading
+import time
 
 import numpy as np
 from conftest import BASELINE, TAG_VAR, tagged_processes
@@ -34,7 +37,7 @@ def _no_leftovers():
 def test_baseline_lockstep_nothing_dropped_and_processes_exit(baseline_run):
     run, log = baseline_run
     assert run["host_sim_rc"] == 0 and run["sil_rc"] == 0 and run["logger_rc"] == 0
-    counts = sil.check_log(log, "baseline")  # raises on any sequence gap
+    counts = sil.check_log(log, "baseline", run)  # raises on a gap or a missing tail
     assert counts["INS"] == 24001 and counts["NAV_SOLUTION"] == 24001
     assert counts["FILTER_DIAG"] == 49 and counts["CAN_TX"] == 7 * (480 * 10 + 1)  # 10 Hz, 7 frames
     assert run["sil_summary"]["INS"]["accepted"] == 24001
@@ -112,4 +115,46 @@ def test_realtime_run_reports_progress_live(tmp_path):
     times = [float(ln.split("t =")[1].split("/")[0]) for ln in lines]
     assert len(lines) >= 4 and times == sorted(times) and times[-1] >= 8.0, lines
     assert all("GNSS epochs sent" in ln and "SIL input warnings 0" in ln for ln in lines)
+    _no_leftovers()
+
+
+def _stop_recorder_once(tag: str, stopped: list, seconds: float) -> None:
+    """Finds this test's recorder once host_sim runs, stops it (SIGSTOP) for `seconds`, then
+    lets it go on (SIGCONT): a recorder descheduled as long as a loaded 2-core machine can."""
+    deadline = time.monotonic() + 20.0
+    while time.monotonic() < deadline and not stopped:
+        procs = tagged_processes(tag)
+        rec = [pid for pid, c in procs if str(paths.RECORDER) in c]
+        if rec and any(str(paths.HOST_SIM) in c for _, c in procs):
+            time.sleep(0.3)  # the mission is under way
+            os.kill(rec[0], signal.SIGSTOP)
+            stopped.append(time.monotonic())
+            time.sleep(seconds)
+            os.kill(rec[0], signal.SIGCONT)
+            stopped.append(time.monotonic())
+            return
+        time.sleep(0.01)
+
+
+def test_a_stopped_recorder_holds_the_lockstep_back_and_loses_nothing(tmp_path):
+    """The lockstep goes through the recorder (host_sim --lockstep-recorder waits for its
+    RECORDER_STATUS): the recorder stopped for 1.5 s mid-mission (~240 s of simulated time at
+    this chain's speed, some 50k messages, more than a 4 MB socket buffer holds) holds the
+    simulator back, and the log has every message. Waiting for the SIL node only, as before,
+    lost ~1 % of a run in CI when the recorder could not run at real-time priority."""
+    require_netns()
+    stopped = []
+    watcher = threading.Thread(
+        target=_stop_recorder_once, args=(os.environ[TAG_VAR], stopped, 1.5), daemon=True
+    )
+    watcher.start()
+    run = sil.run_scenario(BASELINE, tmp_path)
+    watcher.join(timeout=30)
+    assert len(stopped) == 2, "the recorder was not found running beside host_sim"
+    assert run["host_sim_rc"] == 0 and run["sil_rc"] == 0 and run["logger_rc"] == 0, run
+    log = lcmlog.read(tmp_path / "run.lcmlog")
+    counts = sil.check_log(log, "baseline", run)  # raises on a gap or a missing tail
+    assert run["sim_wall_s"] > 1.5, run  # the simulator waited for the recorder
+    assert counts["INS"] == 24001 and counts["NAV_SOLUTION"] == 24001, counts
+    assert counts["CAN_TX"] == 7 * (480 * 10 + 1), counts
     _no_leftovers()

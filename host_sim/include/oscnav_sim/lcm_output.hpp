@@ -28,9 +28,16 @@ class LcmPublishSink : public MessageSink {
   // Lockstep (flow control): waits until the SIL node's NAV_SOLUTION has come back for the
   // INS sample published `window` samples ago (window 1 = strict lockstep; a small window
   // keeps both processes busy without letting either run away). Returns false after
-  // timeout_s without it.
+  // timeout_s without it. Through the recorder, it waits instead for the recorder's
+  // RECORDER_STATUS saying that solution is in the log (which implies the SIL sent it), so
+  // neither the SIL node nor the recorder can fall more than `window` samples behind.
   bool wait_for_solution(double timeout_s, int window = 1);
-  void enable_lockstep();  // subscribes NAV_SOLUTION; call before the first publish
+  // Subscribes NAV_SOLUTION, or RECORDER_STATUS when through_recorder; call before the first
+  // publish.
+  void enable_lockstep(bool through_recorder = false);
+  const char* lockstep_channel() const {
+    return through_recorder_ ? "RECORDER_STATUS" : "NAV_SOLUTION";
+  }
   void on_ephemeris(const oscnav::gps_ephemeris_t& m) override { put("GPS_EPHEM", m); }
   void on_measurement(const oscnav::gps_measurement_t& m) override { put("GPS_MEAS", m); }
   void on_truth(const oscnav::truth_t& m) override { put("TRUTH", m); }
@@ -44,13 +51,14 @@ class LcmPublishSink : public MessageSink {
     if (lcm_.publish(channel, &m) != 0) ++failures_;
     ++counts_.sent[channel];
   }
-  void on_solution(const lcm::ReceiveBuffer* rb, const std::string& channel);
+  void on_answer(const lcm::ReceiveBuffer* rb, const std::string& channel);
   lcm::LCM lcm_;
   ChannelCounts counts_;
   int64_t failures_ = 0;
   std::deque<int64_t> ins_utimes_;
   int64_t last_solution_utime_ = -1;
   lcm::Subscription* solution_sub_ = nullptr;
+  bool through_recorder_ = false;
 };
 
 class LcmLogSink : public MessageSink {
