@@ -56,6 +56,17 @@ on_status on_load_ephemeris(on_filter* f, const on_ephemeris* e) {
   return ON_OK;
 }
 
+/* The previous epoch's four as this epoch's channel indices, ascending (the selection's hint);
+ * 0 when it was not four or one of them is not usable now. */
+static int32_t previous_four(const on_filter* f, int32_t m, int32_t hint[4]) {
+  if (f->diag.num_used_prn != 4) return 0;
+  int32_t n = 0;
+  for (int32_t i = 0; i < m; ++i)
+    for (int32_t q = 0; q < 4; ++q)
+      if (f->geo[i].prn == f->diag.used_prn[q] && n < 4) hint[n++] = i;
+  return n == 4;
+}
+
 /* The epoch's satellites: all usable ones when fewer than 4 (tightly coupled: they still update
  * the filter; GDOP undefined: 0), else the best-GDOP subset of num_select. */
 static on_status select_satellites(const on_filter* f, int32_t m, int32_t* sel, int32_t* num_sel,
@@ -66,8 +77,10 @@ static on_status select_satellites(const on_filter* f, int32_t m, int32_t* sel, 
     *num_sel = m;
     return ON_OK;
   }
-  return on_select_best_gdop((const on_real(*)[3])f->work.los, m, f->cfg.num_select, sel, num_sel,
-                             gdop);
+  int32_t hint[4];
+  const int32_t hinted = previous_four(f, m, hint);
+  return on_select_best_gdop_hinted((const on_real(*)[3])f->work.los, m, f->cfg.num_select,
+                                    hinted ? hint : 0, sel, num_sel, gdop);
 }
 
 /* After the updates: the output restarts from the epoch's estimate with its sigma, protection

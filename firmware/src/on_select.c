@@ -91,13 +91,23 @@ static on_real triple_weight(const on_real p[3], const on_real q[3], const on_re
   return n[0] * n[0] + n[1] * n[1] + n[2] * n[2] + t * t;
 }
 
-/* The running best: GDOP [-] (< 0: none yet), its subset, and the two screens' thresholds. */
+/* The running best: GDOP [-] (< 0: none yet), its subset, and the two screens' thresholds.
+ * Seeded with a hint's GDOP, the screens work from the first subset on; found stays 0 until
+ * the search itself meets a subset at least as good, so the answer is still the first subset
+ * of the smallest GDOP in lexicographic order (the hint's own subset among them). */
 typedef struct {
   on_real g;
   on_real g2; /* [-] GDOP^2 (1 + margin) */
   on_real g4; /* [-] GDOP^4 (1 + margin)^2 */
+  int32_t found;
   int32_t* sel;
 } best_so_far;
+
+static void set_best(best_so_far* b, on_real g) {
+  b->g = g;
+  b->g2 = g * g * (ON_R(1.0) + ON_SCREEN_MARGIN);
+  b->g4 = b->g2 * b->g2;
+}
 
 /* Screen 2 and on_gdop for the subset (i, j, k, l); d[x] = u_x - u_i, w_ijk its triple's w. */
 static void try_four(const on_real u[][3], const on_real d[][3], const int32_t idx[4],
@@ -112,16 +122,27 @@ static void try_four(const on_real u[][3], const on_real d[][3], const int32_t i
     if (adj2 > b->g2 * det * det) return; /* GDOP^2 = adj2 / det^2 */
   }
   const on_real g = gdop_r(u, idx, 4);
-  if (g > ON_R(0.0) && (b->g < ON_R(0.0) || g < b->g)) {
-    b->g = g;
-    b->g2 = g * g * (ON_R(1.0) + ON_SCREEN_MARGIN);
-    b->g4 = b->g2 * b->g2;
+  if (g > ON_R(0.0) && (b->g < ON_R(0.0) || g < b->g || (!b->found && g == b->g))) {
+    set_best(b, g);
+    b->found = 1;
     for (int32_t q = 0; q < 4; ++q) b->sel[q] = idx[q];
   }
 }
 
-static on_status best_four(const on_real u[][3], int32_t m, int32_t* sel, double* gdop) {
-  best_so_far b = {ON_R(-1.0), ON_R(0.0), ON_R(0.0), sel};
+/* 1 if hint is four ascending indices below m (the order the search evaluates a subset in, so
+ * that its GDOP is the search's own value bit for bit). */
+static int32_t hint_usable(const int32_t* hint, int32_t m) {
+  if (!hint || hint[0] < 0 || hint[3] >= m) return 0;
+  return hint[0] < hint[1] && hint[1] < hint[2] && hint[2] < hint[3];
+}
+
+static on_status best_four(const on_real u[][3], int32_t m, const int32_t* hint, int32_t* sel,
+                           double* gdop) {
+  best_so_far b = {ON_R(-1.0), ON_R(0.0), ON_R(0.0), 0, sel};
+  if (hint_usable(hint, m)) {
+    const on_real g = gdop_r(u, hint, 4);
+    if (g > ON_R(0.0)) set_best(&b, g);
+  }
   on_real d[ON_MAX_CHANNELS][3]; /* u_x - u_i */
   for (int32_t i = 0; i < m - 3; ++i) {
     for (int32_t x = i + 1; x < m; ++x)
@@ -138,13 +159,19 @@ static on_status best_four(const on_real u[][3], int32_t m, int32_t* sel, double
         }
       }
   }
-  if (b.g < ON_R(0.0)) return ON_ERR_NUMERIC;
+  if (!b.found) return ON_ERR_NUMERIC;
   *gdop = on_double_of_real(b.g);
   return ON_OK;
 }
 
 on_status on_select_best_gdop(const on_real u[][3], int32_t m, int32_t k, int32_t* sel,
                               int32_t* num_sel, double* gdop) {
+  return on_select_best_gdop_hinted(u, m, k, 0, sel, num_sel, gdop);
+}
+
+on_status on_select_best_gdop_hinted(const on_real u[][3], int32_t m, int32_t k,
+                                     const int32_t* hint, int32_t* sel, int32_t* num_sel,
+                                     double* gdop) {
   if (!u || !sel || !num_sel || !gdop) return ON_ERR_NULL;
   if (m < 4 || m > ON_MAX_CHANNELS || k < 4 || k > ON_MAX_CHANNELS) return ON_ERR_TOO_FEW_SV;
   if (m <= k) {
@@ -155,7 +182,7 @@ on_status on_select_best_gdop(const on_real u[][3], int32_t m, int32_t k, int32_
     return g > ON_R(0.0) ? ON_OK : ON_ERR_NUMERIC;
   }
   if (k == 4) {
-    const on_status st = best_four(u, m, sel, gdop);
+    const on_status st = best_four(u, m, hint, sel, gdop);
     if (st == ON_OK) *num_sel = 4;
     return st;
   }

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <algorithm>
 #include <cmath>
 #include <random>
 #include <vector>
@@ -143,18 +144,22 @@ TEST(Select, BestFourIsTheBruteForceBest) {
     double gdop = 0.0;
     const on_status st = on_select_best_gdop(uu, m, 4, sel, &num, &gdop);
     double best = -1.0;
-    int32_t first[4] = {-1, -1, -1, -1}, idx[4];
+    int32_t first[4] = {-1, -1, -1, -1}, last[4] = {-1, -1, -1, -1}, idx[4];
     int equal = 0;
     for (idx[0] = 0; idx[0] < m; ++idx[0])
       for (idx[1] = idx[0] + 1; idx[1] < m; ++idx[1])
         for (idx[2] = idx[1] + 1; idx[2] < m; ++idx[2])
           for (idx[3] = idx[2] + 1; idx[3] < m; ++idx[3]) {
             const double g = on_gdop(uu, idx, 4);
-            if (g > 0.0 && g == best) ++equal;
+            if (g > 0.0 && g == best) {
+              ++equal;
+              std::copy(idx, idx + 4, last);
+            }
             if (g > 0.0 && (best < 0.0 || g < best)) {
               best = g;
               equal = 0;
               std::copy(idx, idx + 4, first);
+              std::copy(idx, idx + 4, last);
             }
           }
     ties += equal > 0;
@@ -166,6 +171,23 @@ TEST(Select, BestFourIsTheBruteForceBest) {
     EXPECT_EQ(num, 4);
     EXPECT_EQ(gdop, best) << "trial " << trial << " m " << m;  // bit-identical sums
     for (int q = 0; q < 4; ++q) EXPECT_EQ(sel[q], first[q]) << "trial " << trial << " m " << m;
+    // With a hint (the best itself, the last of a tie, a random four, a bad one ignored): the
+    // same subset and GDOP bit for bit.
+    int32_t some[4] = {0, 1, 2, 3};
+    for (int q = 4; q < m; ++q)  // a random four, ascending (Knuth's selection sampling)
+      if (static_cast<int>(rng() % (q + 1)) < 4) some[rng() % 4] = q;
+    std::sort(some, some + 4);
+    const int32_t bad[4] = {2, 1, 0, 3};
+    for (const int32_t* hint :
+         {static_cast<const int32_t*>(first), static_cast<const int32_t*>(last),
+          static_cast<const int32_t*>(some), bad}) {
+      int32_t hsel[12], hnum = 0;
+      double hgdop = 0.0;
+      ASSERT_EQ(on_select_best_gdop_hinted(uu, m, 4, hint, hsel, &hnum, &hgdop), ON_OK);
+      EXPECT_EQ(hgdop, best) << "trial " << trial << " hint " << hint[0] << hint[1] << hint[2]
+                             << hint[3];
+      for (int q = 0; q < 4; ++q) EXPECT_EQ(hsel[q], first[q]) << "trial " << trial;
+    }
   }
   std::printf("skies with an exact tie for the best four: %d of 500\n", ties);
   EXPECT_GT(ties, 10);  // the tie-breaking was exercised

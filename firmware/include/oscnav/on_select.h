@@ -25,6 +25,14 @@ extern "C" {
 on_status on_select_best_gdop(const on_real u[][3], int32_t m, int32_t k, int32_t* sel,
                               int32_t* num_sel, double* gdop);
 
+/* The same with a hint for k = 4: hint[0..3], four ascending indices into u (or 0 for none; an
+ * unusable hint is ignored), a subset likely among the best (the previous epoch's four), whose
+ * GDOP starts the search's screens so that few subsets are evaluated in full. The answer does
+ * not depend on the hint: the same subset and GDOP bit for bit as without one. */
+on_status on_select_best_gdop_hinted(const on_real u[][3], int32_t m, int32_t k,
+                                     const int32_t* hint, int32_t* sel, int32_t* num_sel,
+                                     double* gdop);
+
 /* GDOP of a set (sqrt(trace((H'H)^-1)), H rows [u, 1]); returns < 0 if singular (a Cholesky
  * pivot below ON_GDOP_PIVOT_MIN). */
 double on_gdop(const on_real u[][3], const int32_t* idx, int32_t k);
