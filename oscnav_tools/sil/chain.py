@@ -261,6 +261,22 @@ class LiveProgress:
     10 s interval) and the SIL node's input warnings (sil.err), at most every `every` seconds."""
 
     PATTERN = re.compile(r"^\[host_sim\] (\S+) t=\s*([\d.]+)/([\d.]+) s")
+    # The node's input warnings: "[sil] INS: duplicate seq 7 dropped" (a channel, then what it
+    # did), and its rate limiter's "[sil] 12 similar lines suppressed". Other lines of sil.err
+    # are not input warnings (its start-up and summary lines, LCM's own notices such as the
+    # receive buffer smaller than requested on a machine with a small net.core.rmem_max).
+    INPUT_WARNING = re.compile(r"^\[sil\] [A-Z_]+: ")
+    SUPPRESSED = re.compile(r"^\[sil\] (\d+) similar lines suppressed")
+
+    @classmethod
+    def input_warnings(cls, sil_err_lines) -> int:
+        n = 0
+        for ln in sil_err_lines:
+            if cls.INPUT_WARNING.match(ln):
+                n += 1
+            elif m := cls.SUPPRESSED.match(ln):
+                n += int(m.group(1))
+        return n
 
     def __init__(self, out: Path, epoch_s: float = 10.0, every: float = 2.0):
         self.out, self.epoch_s, self.every = out, epoch_s, every
@@ -285,7 +301,7 @@ class LiveProgress:
             sil = (self.out / "sil.err").read_text(errors="replace").splitlines()
         except OSError:
             sil = []
-        warnings = sum(1 for ln in sil if not ln.startswith("[sil]"))
+        warnings = self.input_warnings(sil)
         epochs = f"{int(t // self.epoch_s) + 1} GNSS epochs sent, " if self.epoch_s else ""
         emit(
             f"[live] {name}: t = {t:6.1f} / {dur:.0f} s, {epochs}SIL input warnings {warnings} "

@@ -4,7 +4,6 @@ tests/firmware/fault_campaign_test.cpp covers every fault), plus the SIL node's 
 a message that crashed it, sequence numbers that silenced a channel, and a reject flood."""
 
 import numpy as np
-import pytest
 from conftest import ROOT
 from netns import require_netns
 
@@ -106,24 +105,28 @@ def test_sil_node_survives_crash_and_lockout_messages(tmp_path):
     assert "log lines suppressed in all: " in err
 
 
-@pytest.mark.serial  # the logger heap is judged after its queue drains: needs the machine alone
 def test_soak_ten_missions_one_node_one_logger(tmp_path):
     """10 missions back to back through one SIL node and one logger: the node's resident
     memory flat within 10 % and the logger's heap flat (after the first mission, which
     includes the start-up allocations), no message lost, the node's counters consistent with
-    what was logged."""
+    what was logged. The missions are the baseline's first 120 s (a leak shows per message or
+    per mission, whatever a mission's length; the criteria below scale with it)."""
     require_netns()
     from oscnav_tools.sil import soak
 
-    n = 10
-    r = soak.run(BASELINE, tmp_path, missions=n)
+    n, t = 10, 120
+    sc = tmp_path / "soak120.toml"
+    sc.write_text(f'[scenario]\nbase = "{BASELINE}"\nname = "soak120"\nduration_s = {t}.0\n')
+    ins, epochs = 50 * t + 1, t // 10 + 1  # 50 Hz INS, a GNSS epoch every 10 s, t = 0 included
+    r = soak.run(sc, tmp_path, missions=n)
     assert r["sim_rc"] == [0] * n and r["sil_rc"] == 0 and r["logger_rc"] == 0, r
     rss = r["rss_kb"]["sil"]
     print("SIL node RSS kB per mission:", rss)
     assert max(rss[1:]) <= 1.10 * rss[1], rss  # the node has no queue: fixed-size buffers
-    # The logger queues a burst when it is descheduled (its LCM queue holds up to 1e6 message
-    # copies); its resident size keeps that high-water mark, bounded by one mission's log bytes
-    # (the whole mission queued). A leak is judged on its heap in use after the queue drains:
+    # The lockstep goes through the recorder (host_sim --lockstep-recorder), so its queue holds
+    # a few samples' messages however the machine is loaded (the test runs beside others); its
+    # resident size is still held only to one mission's log bytes. A leak is judged on its heap
+    # in use after the queue drains:
     # flat within 1/9 byte per message of a mission over the nine missions after the first
     # (a leak of one byte per message would add a whole mission's count in each).
     logged = r["logged"]
@@ -135,12 +138,12 @@ def test_soak_ten_missions_one_node_one_logger(tmp_path):
     print("logger heap in use B per mission:", heap, f"({per_mission_msgs:.0f} msgs/mission)")
     assert max(rss[1:]) <= rss[1] + per_mission_kb, rss
     assert max(heap[1:]) - heap[1] <= per_mission_msgs, heap
-    assert logged["INS"] == n * 24001 and logged["NAV_SOLUTION"] == n * 24001, logged
-    assert logged["GPS_MEAS"] == n * 49 and logged["FILTER_DIAG"] == n * 49, logged
-    assert logged["CAN_TX"] == n * 7 * (480 * 10 + 1), logged
+    assert logged["INS"] == n * ins and logged["NAV_SOLUTION"] == n * ins, logged
+    assert logged["GPS_MEAS"] == n * epochs and logged["FILTER_DIAG"] == n * epochs, logged
+    assert logged["CAN_TX"] == n * 7 * (t * 10 + 1), logged  # 7 frames at 10 Hz
     assert r["output_sequence_problems"] == {}, r["output_sequence_problems"]
     s = r["sil_summary"]
-    assert s["INS"]["received"] == s["INS"]["accepted"] == n * 24001, s["INS"]
-    assert s["GPS_MEAS"]["accepted"] == n * 49 and s["SIM_STATUS"]["accepted"] == n * 481, s
+    assert s["INS"]["received"] == s["INS"]["accepted"] == n * ins, s["INS"]
+    assert s["GPS_MEAS"]["accepted"] == n * epochs and s["SIM_STATUS"]["accepted"] == n * (t + 1), s
     for ch, c in s.items():
         assert c["missing"] == c["undecodable"] == c["duplicate"] == c["filter_rejected"] == 0, ch

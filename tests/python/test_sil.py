@@ -96,6 +96,14 @@ def test_corrupted_input_on_every_channel_is_counted_and_survived(tmp_path):
         stale = c["duplicate"] + c["out_of_order"] + c["resync"] + c["seq_conflict"]
         assert stale >= 1, (ch, c)  # seq 0 again, with other content
     assert s["INS"]["accepted"] == 24001  # every real sample still processed
+    # The live progress line's count of input warnings covers every message the node did not
+    # accept (each logs a line or is counted as suppressed; resynchronisations and the
+    # firmware's refusals log lines too).
+    err = (tmp_path / "sil.err").read_text().splitlines()
+    rejected = sum(c["received"] - c["accepted"] for c in s.values())
+    warned = sil.LiveProgress.input_warnings(err)
+    print("input warnings", warned, "messages not accepted", rejected)
+    assert warned >= rejected > 0, (warned, rejected, err)
     e = analysis.errors(lcmlog.read(tmp_path / "run.lcmlog"))
     assert np.max(e.horiz_pos) < 10.0
     _no_leftovers()
