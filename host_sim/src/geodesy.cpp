@@ -7,23 +7,21 @@
 
 namespace oscnav::sim {
 
-double meridian_radius(double lat) {
-  const double s = std::sin(lat);
-  const double d = 1.0 - kWgs84E2 * s * s;
+double meridian_radius(const LatitudeTrig& t) {
+  const double d = 1.0 - kWgs84E2 * t.s * t.s;
   return kWgs84A * (1.0 - kWgs84E2) / (d * std::sqrt(d));
 }
 
-double transverse_radius(double lat) {
-  const double s = std::sin(lat);
-  return kWgs84A / std::sqrt(1.0 - kWgs84E2 * s * s);
+double transverse_radius(const LatitudeTrig& t) {
+  return kWgs84A / std::sqrt(1.0 - kWgs84E2 * t.s * t.s);
 }
 
-double normal_gravity(double lat, double h) {
+double normal_gravity(const LatitudeTrig& t, double h) {
   // Somigliana surface gravity, then second-order free-air correction.
   constexpr double g_e = 9.7803253359;
   constexpr double k = 0.00193185265241;
   constexpr double m = 0.00344978650684;  // omega^2 a^2 b / GM
-  const double s2 = std::sin(lat) * std::sin(lat);
+  const double s2 = t.s * t.s;
   const double g0 = g_e * (1.0 + k * s2) / std::sqrt(1.0 - kWgs84E2 * s2);
   const double hr = h / kWgs84A;
   return g0 * (1.0 - 2.0 * (1.0 + kWgs84F + m - 2.0 * kWgs84F * s2) * hr + 3.0 * hr * hr);
@@ -44,12 +42,14 @@ Geodetic ecef_to_geodetic(const Eigen::Vector3d& r) {
   double lat = std::atan2(r.z(), p * (1.0 - kWgs84E2));
   double h = 0.0;
   for (int i = 0; i < 10; ++i) {
-    const double n = transverse_radius(lat);
-    h = p / std::cos(lat) - n;
+    const LatitudeTrig t(lat);
+    const double n = transverse_radius(t);
+    h = p / t.c - n;
     lat = std::atan2(r.z(), p * (1.0 - kWgs84E2 * n / (n + h)));
   }
   g.lat = lat;
-  g.h = p / std::cos(lat) - transverse_radius(lat);
+  const LatitudeTrig t(lat);
+  g.h = p / t.c - transverse_radius(t);
   return g;
 }
 
@@ -61,20 +61,20 @@ Eigen::Matrix3d ecef_to_ned_rotation(double lat, double lon) {
   return c;
 }
 
-Eigen::Vector3d earth_rate_ned(double lat) {
-  return {kEarthRate * std::cos(lat), 0.0, -kEarthRate * std::sin(lat)};
+Eigen::Vector3d earth_rate_ned(const LatitudeTrig& t) {
+  return {kEarthRate * t.c, 0.0, -kEarthRate * t.s};
 }
 
-Eigen::Vector3d transport_rate_ned(const Geodetic& p, const Eigen::Vector3d& v) {
-  const double rn = transverse_radius(p.lat) + p.h;
-  const double rm = meridian_radius(p.lat) + p.h;
-  return {v.y() / rn, -v.x() / rm, -v.y() * std::tan(p.lat) / rn};
+Eigen::Vector3d transport_rate_ned(const LatitudeTrig& t, double h, const Eigen::Vector3d& v) {
+  const double rn = transverse_radius(t) + h;
+  const double rm = meridian_radius(t) + h;
+  return {v.y() / rn, -v.x() / rm, -v.y() * std::tan(t.lat) / rn};
 }
 
-Eigen::Vector3d geodetic_rates(const Geodetic& p, const Eigen::Vector3d& v) {
-  const double rn = transverse_radius(p.lat) + p.h;
-  const double rm = meridian_radius(p.lat) + p.h;
-  return {v.x() / rm, v.y() / (rn * std::cos(p.lat)), -v.z()};
+Eigen::Vector3d geodetic_rates(const LatitudeTrig& t, double h, const Eigen::Vector3d& v) {
+  const double rn = transverse_radius(t) + h;
+  const double rm = meridian_radius(t) + h;
+  return {v.x() / rm, v.y() / (rn * t.c), -v.z()};
 }
 
 Eigen::Matrix3d skew(const Eigen::Vector3d& v) {

@@ -86,17 +86,17 @@ MeasurementEpoch GnssReceiver::measure(double t, const UserKinematics& user, dou
     double tau = 0.0;
     SatelliteState tx;
     const double rho = range_at(e, week, tow, r_user, tau, &tx);
-    double tau_p = 0.0, tau_m = 0.0;
-    // Central difference of the full light-time range (the receiver's velocity is constant
-    // to second order over +-10 ms, and the quadratic terms cancel in the difference).
-    const double rho_p = range_at(e, week, tow + kDt, r_user + v_ecef * kDt, tau_p, nullptr);
-    const double rho_m = range_at(e, week, tow - kDt, r_user - v_ecef * kDt, tau_m, nullptr);
     const double a = kEarthRate * tau;
     const Eigen::Vector3d rot(std::cos(a) * tx.pos.x() + std::sin(a) * tx.pos.y(),
                               -std::sin(a) * tx.pos.x() + std::cos(a) * tx.pos.y(), tx.pos.z());
     const Eigen::Vector3d los_ned = c_en * (rot - r_user) / rho;
     const double elev = std::asin(std::clamp(-los_ned.z(), -1.0, 1.0));
-    if (elev < p_.mask_rad) continue;
+    if (elev < p_.mask_rad) continue;  // below the mask: no range rate needed
+    double tau_p = 0.0, tau_m = 0.0;
+    // Central difference of the full light-time range (the receiver's velocity is constant
+    // to second order over +-10 ms, and the quadratic terms cancel in the difference).
+    const double rho_p = range_at(e, week, tow + kDt, r_user + v_ecef * kDt, tau_p, nullptr);
+    const double rho_m = range_at(e, week, tow - kDt, r_user - v_ecef * kDt, tau_m, nullptr);
 
     ChannelMeasurement ch;
     ch.prn = e.prn;

@@ -4,7 +4,15 @@
 
 namespace oscnav::sim {
 namespace {
-Eigen::Vector3d gravity_ned(const Geodetic& p) { return {0.0, 0.0, normal_gravity(p.lat, p.h)}; }
+Eigen::Vector3d gravity_ned(const LatitudeTrig& t, double h) {
+  return {0.0, 0.0, normal_gravity(t, h)};
+}
+
+// The navigation frame's rate w_ie + w_en at a position (latitude t, height h) and velocity
+// [rad/s].
+Eigen::Vector3d frame_rate_ned(const LatitudeTrig& t, double h, const Eigen::Vector3d& v) {
+  return earth_rate_ned(t) + transport_rate_ned(t, h, v);
+}
 
 // Rotation vector of a DCM (log map), exact for any angle below pi.
 Eigen::Vector3d rotation_vector(const Eigen::Matrix3d& c) {
@@ -14,8 +22,14 @@ Eigen::Vector3d rotation_vector(const Eigen::Matrix3d& c) {
 }  // namespace
 
 Eigen::Vector3d true_specific_force_ned(const TrajectorySample& s) {
-  const Eigen::Vector3d w = 2.0 * earth_rate_ned(s.pos.lat) + transport_rate_ned(s.pos, s.v_ned);
-  return s.a_ned - gravity_ned(s.pos) + w.cross(s.v_ned);
+  const LatitudeTrig t(s.pos.lat);
+  return true_specific_force_ned(s, t, FrameRates(t, s.pos.h, s.v_ned));
+}
+
+Eigen::Vector3d true_specific_force_ned(const TrajectorySample& s, const LatitudeTrig& t,
+                                        const FrameRates& r) {
+  const Eigen::Vector3d w = 2.0 * r.w_ie + r.w_en;
+  return s.a_ned - gravity_ned(t, s.pos.h) + w.cross(s.v_ned);
 }
 
 PlatformIns::PlatformIns(const InsParams& p, const TrajectorySample& truth0, double baro0,
@@ -45,12 +59,16 @@ PlatformIns::PlatformIns(const InsParams& p, const TrajectorySample& truth0, dou
   c_pn_ = rotation_from_vector(psi0 + dtheta);
   baro_now_ = baro0;
   ind_.baro_alt = baro0;
-  ind_.f_platform = sense(truth0);
+  const LatitudeTrig t0(truth0.pos.lat);
+  const FrameRates r0(t0, truth0.pos.h, truth0.v_ned);
+  w_in_now_ = r0.w_ie + r0.w_en;
+  ind_.f_platform = sense(truth0, t0, r0);
   update_attitude_output(truth0);
 }
 
-Eigen::Vector3d PlatformIns::sense(const TrajectorySample& truth) {
-  Eigen::Vector3d f = c_pn_.transpose() * true_specific_force_ned(truth) + mu_;
+Eigen::Vector3d PlatformIns::sense(const TrajectorySample& truth, const LatitudeTrig& t,
+                                   const FrameRates& r) {
+  Eigen::Vector3d f = c_pn_.transpose() * true_specific_force_ned(truth, t, r) + mu_;
   // Drawn even at zero PSD: the stream it shares with the gyro random walk then stays the same
   // when one of them is switched off (common random numbers, oscnav_tools.budget).
   if (p_.errors_enabled) {
@@ -60,15 +78,15 @@ Eigen::Vector3d PlatformIns::sense(const TrajectorySample& truth) {
   return f;
 }
 
-PlatformIns::NavState PlatformIns::derivative(const NavState& x, const Eigen::Vector3d& f,
-                                              double baro) const {
-  const Eigen::Vector3d w_ie = earth_rate_ned(x.pos.lat);
-  const Eigen::Vector3d w_en = transport_rate_ned(x.pos, x.v);
+PlatformIns::NavState PlatformIns::derivative(const NavState& x, const LatitudeTrig& t,
+                                              const Eigen::Vector3d& f, double baro) const {
+  const Eigen::Vector3d w_ie = earth_rate_ned(t);
+  const Eigen::Vector3d w_en = transport_rate_ned(t, x.pos.h, x.v);
   const double e = x.pos.h - baro;  // baro loop error
   NavState d;
-  d.v = f + gravity_ned(x.pos) - (2.0 * w_ie + w_en).cross(x.v);
+  d.v = f + gravity_ned(t, x.pos.h) - (2.0 * w_ie + w_en).cross(x.v);
   d.v.z() += p_.baro_k2 * e;
-  const Eigen::Vector3d r = geodetic_rates(x.pos, x.v);
+  const Eigen::Vector3d r = geodetic_rates(t, x.pos.h, x.v);
   d.pos = {r.x(), r.y(), r.z() - p_.baro_k1 * e};
   return d;
 }
@@ -77,15 +95,14 @@ void PlatformIns::step(const TrajectorySample& truth_next, double baro_next) {
   // Platform: commanded rate from indicated navigation, extrapolated to mid-step (Adams-
   // Bashforth 2 on the command history), plus drift; the true NED frame turns at w_in (true,
   // mid-step). C_pn(k+1) = exp(-[w_in dt]) C_pn(k) exp([w_ip dt]).
-  const Eigen::Vector3d w_cmd = earth_rate_ned(nav_.pos.lat) + transport_rate_ned(nav_.pos, nav_.v);
+  const LatitudeTrig nav_trig(nav_.pos.lat), next_trig(truth_next.pos.lat);
+  const Eigen::Vector3d w_cmd = frame_rate_ned(nav_trig, nav_.pos.h, nav_.v);
   const Eigen::Vector3d w_cmd_mid = has_prev_cmd_ ? 1.5 * w_cmd - 0.5 * prev_cmd_ : w_cmd;
   prev_cmd_ = w_cmd;
   has_prev_cmd_ = true;
-  const Eigen::Vector3d w_in_now =
-      earth_rate_ned(truth_now_.pos.lat) + transport_rate_ned(truth_now_.pos, truth_now_.v_ned);
-  const Eigen::Vector3d w_in_next =
-      earth_rate_ned(truth_next.pos.lat) + transport_rate_ned(truth_next.pos, truth_next.v_ned);
-  const Eigen::Vector3d w_in = 0.5 * (w_in_now + w_in_next);
+  const FrameRates r_next(next_trig, truth_next.pos.h, truth_next.v_ned);
+  const Eigen::Vector3d w_in_next = r_next.w_ie + r_next.w_en;
+  const Eigen::Vector3d w_in = 0.5 * (w_in_now_ + w_in_next);
   c_pn_ =
       rotation_from_vector(-w_in * dt_) * c_pn_ * rotation_from_vector((w_cmd_mid + eps_) * dt_);
   if (p_.errors_enabled) {  // drawn even at zero q (see sense())
@@ -93,15 +110,15 @@ void PlatformIns::step(const TrajectorySample& truth_next, double baro_next) {
     for (int i = 0; i < 3; ++i) eps_(i) += s * rng_.normal();
   }
   const Eigen::Vector3d f_now = ind_.f_platform;
-  const Eigen::Vector3d f_next = sense(truth_next);
+  const Eigen::Vector3d f_next = sense(truth_next, next_trig, r_next);
 
   // Heun (trapezoidal predictor-corrector) on position and velocity.
-  const NavState k1 = derivative(nav_, f_now, baro_now_);
+  const NavState k1 = derivative(nav_, nav_trig, f_now, baro_now_);
   NavState pred;
   pred.pos = {nav_.pos.lat + dt_ * k1.pos.lat, nav_.pos.lon + dt_ * k1.pos.lon,
               nav_.pos.h + dt_ * k1.pos.h};
   pred.v = nav_.v + dt_ * k1.v;
-  const NavState k2 = derivative(pred, f_next, baro_next);
+  const NavState k2 = derivative(pred, LatitudeTrig(pred.pos.lat), f_next, baro_next);
   nav_.pos.lat += 0.5 * dt_ * (k1.pos.lat + k2.pos.lat);
   nav_.pos.lon += 0.5 * dt_ * (k1.pos.lon + k2.pos.lon);
   nav_.pos.h += 0.5 * dt_ * (k1.pos.h + k2.pos.h);
@@ -109,6 +126,7 @@ void PlatformIns::step(const TrajectorySample& truth_next, double baro_next) {
 
   baro_now_ = baro_next;
   truth_now_ = truth_next;
+  w_in_now_ = w_in_next;
   ind_.f_platform = f_next;
   ind_.omega_cmd = w_cmd_mid;
   ind_.baro_alt = baro_next;

@@ -104,15 +104,17 @@ const TrajectorySample& Trajectory::advance_to(double t) {
   const double h = (t - t_start) / n;
   for (int i = 0; i < n; ++i) {
     const double ta = t_start + i * h;
-    auto rate = [&](double tt, const Geodetic& p) { return geodetic_rates(p, velocity(tt)); };
     const Geodetic p0 = s_.pos;
     auto add = [](const Geodetic& p, const Eigen::Vector3d& d, double k) {
       return Geodetic{p.lat + k * d.x(), p.lon + k * d.y(), p.h + k * d.z()};
     };
-    const Eigen::Vector3d k1 = rate(ta, p0);
-    const Eigen::Vector3d k2 = rate(ta + 0.5 * h, add(p0, k1, 0.5 * h));
-    const Eigen::Vector3d k3 = rate(ta + 0.5 * h, add(p0, k2, 0.5 * h));
-    const Eigen::Vector3d k4 = rate(ta + h, add(p0, k3, h));
+    const Eigen::Vector3d v_mid = velocity(ta + 0.5 * h);  // k2 and k3 share it
+    // At the first sub-step ta is s_.t, whose velocity evaluate() has computed with the same
+    // expressions as velocity().
+    const Eigen::Vector3d k1 = geodetic_rates(p0, i == 0 ? s_.v_ned : velocity(ta));
+    const Eigen::Vector3d k2 = geodetic_rates(add(p0, k1, 0.5 * h), v_mid);
+    const Eigen::Vector3d k3 = geodetic_rates(add(p0, k2, 0.5 * h), v_mid);
+    const Eigen::Vector3d k4 = geodetic_rates(add(p0, k3, h), velocity(ta + h));
     s_.pos = add(p0, (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0, h);
   }
   evaluate(t, s_);

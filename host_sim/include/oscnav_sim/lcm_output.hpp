@@ -2,6 +2,9 @@
 // default) or direct write to an LCM event log with the simulated time as the timestamp
 // (deterministic: same seed, same bytes).
 #pragma once
+#include <cstdint>
+#include <cstdio>
+#include <cstring>
 #include <deque>
 #include <lcm/lcm-cpp.hpp>
 #include <map>
@@ -74,22 +77,36 @@ class LcmLogSink : public MessageSink {
   int64_t failures() const { return failures_; }
 
  private:
+  // One event of the LCM event log format, written with one fwrite: a 28-byte header (sync
+  // word 0xEDA1DA01, event number int64, timestamp [us] int64, channel length int32, data
+  // length int32, each big-endian), the channel name, the encoded message. The bytes
+  // lcm::LogFile::writeEvent writes (lcm's eventlog.c) in its seven fwrite calls; 10 % of a
+  // mission's run time went to those calls.
   template <typename T>
   void put(const char* channel, int64_t utime, const T& m) {
+    const size_t channel_len = std::strlen(channel);
     const int n = m.getEncodedSize();
-    if (static_cast<int>(buf_.size()) < n) buf_.resize(static_cast<size_t>(n));
-    if (m.encode(buf_.data(), 0, n) != n) {
+    const size_t head = kEventHeaderBytes + channel_len;
+    if (buf_.size() < head + static_cast<size_t>(n)) buf_.resize(head + static_cast<size_t>(n));
+    if (m.encode(buf_.data() + head, 0, n) != n) {
       ++failures_;
       return;
     }
-    lcm::LogEvent ev;
-    ev.eventnum = eventnum_++;
-    ev.timestamp = utime;
-    ev.channel = channel;
-    ev.datalen = n;
-    ev.data = buf_.data();
-    if (log_->writeEvent(&ev) != 0) ++failures_;
+    uint8_t* h = buf_.data();
+    put_be(h, 4, kEventSync);
+    put_be(h + 4, 8, static_cast<uint64_t>(eventnum_++));
+    put_be(h + 12, 8, static_cast<uint64_t>(utime));
+    put_be(h + 20, 4, static_cast<uint64_t>(channel_len));
+    put_be(h + 24, 4, static_cast<uint64_t>(n));
+    std::memcpy(h + kEventHeaderBytes, channel, channel_len);
+    const size_t total = head + static_cast<size_t>(n);
+    if (std::fwrite(buf_.data(), 1, total, log_->getFilePtr()) != total) ++failures_;
     ++counts_.sent[channel];
+  }
+  static constexpr size_t kEventHeaderBytes = 28;
+  static constexpr uint64_t kEventSync = 0xEDA1DA01u;
+  static void put_be(uint8_t* p, int bytes, uint64_t v) {
+    for (int i = bytes - 1; i >= 0; --i, v >>= 8) p[i] = static_cast<uint8_t>(v & 0xFF);
   }
   std::unique_ptr<lcm::LogFile> log_;
   std::vector<uint8_t> buf_;

@@ -51,6 +51,17 @@ using InsErrorVector = Eigen::Matrix<double, kInsErrorStates, 1>;
 // f = a - g + (2 w_ie + w_en) x v.
 Eigen::Vector3d true_specific_force_ned(const TrajectorySample& s);
 
+// Earth rate w_ie and transport rate w_en in NED [rad/s] at a position (latitude t, height h)
+// and NED velocity v (Titterton 3.72).
+struct FrameRates {
+  FrameRates(const LatitudeTrig& t, double h, const Eigen::Vector3d& v)
+      : w_ie(earth_rate_ned(t)), w_en(transport_rate_ned(t, h, v)) {}
+  Eigen::Vector3d w_ie, w_en;
+};
+// The same with the sample's latitude trigonometry t and frame rates r at hand.
+Eigen::Vector3d true_specific_force_ned(const TrajectorySample& s, const LatitudeTrig& t,
+                                        const FrameRates& r);
+
 class PlatformIns {
  public:
   PlatformIns(const InsParams& p, const TrajectorySample& truth0, double baro0, double dt, Rng rng);
@@ -69,8 +80,10 @@ class PlatformIns {
     Geodetic pos;
     Eigen::Vector3d v;
   };
-  NavState derivative(const NavState& x, const Eigen::Vector3d& f, double baro) const;
-  Eigen::Vector3d sense(const TrajectorySample& truth);
+  // t: the trigonometry of x.pos.lat (respectively truth.pos.lat), computed once a position.
+  NavState derivative(const NavState& x, const LatitudeTrig& t, const Eigen::Vector3d& f,
+                      double baro) const;
+  Eigen::Vector3d sense(const TrajectorySample& truth, const LatitudeTrig& t, const FrameRates& r);
   void update_attitude_output(const TrajectorySample& truth);
 
   InsParams p_;
@@ -85,6 +98,7 @@ class PlatformIns {
   bool has_prev_cmd_ = false;
   double baro_now_ = 0.0;
   TrajectorySample truth_now_;
+  Eigen::Vector3d w_in_now_;  // [rad/s] w_ie + w_en of truth_now_ (the last step's w_in_next)
 };
 
 }  // namespace oscnav::sim
