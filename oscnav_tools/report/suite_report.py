@@ -22,6 +22,18 @@ SHOCK_T_S = paper_statements.SHOCK_T_S
 # Reference runs a verdict is judged against (paired seeds): scenario -> [(world, receiver,
 # run name)]. Every statement needs the baseline; modified_all also the paper's filter flying
 # its all-environment world.
+
+# The channels the report's analysis reads (analysis.errors: NAV_SOLUTION at the TRUTH times);
+# the others are only counted (sequence numbers), not decoded: a 480-s log holds 83k messages,
+# of which 24k INS and 34k CAN frames the report never looks at.
+REPORT_CHANNELS = ("NAV_SOLUTION", "TRUTH")
+
+
+def read_for_report(path):
+    """The log with NAV_SOLUTION and TRUTH decoded and every channel's sequence numbers."""
+    return lcmlog.scan(path, lambda channel, _utime: channel in REPORT_CHANNELS)
+
+
 def references(name: str) -> list:
     refs = (
         [] if name == "baseline" else [("baseline", paths.paired_receiver("baseline"), "baseline")]
@@ -45,7 +57,7 @@ def run_kg_sweep(run_scenario) -> list:
         )
         print(f"[sil] K_g sweep: x{k}", flush=True)
         run_scenario(sc, d)
-        e = analysis.errors(lcmlog.read(d / "run.lcmlog"))
+        e = analysis.errors(read_for_report(d / "run.lcmlog"))
         rows.append(
             {
                 "k_g_scale": k,
@@ -89,7 +101,7 @@ def run_turn_sweep(run_scenario, scales=(1, 2, 4, 8)) -> list:
         )
         print(f"[sil] turn-length sweep: x{k}", flush=True)
         run_scenario(sc, d)
-        e = analysis.errors(lcmlog.read(d / "run.lcmlog"))
+        e = analysis.errors(read_for_report(d / "run.lcmlog"))
         rows.append(
             {
                 "turn_scale": k,
@@ -528,12 +540,15 @@ def build(
     REPORT.mkdir(parents=True, exist_ok=True)
     clean_report_dir(REPORT)
     errs, summ, info, allan = {}, {}, {}, {}
+    acceleration_truth = []  # its TRUTH messages (the acceleration budget below)
     for n in names:
-        log = lcmlog.read(paths.OUT / "sil" / n / "run.lcmlog")
+        log = read_for_report(paths.OUT / "sil" / n / "run.lcmlog")
         run = runs[n]
         counts = check_log(log, n, run)
         e = analysis.errors(log)
         errs[n] = e
+        if n == "acceleration":
+            acceleration_truth = log.messages["TRUTH"]
         info[n] = _scenario_info(run, n)
         fig = info[n]["paper_figure"]
         figures.scenario_figure(
@@ -562,7 +577,7 @@ def build(
         }
     for r in refs:
         if r not in errs:  # a reference run is checked like the others (dropped messages)
-            ref_log = lcmlog.read(paths.OUT / "sil" / r / "run.lcmlog")
+            ref_log = read_for_report(paths.OUT / "sil" / r / "run.lcmlog")
             check_log(ref_log, r, runs.get(r))
             errs[r] = analysis.errors(ref_log)
     figures.comparison_figure(summ, REPORT / "comparison.png")
@@ -571,7 +586,7 @@ def build(
         figures.sweep_figure(sweep, REPORT / "kg_sweep.png")
     budget = None
     if "acceleration" in names:
-        tr = lcmlog.read(paths.OUT / "sil" / "acceleration" / "run.lcmlog").messages["TRUTH"]
+        tr = acceleration_truth
         t = np.array([m.utime for m in tr]) / 1e6
         dfa = analysis.C * np.array([m.clock_df_a for m in tr])
         budget = np.concatenate([[0.0], np.cumsum(0.5 * (dfa[1:] + dfa[:-1]) * np.diff(t))])

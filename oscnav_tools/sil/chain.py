@@ -460,7 +460,10 @@ def check_log(log, name: str, run: dict | None = None) -> dict:
     and one NAV_SOLUTION for every INS sample the SIL node accepted (a log cut short has no gap
     to show)."""
     problems = log.sequence_problems()
-    counts = {ch: len(m) for ch, m in log.messages.items()}
+    counts = {  # a scanned log decoded only some channels: its sequences count them all
+        ch: len(log.sequences[ch]) if log.sequences is not None else len(m)
+        for ch, m in log.messages.items()
+    }
     if run is not None:
         for ch, n in run.get("host_sim_sent", {}).items():
             if counts.get(ch, 0) != n:
