@@ -52,7 +52,7 @@ def satellites_in_view(scenario: Path, at_s: float) -> tuple[list[int], int]:
         res = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
         if res.returncode != 0:
             raise SystemExit(f"integrity: host_sim refused {scenario}: {res.stderr.strip()}")
-        meas = lcmlog.read(log).messages.get("GPS_MEAS", [])
+        meas = lcmlog.scan(log, lambda channel, _utime: channel == "GPS_MEAS").messages["GPS_MEAS"]
     if not meas:
         raise SystemExit(f"integrity: {scenario} has no GPS measurements")
     m = min(meas, key=lambda m: abs(m.utime * 1e-6 - at_s))

@@ -47,17 +47,37 @@ def die_with_parent() -> None:
 
 
 # ---------------------------------------------------------------- inside the namespace
+def reap(proc, timeout: float) -> bool:
+    """Waits up to timeout [s] for proc to exit (True if it has; its returncode set), with
+    os.waitpid rather than Popen.wait: Popen.wait and poll take a lock that a KeyboardInterrupt
+    raised by a signal handler at the wrong instant leaves held, and every later wait then
+    blocks forever (seen in CI: SIGTERM to `make sil` under load left sil_suite in a futex wait
+    after its chain had gone)."""
+    deadline = time.monotonic() + timeout
+    while proc.returncode is None:
+        try:
+            pid, status = os.waitpid(proc.pid, os.WNOHANG)
+        except ChildProcessError:  # reaped already (by Popen): poll() sets the returncode
+            proc.poll()
+            return True
+        if pid == proc.pid:
+            proc.returncode = os.waitstatus_to_exitcode(status)
+            return True
+        if time.monotonic() >= deadline:
+            return False
+        time.sleep(0.02)
+    return True
+
+
 def terminate(procs: dict, grace: float = 3.0) -> None:
     for p in procs.values():
-        if p.poll() is None:
+        if p.returncode is None:
             p.send_signal(signal.SIGINT)
     deadline = time.monotonic() + grace
     for p in procs.values():
-        try:
-            p.wait(timeout=max(0.1, deadline - time.monotonic()))
-        except subprocess.TimeoutExpired:
+        if not reap(p, max(0.1, deadline - time.monotonic())):
             p.kill()
-            p.wait()
+            reap(p, 10.0)
 
 
 def wait_for(path: Path, text: str, proc, timeout: float) -> None:
@@ -237,11 +257,9 @@ def stop_group(proc) -> None:
         os.killpg(proc.pid, signal.SIGTERM)
     except ProcessLookupError:
         return
-    try:
-        proc.wait(timeout=10)
-    except subprocess.TimeoutExpired:
+    if not reap(proc, 10.0):
         os.killpg(proc.pid, signal.SIGKILL)
-        proc.wait()
+        reap(proc, 10.0)
     deadline = time.monotonic() + 5.0
     while time.monotonic() < deadline:  # the group's other members exit after the leader
         try:
@@ -397,15 +415,12 @@ def run_scenario(
     elif progress and realtime:
         live = LiveProgress(out)
     try:
-        while True:
-            try:
-                rc = proc.wait(timeout=0.5)
-                break
-            except subprocess.TimeoutExpired:
-                if os.getppid() != parent:  # make died without a signal reaching us
-                    raise KeyboardInterrupt from None
-                if live:
-                    live.poll(progress)
+        while not reap(proc, 0.5):  # (not Popen.wait: see reap)
+            if os.getppid() != parent:  # make died without a signal reaching us
+                raise KeyboardInterrupt from None
+            if live:
+                live.poll(progress)
+        rc = proc.returncode
     except KeyboardInterrupt:
         stop_group(proc)
         raise

@@ -90,7 +90,20 @@ def test_signal_leaves_nothing_behind(tmp_path, mode, sig):
             make.send_signal(s)
         else:
             os.killpg(make.pid, s)
-        make.wait(timeout=30)
+        try:
+            make.wait(timeout=30)
+        except subprocess.TimeoutExpired:  # say what still runs and what the run wrote
+            run = tmp_path / "sil" / "baseline"
+            errs = {f.name: f.read_text(errors="replace")[-800:] for f in run.glob("*.err")}
+            states = {}
+            for pid, cmd in tagged_processes(os.environ[TAG_VAR]):
+                try:
+                    stat = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+                    wchan = Path(f"/proc/{pid}/wchan").read_text()
+                except OSError:
+                    continue
+                states[f"{pid} {cmd[:100]}"] = f"{stat} {wchan}"
+            raise AssertionError(f"make still runs 30 s after {sig}: {states} {errs}") from None
     finally:
         if make.poll() is None:
             os.killpg(make.pid, signal.SIGKILL)
